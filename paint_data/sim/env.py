@@ -1,0 +1,560 @@
+"""The high-level (HL) cooperative-transport environment, vectorised over N simulations.
+
+One process steps N copies of the scene with ``mujoco.batch.Batch`` (one thread by default);
+the LL locomotion policy runs batched inside. Control is 50 Hz: each :meth:`TransportEnv.step`
+applies the HL action, runs the LL once and advances physics by 2 x 10 ms.
+
+Action (n, 9), normalised to [-1, 1] and clipped there:
+    [0:3] base command = a * (vx_max, vy_max, wz_max) of the LL envelope (m/s, m/s, rad/s),
+          heading frame, then clipped into the envelope (:class:`CommandEnvelope`);
+    [3:9] arm joint targets = default arm pose + a * ``arm_scale_rad``, clipped to joint ranges.
+
+Observation groups (dict of float32 arrays):
+    ``policy`` (n, H*18): o_trans, H frames oldest first, each [arm q (6, rad), arm qd
+               (6, rad/s), previous arm joint command (6, rad)], with proprioceptive noise.
+    ``wrench`` (n, 3): privileged partner wrench Fx, Fy (N), tau_z (N·m), heading frame, with
+               wrench observation noise.
+    ``critic`` (n, H*18 + 3 + 27): noise-free o_trans, true wrench, base twist (vx, vy, wz),
+               EE position, velocity, acceleration, payload position, velocity,
+               acceleration (relative to the base, heading frame; m, m/s, m/s^2), EE yaw
+               relative to the base (rad), payload mass (kg), payload height in the base
+               frame (m).
+
+Derived quantities MuJoCo computes inside mj_step (site positions, sensors, grasp forces)
+describe the state at the start of the last substep, i.e. they lag ``qpos``/``qvel`` by 10 ms.
+
+Randomness: every episode draws its payload mass, initial heading, wrench plan and all of its
+per-step noise at reset from its own generator, so an episode is a function of its seed alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from mujoco import batch as mj_batch
+
+from paint_data.assets import ensure_assets
+from paint_data.errors import ConfigError
+from paint_data.sim import spot_constants as spot
+from paint_data.sim.locomotion import CommandEnvelope, Locomotion, quat_rotate_inverse
+from paint_data.sim.partner import PartnerConfig, partner_xfrc
+from paint_data.sim.profiles import ProfileConfig, WrenchPlan, sample_plans, wrench_at
+from paint_data.sim.rewards import RewardConfig, RewardInputs, compute_rewards
+from paint_data.sim.scene import PayloadConfig, Scene, build_scene
+from paint_data.sim.terrain import TerrainConfig
+
+__all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS"]
+
+TERMINATION_REASONS = ("none", "fall", "payload_drop", "unstable", "timeout")
+FRAME_DIM = 18  # arm q, qd, previous arm command
+CRITIC_EXTRA_DIM = 3 + 3 + 9 + 9 + 3
+ROBOT_JOINTS = spot.LEG_JOINTS + spot.ARM_JOINTS  # 18 joints the reward penalties cover
+
+
+@dataclass
+class NoiseConfig:
+    """Domain randomisation of observations (Gaussian, drawn per control step).
+
+    Attributes:
+        arm_q_std_rad: noise on observed arm joint positions (rad).
+        arm_qd_std_rad_s: noise on observed arm joint velocities (rad/s).
+        force_std_n: noise on the observed partner force, per axis (N).
+        torque_std_nm: noise on the observed partner yaw torque (N·m).
+    """
+
+    arm_q_std_rad: float = 0.005
+    arm_qd_std_rad_s: float = 0.05
+    force_std_n: float = 1.0
+    torque_std_nm: float = 0.25
+
+    def __post_init__(self) -> None:
+        if min(self.arm_q_std_rad, self.arm_qd_std_rad_s, self.force_std_n,
+               self.torque_std_nm) < 0:
+            raise ConfigError("noise standard deviations must be >= 0")
+
+
+@dataclass
+class EnvConfig:
+    """Everything that defines a batch of transport episodes.
+
+    Attributes:
+        num_envs: simulations stepped together.
+        history: H, frames of arm proprioception in the ``policy`` observation (>= 1).
+        episode_seconds: episode length T (s); the wrench profile spans it.
+        terrain: ground (kind and parameters).
+        payload: box preset and size; its ``mass_kg`` is used when ``mass_range_kg`` is None.
+        mass_range_kg: (low, high) payload mass drawn uniformly per episode (kg), or None to
+            use ``payload.mass_kg``.
+        profile: the partner's intent profile.
+        partner: the partner's vertical support.
+        rewards: reward weights and constants.
+        noise: observation noise.
+        envelope: LL command limits, as vx_max, vy_max, wz_max (m/s, m/s, rad/s).
+        arm_scale_rad: arm action scale around the default pose (rad per unit action).
+        initial_yaw_range_rad: the initial heading is drawn from U[-range, range] (rad).
+        fall_height_m: base lower than this above the ground ends the episode (m).
+        fall_tilt_cos: base up-axis z component below this ends the episode.
+        drop_height_m: payload centre lower than this above the ground ends the episode (m).
+        drop_tilt_deg: payload tilt beyond this ends the episode (deg).
+        seed: base seed; environment i's first episode uses seed (seed, i).
+        auto_reset: reset finished environments inside :meth:`TransportEnv.step`.
+        nthread: threads of the physics batch (1 keeps the env on one core).
+    """
+
+    num_envs: int = 16
+    history: int = 8
+    episode_seconds: float = 20.0
+    terrain: TerrainConfig = field(default_factory=TerrainConfig)
+    payload: PayloadConfig = field(default_factory=PayloadConfig)
+    mass_range_kg: tuple[float, float] | None = (0.0, 10.0)
+    profile: ProfileConfig = field(default_factory=ProfileConfig)
+    partner: PartnerConfig = field(default_factory=PartnerConfig)
+    rewards: RewardConfig = field(default_factory=RewardConfig)
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    envelope: tuple[float, float, float] = (1.0, 0.7, 1.0)
+    arm_scale_rad: float = 0.5
+    initial_yaw_range_rad: float = np.pi
+    fall_height_m: float = 0.25
+    fall_tilt_cos: float = 0.5
+    drop_height_m: float = 0.15
+    drop_tilt_deg: float = 45.0
+    seed: int = 0
+    auto_reset: bool = True
+    nthread: int = 1
+
+    def __post_init__(self) -> None:
+        if self.num_envs < 1:
+            raise ConfigError(f"num_envs must be >= 1, got {self.num_envs}")
+        if self.history < 1:
+            raise ConfigError(f"history H must be >= 1, got {self.history}")
+        if self.episode_seconds <= 0:
+            raise ConfigError(f"episode_seconds must be > 0, got {self.episode_seconds}")
+        if self.mass_range_kg is not None:
+            low, high = self.mass_range_kg
+            if low < 0 or high < low:
+                raise ConfigError(
+                    f"mass range must satisfy 0 <= low <= high (kg), got {self.mass_range_kg}")
+
+    @property
+    def max_steps(self) -> int:
+        return int(round(self.episode_seconds / spot.CONTROL_DT))
+
+
+@dataclass
+class EnvState:
+    """Per-environment episode state carried between steps (arrays are (n, ...))."""
+
+    rngs: list[np.random.Generator]
+    step: np.ndarray  # (n,) control steps taken in the episode
+    episode_seed: np.ndarray  # (n,) seed of the current episode (-1: derived stream)
+    mass_kg: np.ndarray  # (n,) simulated payload mass
+    plan: WrenchPlan
+    noise: np.ndarray  # (n, max_steps + 1, 21) standard-normal draws for the episode
+    history: np.ndarray  # (n, H, 18) noise-free proprioceptive frames
+    noisy_history: np.ndarray  # (n, H, 18) the same with observation noise
+    action: np.ndarray  # (n, 9) last normalised HL action
+    arm_command: np.ndarray  # (n, 6) last arm joint targets (rad)
+    base_command: np.ndarray  # (n, 3) last base command after clipping
+    wrench: np.ndarray  # (n, 3) wrench applied during the last step
+    prev_vel: np.ndarray  # (n, 2, 3) last EE and payload velocities, heading frame
+    acc: np.ndarray  # (n, 2, 3) EE and payload accelerations over the last step
+    prev_qvel: np.ndarray  # (n, 18) for joint accelerations
+    target_z: np.ndarray  # (n,) partner handle target height above ground (m)
+
+
+class TransportEnv:
+    """N cooperative-transport simulations with the LL inside; see the module docstring."""
+
+    action_dim = 9
+
+    def __init__(self, config: EnvConfig | None = None, scene: Scene | None = None):
+        self.config = config = config or EnvConfig()
+        assets = ensure_assets()
+        self.scene = scene or build_scene(config.payload, config.terrain, assets=assets)
+        self.model = model = self.scene.model
+        self.n = n = config.num_envs
+        self.dt = spot.CONTROL_DT
+        self.envelope = CommandEnvelope(*config.envelope)
+        self.base_scale = np.array(config.envelope)
+        self.locomotion = Locomotion(assets.locomotion_onnx, n)
+
+        self.batch = mj_batch.Batch(model, nsim=n, nthread=config.nthread)
+        b = self.batch
+        self._qpos, self._qvel = b.bind("qpos"), b.bind("qvel")
+        self._ctrl, self._xfrc = b.bind("ctrl"), b.bind("xfrc_applied")
+        self._qacc_warmstart = b.bind("qacc_warmstart")
+        self._time = b.bind("time")
+        self._site_xpos, self._site_xmat = b.bind("site_xpos"), b.bind("site_xmat")
+        self._xipos, self._xmat = b.bind("xipos"), b.bind("xmat")
+        self._sensordata, self._cfrc_ext = b.bind("sensordata"), b.bind("cfrc_ext")
+        self._subtree_com, self._act_force = b.bind("subtree_com"), b.bind("actuator_force")
+        self._mass = b.expand("body_mass")
+        self._inertia = b.expand("body_inertia")
+
+        sc = self.scene
+        self._joint_q = sc.qpos_indices(0, spot.ACTUATED_JOINTS)
+        self._joint_qd = sc.dof_indices(0, spot.ACTUATED_JOINTS)
+        self._arm_q, self._arm_qd = self._joint_q[12:18], self._joint_qd[12:18]
+        self._robot_qd = self._joint_qd[:18]
+        self._actuators = sc.actuator_indices(0, spot.ACTUATED_JOINTS)
+        self._robot_actuators = self._actuators[:18]
+        base = model.joint("r0/base")
+        self._base_q, self._base_qd = base.qposadr[0], base.dofadr[0]
+        payload_joint = model.joint("payload")
+        self._payload_q = payload_joint.qposadr[0]
+        self._payload_body = model.body("payload").id
+        self._gripper_body = model.body(f"r0/{spot.GRIPPER_BODY}").id
+        self._root_body = model.body_rootid[self._gripper_body]
+        self._site = {name: model.site(name).id for name in
+                      ("r0/grip", "payload/partner", "payload/com")}
+        self._sensor = {name: slice(model.sensor(name).adr[0], model.sensor(name).adr[0] + 3)
+                        for name in ("payload/linvel", "payload/partner_linvel", "r0/grip_linvel")}
+        self._unit_inertia = model.body_inertia[self._payload_body] / model.body_mass[
+            self._payload_body]
+        lo, hi = model.actuator_ctrlrange[self._actuators[12:18]].T
+        self._arm_limits = (lo, hi)
+        self._handle_height0 = sc.init_qpos[self._payload_q + 2]  # grasp plane height at start
+        self.state: EnvState | None = None
+        self.last_info: dict = {}
+
+    # ------------------------------------------------------------------ actions
+    def decode_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Map (n, 9) normalised actions to (base command (n, 3), arm targets (n, 6) rad)."""
+        a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        base = self.envelope.clip(a[:, :3] * self.base_scale)
+        arm = np.clip(spot.ARM_DEFAULT + a[:, 3:9] * self.config.arm_scale_rad, *self._arm_limits)
+        return base, arm
+
+    def encode_action(self, base_command: np.ndarray, arm_targets: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`decode_action` (before clipping): physical commands to actions."""
+        a = np.empty((base_command.shape[0], 9))
+        a[:, :3] = base_command / self.base_scale
+        a[:, 3:9] = (arm_targets - spot.ARM_DEFAULT) / self.config.arm_scale_rad
+        return np.clip(a, -1.0, 1.0)
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, seed: int | None = None) -> dict[str, np.ndarray]:
+        """Reset every environment; environment i's episode stream is seeded by (seed, i)."""
+        seed = self.config.seed if seed is None else seed
+        rngs = [np.random.default_rng([seed, i]) for i in range(self.n)]
+        n, h = self.n, self.config.history
+        plan = sample_plans(self.config.profile, self.config.episode_seconds, rngs[:1])
+        self.state = EnvState(
+            rngs=rngs, step=np.zeros(n, int), episode_seed=np.full(n, -1),
+            mass_kg=np.zeros(n), plan=_tile_plan(plan, n),
+            noise=np.zeros((n, self.config.max_steps + 1, 21)),
+            history=np.zeros((n, h, FRAME_DIM)), noisy_history=np.zeros((n, h, FRAME_DIM)),
+            action=np.zeros((n, 9)), arm_command=np.tile(spot.ARM_DEFAULT, (n, 1)),
+            base_command=np.zeros((n, 3)), wrench=np.zeros((n, 3)),
+            prev_vel=np.zeros((n, 2, 3)), acc=np.zeros((n, 2, 3)), prev_qvel=np.zeros((n, 18)),
+            target_z=np.zeros(n))
+        self.reset_envs(np.arange(n))
+        return self.observe()
+
+    def reset_envs(self, ids: np.ndarray, episode_seeds: np.ndarray | None = None) -> None:
+        """Start new episodes in environments ``ids``, optionally from explicit seeds."""
+        st, cfg = self.state, self.config
+        ids = np.asarray(ids, dtype=int)
+        if ids.size == 0:
+            return
+        if episode_seeds is not None:
+            for i, s in zip(ids, episode_seeds):
+                st.rngs[i] = np.random.default_rng(int(s))
+            st.episode_seed[ids] = episode_seeds
+        rngs = [st.rngs[i] for i in ids]
+        if cfg.mass_range_kg is None:
+            mass = np.full(ids.size, cfg.payload.sim_mass_kg)
+        else:
+            mass = np.array([r.uniform(*cfg.mass_range_kg) for r in rngs])
+        mass = np.maximum(mass, PayloadConfig(mass_kg=0.0).sim_mass_kg)
+        yaw = np.array([r.uniform(-cfg.initial_yaw_range_rad, cfg.initial_yaw_range_rad)
+                        for r in rngs])
+        plan = sample_plans(cfg.profile, cfg.episode_seconds, rngs)
+        noise = np.stack([r.standard_normal((cfg.max_steps + 1, 21)) for r in rngs])
+
+        st.mass_kg[ids] = mass
+        self._mass[ids, self._payload_body] = mass
+        self._inertia[ids, self._payload_body] = mass[:, None] * self._unit_inertia
+        _assign_plan(st.plan, ids, plan)
+        st.noise[ids] = noise
+        st.step[ids] = 0
+        self._qpos[ids] = _rotated_qpos(self.scene.init_qpos, yaw,
+                                        (self._base_q, self._payload_q))
+        self._qvel[ids] = 0.0
+        self._qacc_warmstart[ids] = 0.0
+        self._xfrc[ids] = 0.0
+        self._time[ids] = 0.0
+        targets = np.concatenate([spot.STANDING_LEGS, spot.ARM_DEFAULT, [spot.GRIPPER_CLOSED]])
+        self._ctrl[np.ix_(ids, self._actuators)] = targets
+        self.batch.set_const(ids)
+        self.batch.forward(ids)
+        self.locomotion.reset(ids)
+
+        st.action[ids] = 0.0
+        st.arm_command[ids] = spot.ARM_DEFAULT
+        st.base_command[ids] = 0.0
+        st.wrench[ids] = 0.0
+        st.prev_qvel[ids] = 0.0
+        ee, payload = self._relative_kinematics(ids)
+        st.prev_vel[ids, 0], st.prev_vel[ids, 1] = ee[1], payload[1]
+        st.acc[ids] = 0.0
+        st.target_z[ids] = self._handle_height0
+        frame, noisy = self._proprio_frame(ids)
+        st.history[ids] = frame[:, None, :]  # padded with the first frame, like lerobot
+        st.noisy_history[ids] = noisy[:, None, :]
+
+    # ------------------------------------------------------------------ step
+    def step(self, action: np.ndarray):
+        """Advance all environments one 50 Hz control step.
+
+        Returns:
+            obs: observation groups after the step (fresh episodes for those reset).
+            reward: (n,) total reward.
+            terminated: (n,) bool, fell, dropped the payload or went unstable.
+            truncated: (n,) bool, reached ``episode_seconds``.
+            info: ``reward_terms`` {name: (n,)}, ``termination_reason`` (n,) int codes into
+                TERMINATION_REASONS, ``wrench`` (n, 3) applied this step, ``base_command``,
+                ``arm_command``, ``episode_step`` and ``final_*`` copies taken before resets.
+        """
+        st, cfg = self.state, self.config
+        if st is None:
+            raise RuntimeError("call reset() before step()")
+        action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        base_cmd, arm_cmd = self.decode_action(action)
+        t = st.step * self.dt
+        wrench = wrench_at(st.plan, t)
+
+        qpos, qvel = self._qpos, self._qvel
+        base_quat = qpos[:, self._base_q + 3:self._base_q + 7]
+        yaw = _yaw(base_quat)
+        handle = self._site_xpos[:, self._site["payload/partner"]]
+        ground = self.scene.terrain.height_at(handle[:, :2])
+        self._xfrc[:, self._payload_body] = partner_xfrc(
+            cfg.partner, wrench, yaw, handle,
+            self._sensordata[:, self._sensor["payload/partner_linvel"]][:, 2],
+            ground + st.target_z, self._xipos[:, self._payload_body], st.mass_kg)
+
+        obs_ll = self.locomotion.observe(
+            qpos[:, self._joint_q], qvel[:, self._joint_qd], base_quat,
+            qvel[:, self._base_qd:self._base_qd + 3], qvel[:, self._base_qd + 3:self._base_qd + 6],
+            base_cmd, arm_cmd)
+        self._ctrl[:, self._actuators] = self.locomotion.targets(obs_ll, arm_cmd)
+
+        unstable = np.zeros(self.n, bool)
+        try:
+            self.batch.step(nstep=spot.N_SUBSTEPS)
+        except mj_batch.SimulationError as error:
+            unstable[error.ids] = True
+        unstable |= ~np.isfinite(qpos).all(axis=1) | ~np.isfinite(qvel).all(axis=1)
+        unstable |= np.abs(qvel).max(axis=1) > 100.0
+
+        st.step += 1
+        (_, ee_vel), (_, payload_vel) = self._relative_kinematics()
+        velocities = np.stack([ee_vel, payload_vel], axis=1)
+        st.acc[:] = (velocities - st.prev_vel) / self.dt
+        st.prev_vel[:] = velocities
+        reward_inputs, reasons = self._evaluate(action, st.action, wrench, unstable)
+        terminated = reasons != 0
+        truncated = (st.step >= cfg.max_steps) & ~terminated
+        reward, terms = compute_rewards(reward_inputs, cfg.rewards, self.dt)
+        reasons = np.where(truncated, TERMINATION_REASONS.index("timeout"), reasons)
+
+        st.action[:] = action
+        st.arm_command[:] = arm_cmd
+        st.base_command[:] = base_cmd
+        st.wrench[:] = wrench
+        frame, noisy = self._proprio_frame()
+        _push(st.history, frame)
+        _push(st.noisy_history, noisy)
+
+        info = {"reward_terms": terms, "termination_reason": reasons, "wrench": wrench,
+                "base_command": base_cmd, "arm_command": arm_cmd,
+                "episode_step": st.step.copy(), "mass_kg": st.mass_kg.copy()}
+        done = np.flatnonzero(terminated | truncated)
+        if cfg.auto_reset and done.size:
+            info["final_observation"] = self.observe()
+            self.reset_envs(done)
+        self.last_info = info
+        return self.observe(), reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ internals
+    def _proprio_frame(self, ids=slice(None)) -> tuple[np.ndarray, np.ndarray]:
+        """Current (n, 18) proprioceptive frame, noise-free and noisy."""
+        st, nc = self.state, self.config.noise
+        q = self._qpos[ids][:, self._arm_q]
+        qd = self._qvel[ids][:, self._arm_qd]
+        frame = np.concatenate([q, qd, st.arm_command[ids]], axis=1)
+        step = np.minimum(st.step[ids], self.config.max_steps)
+        eps = st.noise[ids][np.arange(frame.shape[0]), step]  # (n, 21)
+        noisy = frame.copy()
+        noisy[:, :6] += nc.arm_q_std_rad * eps[:, :6]
+        noisy[:, 6:12] += nc.arm_qd_std_rad_s * eps[:, 6:12]
+        return frame, noisy
+
+    def _relative_kinematics(self, ids=slice(None)):
+        """EE and payload (position, velocity) relative to the base, heading frame, (n, 3) each."""
+        qpos = self._qpos[ids]
+        base_pos = qpos[:, self._base_q:self._base_q + 3]
+        yaw = _yaw(qpos[:, self._base_q + 3:self._base_q + 7])
+        base_vel = self._qvel[ids][:, self._base_qd:self._base_qd + 3]
+        sites, sensors = self._site_xpos[ids], self._sensordata[ids]
+        ee_pos = _world_to_heading(sites[:, self._site["r0/grip"]] - base_pos, yaw)
+        pl_pos = _world_to_heading(sites[:, self._site["payload/com"]] - base_pos, yaw)
+        ee_vel = _world_to_heading(sensors[:, self._sensor["r0/grip_linvel"]] - base_vel, yaw)
+        pl_vel = _world_to_heading(sensors[:, self._sensor["payload/linvel"]] - base_vel, yaw)
+        return (ee_pos, ee_vel), (pl_pos, pl_vel)
+
+    def _base_twist(self) -> np.ndarray:
+        """(n, 3) base vx, vy in the heading frame (m/s) and yaw rate (rad/s)."""
+        quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
+        vel = _world_to_heading(self._qvel[:, self._base_qd:self._base_qd + 3], _yaw(quat))
+        omega_body = self._qvel[:, self._base_qd + 3:self._base_qd + 6]
+        rot = self._xmat[:, self.model.body("r0/body").id].reshape(-1, 3, 3)
+        yaw_rate = np.einsum("nj,nj->n", rot[:, 2, :], omega_body)  # world z of R @ omega
+        return np.concatenate([vel[:, :2], yaw_rate[:, None]], axis=1)
+
+    def payload_height_in_base(self) -> np.ndarray:
+        """(n,) payload centre height above the base origin along the base z axis (m)."""
+        quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
+        rel = self._site_xpos[:, self._site["payload/com"]] - self._qpos[:, self._base_q:
+                                                                          self._base_q + 3]
+        return quat_rotate_inverse(quat, rel)[:, 2]
+
+    def grasp_wrench(self) -> np.ndarray:
+        """(n, 6) force (N) and torque about the grip site (N·m) the gripper exerts on the
+        payload, world frame (from the weld constraint, via ``cfrc_ext``)."""
+        cfrc = self._cfrc_ext[:, self._gripper_body]  # on the gripper: [torque, force] at com
+        force_on_gripper = cfrc[:, 3:]
+        point = self._site_xpos[:, self._site["r0/grip"]]
+        com = self._subtree_com[:, self._root_body]
+        torque_on_gripper = cfrc[:, :3] + np.cross(com - point, force_on_gripper)
+        return -np.concatenate([force_on_gripper, torque_on_gripper], axis=1)
+
+    def _evaluate(self, action, prev_action, wrench, unstable):
+        cfg, st = self.config, self.state
+        qpos, qvel = self._qpos, self._qvel
+        base_pos = qpos[:, self._base_q:self._base_q + 3]
+        quat = qpos[:, self._base_q + 3:self._base_q + 7]
+        up_z = 1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)
+        ground = self.scene.terrain.height_at(base_pos[:, :2])
+        payload_com = self._site_xpos[:, self._site["payload/com"]]
+        payload_quat = qpos[:, self._payload_q + 3:self._payload_q + 7]
+        payload_up = 1.0 - 2.0 * (payload_quat[:, 1] ** 2 + payload_quat[:, 2] ** 2)
+        fell = (base_pos[:, 2] - ground < cfg.fall_height_m) | (up_z < cfg.fall_tilt_cos)
+        dropped = ((payload_com[:, 2] - self.scene.terrain.height_at(payload_com[:, :2])
+                    < cfg.drop_height_m)
+                   | (payload_up < np.cos(np.deg2rad(cfg.drop_tilt_deg))))
+        reasons = np.select([unstable, fell, dropped], [3, 1, 2], default=0)
+
+        twist = self._base_twist()
+        robot_qvel = qvel[:, self._robot_qd]
+        joint_acc = (robot_qvel - st.prev_qvel) / self.dt
+        st.prev_qvel[:] = robot_qvel
+        inputs = RewardInputs(
+            wrench=wrench, base_lin_vel=twist[:, :2], base_yaw_rate=twist[:, 2],
+            payload_height=self.payload_height_in_base(),
+            joint_torque=self._act_force[:, self._robot_actuators], joint_vel=robot_qvel,
+            joint_acc=joint_acc, action=action, prev_action=prev_action,
+            terminated=reasons != 0, arm_q=qpos[:, self._arm_q], arm_default=spot.ARM_DEFAULT)
+        if unstable.any():  # keep NaNs out of rewards and observations of dead episodes
+            for name in ("base_lin_vel", "joint_torque", "joint_vel", "joint_acc", "arm_q"):
+                value = getattr(inputs, name)
+                value[unstable] = np.nan_to_num(value[unstable], nan=0.0, posinf=0.0,
+                                                neginf=0.0)
+            inputs.base_yaw_rate[unstable] = 0.0
+            inputs.payload_height[unstable] = 0.0
+        return inputs, reasons
+
+    def observe(self) -> dict[str, np.ndarray]:
+        """Observation groups for the current state (see the module docstring)."""
+        st, nc = self.state, self.config.noise
+        n = self.n
+        step = np.minimum(st.step, self.config.max_steps)
+        true_wrench = wrench_at(st.plan, step * self.dt)  # the wrench the next step applies
+        eps = st.noise[np.arange(n), step, 18:21]
+        noisy_wrench = true_wrench + eps * np.array([nc.force_std_n, nc.force_std_n,
+                                                     nc.torque_std_nm])
+        (ee_pos, ee_vel), (pl_pos, pl_vel) = self._relative_kinematics()
+        ee_acc, pl_acc = st.acc[:, 0], st.acc[:, 1]
+        grip_rot = self._site_xmat[:, self._site["r0/grip"]].reshape(n, 3, 3)
+        base_yaw = _yaw(self._qpos[:, self._base_q + 3:self._base_q + 7])
+        ee_yaw = _wrap(np.arctan2(grip_rot[:, 1, 0], grip_rot[:, 0, 0]) - base_yaw)
+        critic = np.concatenate([
+            st.history.reshape(n, -1), true_wrench, self._base_twist(), ee_pos, ee_vel, ee_acc,
+            pl_pos, pl_vel, pl_acc, ee_yaw[:, None], st.mass_kg[:, None],
+            self.payload_height_in_base()[:, None]], axis=1)
+        obs = {"policy": st.noisy_history.reshape(n, -1), "wrench": noisy_wrench,
+               "critic": critic}
+        return {k: np.nan_to_num(v).astype(np.float32) for k, v in obs.items()}
+
+    def critic_slices(self) -> dict[str, slice]:
+        """Named column ranges of the ``critic`` observation."""
+        o = self.config.history * FRAME_DIM
+        names = [("o_trans", o), ("wrench", 3), ("base_twist", 3), ("ee_pos", 3),
+                 ("ee_vel", 3), ("ee_acc", 3), ("payload_pos", 3), ("payload_vel", 3),
+                 ("payload_acc", 3), ("ee_yaw", 1), ("payload_mass", 1), ("payload_height", 1)]
+        out, start = {}, 0
+        for name, width in names:
+            out[name] = slice(start, start + width)
+            start += width
+        return out
+
+
+# ---------------------------------------------------------------------- helpers
+def _yaw(quat_wxyz: np.ndarray) -> np.ndarray:
+    w, x, y, z = quat_wxyz.T
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % (2 * np.pi) - np.pi
+
+
+def _world_to_heading(vec: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.stack([c * vec[:, 0] + s * vec[:, 1], -s * vec[:, 0] + c * vec[:, 1], vec[:, 2]],
+                    axis=1)
+
+
+def _push(history: np.ndarray, frame: np.ndarray) -> None:
+    history[:, :-1] = history[:, 1:]
+    history[:, -1] = frame
+
+
+def _rotated_qpos(init_qpos: np.ndarray, yaw: np.ndarray, free_adrs) -> np.ndarray:
+    """(n, nq) copies of ``init_qpos`` with every free body rotated by ``yaw`` about world z."""
+    qpos = np.tile(init_qpos, (yaw.size, 1))
+    c, s = np.cos(yaw), np.sin(yaw)
+    turn = np.stack([np.cos(yaw / 2), np.zeros_like(yaw), np.zeros_like(yaw), np.sin(yaw / 2)], 1)
+    for adr in free_adrs:
+        x, y = init_qpos[adr], init_qpos[adr + 1]
+        qpos[:, adr], qpos[:, adr + 1] = c * x - s * y, s * x + c * y
+        out = np.empty((yaw.size, 4))
+        mujoco_quat_mul_batch(out, turn, np.broadcast_to(init_qpos[adr + 3:adr + 7], (yaw.size, 4)))
+        qpos[:, adr + 3:adr + 7] = out
+    return qpos
+
+
+def mujoco_quat_mul_batch(out: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+    """Hamilton product of (n, 4) wxyz quaternions, written into ``out``."""
+    aw, ax, ay, az = a.T
+    bw, bx, by, bz = b.T
+    out[:, 0] = aw * bw - ax * bx - ay * by - az * bz
+    out[:, 1] = aw * bx + ax * bw + ay * bz - az * by
+    out[:, 2] = aw * by - ax * bz + ay * bw + az * bx
+    out[:, 3] = aw * bz + ax * by - ay * bx + az * bw
+
+
+def _tile_plan(plan: WrenchPlan, n: int) -> WrenchPlan:
+    return WrenchPlan(plan.profile, np.repeat(plan.duration_s, n), np.repeat(plan.knots_t, n, 0),
+                      np.repeat(plan.targets, n, 0), np.repeat(plan.ramp_s, n),
+                      plan.ramp_fraction)
+
+
+def _assign_plan(plan: WrenchPlan, ids: np.ndarray, new: WrenchPlan) -> None:
+    plan.duration_s[ids] = new.duration_s
+    plan.knots_t[ids] = new.knots_t
+    plan.targets[ids] = new.targets
+    plan.ramp_s[ids] = new.ramp_s
+

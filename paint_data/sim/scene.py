@@ -1,0 +1,298 @@
+"""The cooperative-transport scene, built with ``mujoco.MjSpec``: 1-4 Spots, a payload, terrain.
+
+Each robot is the judo-rai ``spot_primitive`` model (mesh geoms stripped, collision geoms made
+visible) attached under the prefix ``r{k}/``. The payload is a free box; robot ``k`` grasps it
+rigidly with a site weld between its gripper site ``r{k}/grip`` and the payload site
+``payload/grasp{k}``. The partner acts at the site ``payload/partner`` (the payload end opposite
+robot 0). Robot base poses follow from the grasp points: at the default arm pose each gripper
+site coincides with its grasp site, so every episode starts without constraint violation.
+
+Collision filtering: robots collide with the ground and each other (contype 1, conaffinity 1);
+the payload collides only with the ground (contype 2, conaffinity 0; ground conaffinity 3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import mujoco
+import numpy as np
+
+from paint_data.assets import Assets, ensure_assets
+from paint_data.errors import ConfigError
+from paint_data.sim import spot_constants as spot
+from paint_data.sim.terrain import Terrain, TerrainConfig, make_terrain
+
+__all__ = [
+    "PAYLOAD_PRESETS",
+    "PayloadConfig",
+    "RobotMount",
+    "Scene",
+    "build_scene",
+    "robot_spec",
+]
+
+PAYLOAD_PRESETS = {"short": 0.8, "long": 1.6}  # box length (m)
+MIN_PAYLOAD_MASS_KG = 0.3  # lighter boxes are simulated at this mass (numerical stability)
+GRIP_SITE_POS = (0.19, 0.0, -0.02)  # m, between the jaws, in the arm_link_wr1 frame
+MAX_ROBOTS = 4
+
+
+@dataclass
+class PayloadConfig:
+    """The carried box.
+
+    Attributes:
+        preset: ``short`` (0.8 m) or ``long`` (1.6 m); sets ``length_m`` unless it is given.
+        length_m: box length along its x axis (m); None takes the preset's.
+        width_m: box width (m).
+        thickness_m: box thickness (m).
+        mass_kg: box mass (kg); values below 0.3 kg are simulated as 0.3 kg.
+    """
+
+    preset: str = "short"
+    length_m: float | None = None
+    width_m: float = 0.35
+    thickness_m: float = 0.06
+    mass_kg: float = 4.0
+
+    def __post_init__(self) -> None:
+        if self.preset not in PAYLOAD_PRESETS:
+            raise ConfigError(
+                f"unknown payload preset {self.preset!r}; choose one of {', '.join(PAYLOAD_PRESETS)}"
+            )
+        if self.length_m is None:
+            self.length_m = PAYLOAD_PRESETS[self.preset]
+        for name in ("length_m", "width_m", "thickness_m"):
+            if getattr(self, name) <= 0:
+                raise ConfigError(f"payload {name} must be > 0, got {getattr(self, name)}")
+        if self.mass_kg < 0:
+            raise ConfigError(f"payload mass must be >= 0 kg, got {self.mass_kg}")
+
+    @property
+    def sim_mass_kg(self) -> float:
+        return max(self.mass_kg, MIN_PAYLOAD_MASS_KG)
+
+
+@dataclass
+class RobotMount:
+    """Where a robot holds the payload.
+
+    Attributes:
+        grasp_xy: grasp point on the payload's top centre plane, payload frame (m).
+        yaw: robot heading relative to the payload's x axis (rad); 0 faces along +x.
+    """
+
+    grasp_xy: tuple[float, float]
+    yaw: float = 0.0
+
+
+def _single_robot_mount(payload: PayloadConfig) -> list[RobotMount]:
+    return [RobotMount(grasp_xy=(-0.5 * payload.length_m, 0.0), yaw=0.0)]
+
+
+def robot_spec(assets: Assets) -> mujoco.MjSpec:
+    """The judo-rai Spot with mesh geoms, meshes, file textures, ground and sensors removed."""
+    spec = mujoco.MjSpec.from_file(str(assets.robot_xml))
+    for geom in list(spec.geoms):
+        if geom.type == mujoco.mjtGeom.mjGEOM_MESH or geom.name == "ground":
+            spec.delete(geom)
+    for element in list(spec.meshes) + list(spec.sensors) + list(spec.lights):
+        spec.delete(element)
+    for texture in list(spec.textures):
+        if texture.file:
+            spec.delete(texture)
+    for material in list(spec.materials):
+        if material.name == "bdai":
+            spec.delete(material)
+    for site in list(spec.sites):
+        if site.name == "site_object":
+            spec.delete(site)
+    for geom in spec.geoms:  # collision geoms visible (group 3 is hidden by default)
+        geom.group = 1
+        geom.rgba = [0.95, 0.75, 0.1, 1.0] if "arm" in geom.name else [0.25, 0.25, 0.28, 1.0]
+        geom.material = ""
+    spec.body(spot.GRIPPER_BODY).add_site(name="grip", pos=GRIP_SITE_POS, size=[0.015] * 3)
+    return spec
+
+
+def _default_pose_grip_offset(spec: mujoco.MjSpec) -> np.ndarray:
+    """Gripper-site position in the base frame at the standing pose with the arm unstowed (m)."""
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    data.qpos[2] = spot.STANDING_HEIGHT
+    for name, value in zip(spot.LEG_JOINTS + spot.ARM_JOINTS,
+                           np.concatenate([spot.STANDING_LEGS, spot.ARM_DEFAULT])):
+        data.qpos[model.joint(name).qposadr[0]] = value
+    mujoco.mj_kinematics(model, data)
+    base = data.body(spot.BASE_BODY)
+    return base.xmat.reshape(3, 3).T @ (data.site("grip").xpos - base.xpos)
+
+
+@dataclass
+class Scene:
+    """A compiled scene and what the environment needs to know about it.
+
+    Attributes:
+        model: the compiled MuJoCo model.
+        spec: the MjSpec it was compiled from (for edits and XML export).
+        terrain: the ground's elevation grid.
+        payload: the payload configuration it was built with.
+        mounts: one per robot.
+        init_qpos: (nq,) the initial state: robots standing, arms unstowed, payload in grasp.
+        grip_offset_base: (3,) gripper-site position in the base frame at the default pose (m).
+    """
+
+    model: mujoco.MjModel
+    spec: mujoco.MjSpec = field(repr=False)
+    terrain: Terrain = field(repr=False)
+    payload: PayloadConfig
+    mounts: list[RobotMount]
+    init_qpos: np.ndarray = field(repr=False)
+    grip_offset_base: np.ndarray = field(repr=False)
+
+    @property
+    def n_robots(self) -> int:
+        return len(self.mounts)
+
+    def robot_name(self, k: int, name: str) -> str:
+        return f"r{k}/{name}"
+
+    def qpos_indices(self, k: int, joints: Sequence[str]) -> np.ndarray:
+        return np.array([self.model.joint(self.robot_name(k, j)).qposadr[0] for j in joints])
+
+    def dof_indices(self, k: int, joints: Sequence[str]) -> np.ndarray:
+        return np.array([self.model.joint(self.robot_name(k, j)).dofadr[0] for j in joints])
+
+    def actuator_indices(self, k: int, joints: Sequence[str]) -> np.ndarray:
+        """Actuator ids driving ``joints`` of robot ``k``, in the order given."""
+        by_joint = {self.model.actuator_trnid[a, 0]: a for a in range(self.model.nu)}
+        return np.array([by_joint[self.model.joint(self.robot_name(k, j)).id] for j in joints])
+
+
+def _add_terrain(spec: mujoco.MjSpec, terrain: Terrain) -> None:
+    texture = spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                               builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+                               rgb1=[0.2, 0.3, 0.4], rgb2=[0.1, 0.2, 0.3], width=300, height=300)
+    spec.add_material(name="grid", textures=["", texture.name] + [""] * 8,
+                      texrepeat=[10, 10], texuniform=True)
+    common = dict(name="ground", contype=1, conaffinity=3, friction=[0.7, 0.005, 0.0001],
+                  priority=5, material="grid")
+    if terrain.is_flat:
+        spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], **common)
+        return
+    low, high = float(terrain.heights.min()), float(terrain.heights.max())
+    span = max(high - low, 1e-4)
+    half = terrain.config.half_extent_m
+    spec.add_hfield(name="terrain", nrow=terrain.n, ncol=terrain.n,
+                    size=[half, half, span, 0.1],
+                    userdata=((terrain.heights - low) / span).ravel().tolist())
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="terrain",
+                            pos=[0, 0, low], **common)
+
+
+def _add_payload(spec: mujoco.MjSpec, payload: PayloadConfig, mounts: list[RobotMount],
+                 pos: np.ndarray) -> None:
+    length, width, thick = payload.length_m, payload.width_m, payload.thickness_m
+    mass = payload.sim_mass_kg
+    body = spec.worldbody.add_body(name="payload", pos=pos.tolist())
+    body.add_freejoint(name="payload")
+    body.explicitinertial = True
+    body.mass = mass
+    body.ipos = [0, 0, -0.5 * thick]
+    body.inertia = (mass / 12.0 * np.array([width**2 + thick**2, length**2 + thick**2,
+                                            length**2 + width**2])).tolist()
+    # The body frame sits on the top face, so the grasp and partner sites are at z = 0.
+    body.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, -0.5 * thick],
+                  size=[0.5 * length, 0.5 * width, 0.5 * thick], contype=2, conaffinity=0,
+                  rgba=[0.55, 0.35, 0.2, 1.0], mass=0)
+    body.add_site(name="payload/com", pos=[0, 0, -0.5 * thick], size=[0.01] * 3)
+    body.add_site(name="payload/partner", pos=[0.5 * length, 0, 0], size=[0.03] * 3,
+                  rgba=[0.2, 0.6, 1.0, 1.0])
+    for k, mount in enumerate(mounts):
+        body.add_site(name=f"payload/grasp{k}", pos=[mount.grasp_xy[0], mount.grasp_xy[1], 0],
+                      quat=[np.cos(mount.yaw / 2), 0, 0, np.sin(mount.yaw / 2)],
+                      size=[0.02] * 3, rgba=[1.0, 0.2, 0.2, 1.0])
+    spec.add_sensor(name="payload/linvel", type=mujoco.mjtSensor.mjSENS_FRAMELINVEL,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname="payload/com")
+    spec.add_sensor(name="payload/angvel", type=mujoco.mjtSensor.mjSENS_FRAMEANGVEL,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname="payload/com")
+    spec.add_sensor(name="payload/partner_linvel", type=mujoco.mjtSensor.mjSENS_FRAMELINVEL,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname="payload/partner")
+    # An acceleration-stage sensor makes mj_rnePostConstraint fill cfrc_ext (grasp wrench).
+    spec.add_sensor(name="payload/linacc", type=mujoco.mjtSensor.mjSENS_FRAMELINACC,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname="payload/com")
+
+
+def build_scene(
+    payload: PayloadConfig | None = None,
+    terrain: TerrainConfig | None = None,
+    mounts: Sequence[RobotMount] | None = None,
+    assets: Assets | None = None,
+    payload_yaw: float = 0.0,
+) -> Scene:
+    """Build and compile the transport scene.
+
+    Args:
+        payload: the box; defaults to the ``short`` preset at 4 kg.
+        terrain: the ground; defaults to ``flat``.
+        mounts: one per robot (1-4); defaults to one robot holding the -x end, facing +x.
+        assets: the verified judo-rai files; fetched on first use when None.
+        payload_yaw: initial payload heading in the world (rad).
+    """
+    payload = payload or PayloadConfig()
+    terrain_grid = make_terrain(terrain or TerrainConfig())
+    mounts = list(mounts) if mounts is not None else _single_robot_mount(payload)
+    if not 1 <= len(mounts) <= MAX_ROBOTS:
+        raise ConfigError(f"a scene holds 1 to {MAX_ROBOTS} robots, got {len(mounts)}")
+    assets = assets or ensure_assets()
+
+    template = robot_spec(assets)
+    grip_offset = _default_pose_grip_offset(template)
+
+    spec = mujoco.MjSpec()
+    spec.modelname = "paint_transport"
+    spec.option.timestep = spot.PHYSICS_DT
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    spec.option.density = 1.0  # as in the robot file (no fluid shapes, so no drag)
+    spec.visual.global_.offwidth = 1280
+    spec.visual.global_.offheight = 720
+    spec.worldbody.add_light(pos=[0, 0, 6], dir=[0, 0, -1],
+                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+                             diffuse=[0.7, 0.7, 0.7], castshadow=0)
+    _add_terrain(spec, terrain_grid)
+
+    payload_height = spot.STANDING_HEIGHT + grip_offset[2]
+    payload_pos = np.array([0.0, 0.0, payload_height])
+    c, s = np.cos(payload_yaw), np.sin(payload_yaw)
+    rot_payload = np.array([[c, -s], [s, c]])
+    _add_payload(spec, payload, mounts, payload_pos)
+    spec.body("payload").quat = [np.cos(payload_yaw / 2), 0, 0, np.sin(payload_yaw / 2)]
+
+    base_poses = []
+    for k, mount in enumerate(mounts):
+        yaw = payload_yaw + mount.yaw
+        cy, sy = np.cos(yaw), np.sin(yaw)
+        grasp_world = payload_pos[:2] + rot_payload @ np.asarray(mount.grasp_xy)
+        base_xy = grasp_world - np.array([[cy, -sy], [sy, cy]]) @ grip_offset[:2]
+        base_poses.append((base_xy, yaw))
+        frame = spec.worldbody.add_frame(pos=[base_xy[0], base_xy[1], 0.0])
+        spec.attach(robot_spec(assets) if k else template, prefix=f"r{k}/", frame=frame)
+        spec.body(f"r{k}/{spot.BASE_BODY}").pos = [0, 0, spot.STANDING_HEIGHT]
+        spec.body(f"r{k}/{spot.BASE_BODY}").quat = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+        spec.add_equality(name=f"grasp{k}", type=mujoco.mjtEq.mjEQ_WELD,
+                          objtype=mujoco.mjtObj.mjOBJ_SITE, name1=f"r{k}/grip",
+                          name2=f"payload/grasp{k}", solref=[0.02, 1.0])
+        spec.add_sensor(name=f"r{k}/grip_linvel", type=mujoco.mjtSensor.mjSENS_FRAMELINVEL,
+                        objtype=mujoco.mjtObj.mjOBJ_SITE, objname=f"r{k}/grip")
+
+    model = spec.compile()
+    init_qpos = model.qpos0.copy()
+    for k in range(len(mounts)):
+        for name, value in zip(spot.LEG_JOINTS + spot.ARM_JOINTS,
+                               np.concatenate([spot.STANDING_LEGS, spot.ARM_DEFAULT])):
+            init_qpos[model.joint(f"r{k}/{name}").qposadr[0]] = value
+    return Scene(model=model, spec=spec, terrain=terrain_grid, payload=payload, mounts=mounts,
+                 init_qpos=init_qpos, grip_offset_base=grip_offset)
