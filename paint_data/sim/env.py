@@ -5,8 +5,8 @@ the LL locomotion policy runs batched inside. Control is 50 Hz: each :meth:`Tran
 applies the HL action, runs the LL once and advances physics by 2 x 10 ms.
 
 Action (n, 9), normalised to [-1, 1] and clipped there:
-    [0:3] base command = a * (vx_max, vy_max, wz_max) of the LL envelope (m/s, m/s, rad/s),
-          heading frame, then clipped into the envelope (:class:`CommandEnvelope`);
+    [0:3] base command = a * the LL envelope's per-axis maxima (m/s, m/s, rad/s), heading
+          frame, then clipped into the envelope (:class:`CommandEnvelope`);
     [3:9] arm joint targets = default arm pose + a * ``arm_scale_rad``, clipped to joint ranges.
 
 Observation groups (dict of float32 arrays):
@@ -90,7 +90,8 @@ class EnvConfig:
         partner: the partner's vertical support.
         rewards: reward weights and constants.
         noise: observation noise.
-        envelope: LL command limits, as vx_max, vy_max, wz_max (m/s, m/s, rad/s).
+        envelope: LL command limits (vx forward, vx backward, vy, wz in m/s and rad/s, and the
+            combined demand), see :class:`CommandEnvelope`.
         arm_scale_rad: arm action scale around the default pose (rad per unit action).
         initial_yaw_range_rad: the initial heading is drawn from U[-range, range] (rad).
         fall_height_m: base lower than this above the ground ends the episode (m).
@@ -112,7 +113,7 @@ class EnvConfig:
     partner: PartnerConfig = field(default_factory=PartnerConfig)
     rewards: RewardConfig = field(default_factory=RewardConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
-    envelope: tuple[float, float, float] = (1.0, 0.7, 1.0)
+    envelope: tuple[float, float, float, float, float] = (1.0, 1.0, 1.0, 1.0, 2.0)
     arm_scale_rad: float = 0.5
     initial_yaw_range_rad: float = np.pi
     fall_height_m: float = 0.25
@@ -176,7 +177,7 @@ class TransportEnv:
         self.n = n = config.num_envs
         self.dt = spot.CONTROL_DT
         self.envelope = CommandEnvelope(*config.envelope)
-        self.base_scale = np.array(config.envelope)
+        self.base_scale = self.envelope.scale
         self.locomotion = Locomotion(assets.locomotion_onnx, n)
 
         self.batch = mj_batch.Batch(model, nsim=n, nthread=config.nthread)
@@ -333,7 +334,8 @@ class TransportEnv:
         self._xfrc[:, self._payload_body] = partner_xfrc(
             cfg.partner, wrench, yaw, handle,
             self._sensordata[:, self._sensor["payload/partner_linvel"]][:, 2],
-            ground + st.target_z, self._xipos[:, self._payload_body], st.mass_kg)
+            ground + st.target_z, self._xipos[:, self._payload_body], st.mass_kg,
+            self._site_xpos[:, self._site["r0/grip"]])
 
         obs_ll = self.locomotion.observe(
             qpos[:, self._joint_q], qvel[:, self._joint_qd], base_quat,

@@ -39,30 +39,38 @@ def quat_rotate_inverse(quat_wxyz: np.ndarray, vec: np.ndarray) -> np.ndarray:
 class CommandEnvelope:
     """Base commands the LL follows without falling, measured with 0/5/10 kg payloads.
 
-    Commands are clipped per axis to ``|vx| <= vx_max``, ``|vy| <= vy_max``,
-    ``|wz| <= wz_max`` and then scaled down so the combined demand
-    ``(|v| / v_max)^2 + (wz / wz_max)^2 <= 1`` (a combined speed-and-turn limit), where
-    ``v_max = max(vx_max, vy_max)``. Figures behind the defaults: README "Command envelope"
-    (``paint-data envelope``).
+    A command (vx, vy, wz) is first clipped per axis to ``-vx_backward_max <= vx <=
+    vx_forward_max``, ``|vy| <= vy_max``, ``|wz| <= wz_max``, then scaled down along its own
+    direction until the combined demand ``(vx/vx_lim)^2 + (vy/vy_max)^2 + (wz/wz_max)^2 <=
+    combined`` holds (vx_lim is the forward or backward limit by the sign of vx). The defaults
+    come from ``paint-data envelope`` (README, "Command envelope").
     """
 
-    def __init__(self, vx_max: float = 1.0, vy_max: float = 0.7, wz_max: float = 1.0,
-                 combined: float = 1.0):
-        self.vx_max, self.vy_max, self.wz_max, self.combined = vx_max, vy_max, wz_max, combined
+    def __init__(self, vx_forward_max: float = 1.0, vx_backward_max: float = 0.5,
+                 vy_max: float = 0.5, wz_max: float = 1.0, combined: float = 1.0):
+        self.vx_forward_max, self.vx_backward_max = vx_forward_max, vx_backward_max
+        self.vy_max, self.wz_max, self.combined = vy_max, wz_max, combined
+
+    @property
+    def scale(self) -> np.ndarray:
+        """(3,) the largest magnitude per axis: the HL action's scale."""
+        return np.array([max(self.vx_forward_max, self.vx_backward_max), self.vy_max,
+                         self.wz_max])
 
     def clip(self, command: np.ndarray) -> np.ndarray:
         """Clip (..., 3) commands (vx, vy, wz) into the envelope; returns a new array."""
-        limits = np.array([self.vx_max, self.vy_max, self.wz_max])
-        clipped = np.clip(command, -limits, limits)
-        v_max = max(self.vx_max, self.vy_max)
-        demand = (np.linalg.norm(clipped[..., :2], axis=-1) / v_max) ** 2 + (
-            clipped[..., 2] / self.wz_max) ** 2
+        low = np.array([-self.vx_backward_max, -self.vy_max, -self.wz_max])
+        high = np.array([self.vx_forward_max, self.vy_max, self.wz_max])
+        clipped = np.clip(command, low, high)
+        vx_lim = np.where(clipped[..., 0] >= 0, self.vx_forward_max, self.vx_backward_max)
+        demand = ((clipped[..., 0] / vx_lim) ** 2 + (clipped[..., 1] / self.vy_max) ** 2
+                  + (clipped[..., 2] / self.wz_max) ** 2)
         scale = np.sqrt(np.minimum(1.0, self.combined / np.maximum(demand, 1e-12)))
         return clipped * scale[..., None]
 
     def as_dict(self) -> dict[str, float]:
-        return {"vx_max": self.vx_max, "vy_max": self.vy_max, "wz_max": self.wz_max,
-                "combined": self.combined}
+        return {"vx_forward_max": self.vx_forward_max, "vx_backward_max": self.vx_backward_max,
+                "vy_max": self.vy_max, "wz_max": self.wz_max, "combined": self.combined}
 
 
 class Locomotion:

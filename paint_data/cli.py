@@ -1,0 +1,218 @@
+"""``paint-data``: the command line, a thin layer over the library.
+
+Every error a user can cause prints one line (``error: ...``) and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+from typer._click import exceptions as click_exceptions  # typer vendors click
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from paint_data.errors import ConfigError, PaintDataError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="PAINT cooperative-transport data pipeline: simulate, collect, train, "
+                       "evaluate.")
+bench_app = typer.Typer(no_args_is_help=True, help="Throughput benchmarks (ratios, one run).")
+app.add_typer(bench_app, name="bench")
+console = Console(stderr=True)
+
+# Scene options: the same names on every command that builds an environment.
+Terrain = Annotated[str, typer.Option(help="Ground: flat, rough or steps.")]
+Payload = Annotated[str, typer.Option(help="Payload preset: short (0.8 m) or long (1.6 m).")]
+Mass = Annotated[float | None, typer.Option(help="Fixed payload mass (kg).")]
+MassRange = Annotated[str | None, typer.Option(
+    "--mass-range", help="Payload mass drawn per episode from LO,HI (kg); default 0,10.")]
+Profile = Annotated[str, typer.Option(
+    help="Partner intent: ramp-hold-ramp, sequential-steps or random-steps.")]
+EpisodeSeconds = Annotated[float, typer.Option(help="Episode length T (s).")]
+History = Annotated[int, typer.Option(help="H, frames of arm proprioception in o_trans.")]
+Seed = Annotated[int, typer.Option(help="Seed; the same seed repeats a run exactly.")]
+ConfigFile = Annotated[Path | None, typer.Option(
+    "--config", help="YAML file of EnvConfig fields; command-line options override it.")]
+Json = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
+
+
+def _parse_range(text: str) -> tuple[float, float]:
+    try:
+        low, high = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ConfigError(f"--mass-range must be LO,HI in kg, got {text!r}") from None
+    return low, high
+
+
+def env_config(*, terrain: str, payload: str, mass: float | None, mass_range: str | None,
+               profile: str, episode_seconds: float, history: int, seed: int,
+               num_envs: int, config_file: Path | None = None, **extra):
+    """Build an EnvConfig from a YAML file (optional) and the shared command-line options."""
+    from paint_data.config import from_dict, load_config
+    from paint_data.sim.env import EnvConfig
+    from paint_data.sim.profiles import ProfileConfig
+    from paint_data.sim.scene import PayloadConfig
+    from paint_data.sim.terrain import TerrainConfig
+
+    base = load_config(EnvConfig, config_file) if config_file else EnvConfig()
+    if mass is not None and mass_range is not None:
+        raise ConfigError("give either --mass or --mass-range, not both")
+    overrides = dict(
+        num_envs=num_envs, history=history, episode_seconds=episode_seconds, seed=seed,
+        terrain=TerrainConfig(**{**vars(base.terrain), "kind": terrain}),
+        payload=PayloadConfig(preset=payload, mass_kg=mass if mass is not None else 4.0),
+        profile=ProfileConfig(**{**vars(base.profile), "name": profile}),
+        mass_range_kg=None if mass is not None else (
+            _parse_range(mass_range) if mass_range else base.mass_range_kg),
+        **extra)
+    merged = {**{k: v for k, v in vars(base).items()}, **overrides}
+    return from_dict(EnvConfig, merged)
+
+
+def _progress() -> Progress:
+    return Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                    TextColumn("{task.completed}/{task.total} steps"), TimeRemainingColumn(),
+                    console=console, transient=True)
+
+
+@app.command()
+def assets(check: Annotated[bool, typer.Option(
+        "--check", help="Only verify the cache; never download.")] = False) -> None:
+    """Fetch and verify the judo-rai robot model and locomotion policy (cached)."""
+    from paint_data.assets import check_assets, ensure_assets
+
+    found = check_assets() if check else ensure_assets(quiet=False)
+    console.print(f"assets ok in {found.root} (judo-rai 0.1.0, MIT; sha256 verified)")
+
+
+@app.command()
+def demo(
+    policy: Annotated[str, typer.Option(help="zero, admittance or damped-arm.")] = "admittance",
+    episodes: Annotated[int, typer.Option(help="Episodes, simulated side by side.")] = 4,
+    terrain: Terrain = "flat",
+    payload: Payload = "short",
+    mass: Mass = None,
+    mass_range: MassRange = None,
+    profile: Profile = "ramp-hold-ramp",
+    episode_seconds: EpisodeSeconds = 10.0,
+    history: History = 8,
+    seed: Seed = 0,
+    out: Annotated[Path, typer.Option(help="Output folder for episode.png, metrics.json.")] =
+        Path("runs/demo"),
+    config: ConfigFile = None,
+    json_out: Json = False,
+) -> None:
+    """Simulate short transport episodes; print their metrics and plot the first one."""
+    from paint_data.eval.demo import run_demo
+
+    if episodes < 1:
+        raise ConfigError(f"--episodes must be >= 1, got {episodes}")
+    cfg = env_config(terrain=terrain, payload=payload, mass=mass, mass_range=mass_range,
+                     profile=profile, episode_seconds=episode_seconds, history=history,
+                     seed=seed, num_envs=episodes, config_file=config)
+    with _progress() as bar:
+        task = bar.add_task(f"{policy}: {episodes} episodes", total=cfg.max_steps)
+        result = run_demo(cfg, policy, out, progress=lambda k, n: bar.update(task, completed=k))
+    if json_out:
+        print(json.dumps({"policy": policy, **result["metrics"]}))
+        return
+    table = Table(title=f"{policy}, {episodes} episodes of {episode_seconds:g} s "
+                        f"({terrain}, {payload}, {profile})")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    units = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
+             "ee_torque": "N·m", "intent_alignment": "", "fall_rate": "",
+             "payload_tilt_deg": "deg"}
+    for name, value in result["metrics"].items():
+        table.add_row(name, f"{value:.3f} {units[name]}")
+    Console().print(table)
+    outcomes = ", ".join(f"{e['mass_kg']:.1f} kg: {e['termination']}" for e in result["episodes"])
+    Console().print(f"episodes: {outcomes}")
+    Console().print(f"figure: {result['figure']}   metrics: {out / 'metrics.json'}")
+
+
+@app.command()
+def envelope(
+    masses: Annotated[str, typer.Option(help="Payload masses (kg), comma separated.")] =
+        "0,5,10",
+    seconds: Annotated[float, typer.Option(help="Seconds each command is held.")] = 8.0,
+    terrain: Terrain = "flat",
+    out: Annotated[Path | None, typer.Option(help="Write every row as JSON here.")] = None,
+    json_out: Json = False,
+) -> None:
+    """Measure which constant base commands the LL follows without falling."""
+    from paint_data.sim.envelope import measure_envelope
+    from paint_data.sim.terrain import TerrainConfig
+
+    try:
+        mass_list = [float(m) for m in masses.split(",")]
+    except ValueError:
+        raise ConfigError(f"--masses must be numbers separated by commas, got {masses!r}") from None
+    if any(m < 0 for m in mass_list):
+        raise ConfigError(f"payload masses must be >= 0 kg, got {masses!r}")
+    console.print(f"running {len(mass_list)} x 220 commands for {seconds:g} s ...")
+    rows = measure_envelope(mass_list, seconds=seconds, terrain=TerrainConfig(kind=terrain))
+    if out:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(rows, indent=1))
+    summary = {}
+    for mass in mass_list:
+        mine = [r for r in rows if r["mass_kg"] == mass]
+        falls = [r for r in mine if r["fell"]]
+        summary[str(mass)] = {"commands": len(mine), "falls": len(falls),
+                              "falling_commands": [[r["vx"], r["vy"], r["wz"]] for r in falls]}
+    if json_out:
+        print(json.dumps(summary))
+        return
+    for mass, entry in summary.items():
+        Console().print(f"{mass} kg: {entry['falls']}/{entry['commands']} commands fall: "
+                        f"{entry['falling_commands']}")
+
+
+@bench_app.command("env")
+def bench_env_command(
+    seconds: Annotated[float, typer.Option(help="Seconds of timing per measurement.")] = 3.0,
+    envs: Annotated[str, typer.Option(help="Batch sizes N, comma separated.")] = "1,64",
+    json_out: Json = False,
+) -> None:
+    """Env control steps/s (physics + LL + admittance) vs bare mj_step, on one core."""
+    from paint_data.bench import bench_env
+
+    try:
+        sizes = tuple(int(n) for n in envs.split(","))
+    except ValueError:
+        raise ConfigError(f"--envs must be integers separated by commas, got {envs!r}") from None
+    if min(sizes) < 1:
+        raise ConfigError(f"--envs must be >= 1, got {envs!r}")
+    result = bench_env(sizes, seconds)
+    if json_out:
+        print(json.dumps(result))
+        return
+    for n, entry in result["per_n"].items():
+        Console().print(f"N={n}: {entry['env_steps_per_s']:.0f} env steps/s, "
+                        f"ratio {entry['ratio']:.2f} to bare physics")
+    Console().print(f"bare physics: {result['physics_steps_per_s']:.0f} control steps/s "
+                    f"({result['mj_step_per_s']:.0f} mj_step/s)")
+
+
+def main() -> None:
+    """Console entry point: run the app, turning user errors into one line and exit 2."""
+    try:
+        app(standalone_mode=False)
+    except PaintDataError as error:
+        console.print(f"[red]error:[/red] {error}", highlight=False, soft_wrap=True)
+        sys.exit(2)
+    except click_exceptions.UsageError as error:
+        console.print(f"[red]error:[/red] {error.format_message()}", highlight=False,
+                      soft_wrap=True)
+        sys.exit(2)
+    except click_exceptions.Abort:
+        console.print("aborted")
+        sys.exit(130)
+    except click_exceptions.Exit as done:
+        sys.exit(done.exit_code)

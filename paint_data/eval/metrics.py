@@ -1,0 +1,74 @@
+"""The paper's Table II metrics (DESIGN.md §2) from recorded trajectories.
+
+All averages run over the steps an episode was alive; SI units throughout.
+
+    lin_tracking_error   mean ||F_xy / 40 - v_base,xy||                 (m/s)
+    ang_tracking_error   mean |tau_z / 10 - w_base|                      (rad/s)
+    ee_force             mean ||F_ee|| in the hold phase                 (N)
+    ee_torque            mean ||tau_ee|| in the hold phase               (N·m)
+    intent_alignment     mean cos(F_xy, v_ee,xy) where ||F_xy|| >= 5 N
+    fall_rate            share of episodes that fell, dropped the payload or went unstable
+    payload_tilt_deg     mean payload tilt from level                    (deg)
+
+The hold phase is every step whose intent wrench has been constant for at least
+``settle_s`` (for ``ramp-hold-ramp``: the plateau after its first second).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from paint_data.eval.rollout import Trajectory
+
+__all__ = ["episode_metrics", "hold_mask", "METRIC_NAMES"]
+
+METRIC_NAMES = ("lin_tracking_error", "ang_tracking_error", "ee_force", "ee_torque",
+                "intent_alignment", "fall_rate", "payload_tilt_deg")
+FAILURES = ("fall", "payload_drop", "unstable")
+
+
+def hold_mask(wrench: np.ndarray, dt: float, settle_s: float = 1.0) -> np.ndarray:
+    """(T, n) True where the (T, n, 3) wrench has been constant for ``settle_s`` seconds and
+    is not zero."""
+    changed = np.zeros(wrench.shape[:2], bool)
+    changed[1:] = np.any(np.abs(np.diff(wrench, axis=0)) > 1e-9, axis=2)
+    changed[0] = True
+    steps = np.arange(wrench.shape[0])[:, None]
+    last_change = np.maximum.accumulate(np.where(changed, steps, 0), axis=0)
+    steps_since = steps - last_change
+    nonzero = np.any(np.abs(wrench) > 1e-9, axis=2)
+    return (steps_since * dt >= settle_s) & nonzero
+
+
+def _masked_mean(values: np.ndarray, mask: np.ndarray) -> float:
+    return float(values[mask].mean()) if mask.any() else float("nan")
+
+
+def episode_metrics(traj: Trajectory, dt: float = 0.02, force_gain: float = 40.0,
+                    torque_gain: float = 10.0, min_force_n: float = 5.0,
+                    settle_s: float = 1.0, episodes: np.ndarray | None = None) -> dict:
+    """Table II metrics over the episodes ``episodes`` (indices; all when None)."""
+    select = np.arange(traj.alive.shape[1]) if episodes is None else np.asarray(episodes)
+    alive = traj.alive[:, select]
+    wrench = traj.wrench[:, select]
+    twist = traj.base_twist[:, select]
+    lin = np.linalg.norm(wrench[..., :2] / force_gain - twist[..., :2], axis=-1)
+    ang = np.abs(wrench[..., 2] / torque_gain - twist[..., 2])
+    hold = hold_mask(wrench, dt, settle_s) & alive
+    ee_force = np.linalg.norm(traj.ee_force[:, select], axis=-1)
+    ee_torque = np.linalg.norm(traj.ee_torque[:, select], axis=-1)
+    force_xy = wrench[..., :2]
+    v_ee = traj.ee_velocity[:, select, :2]
+    norms = np.linalg.norm(force_xy, axis=-1) * np.linalg.norm(v_ee, axis=-1)
+    cos = np.sum(force_xy * v_ee, axis=-1) / np.maximum(norms, 1e-9)
+    aligned = alive & (np.linalg.norm(force_xy, axis=-1) >= min_force_n)
+    failed = np.array([traj.reason[i] in FAILURES for i in select])
+    return {
+        "lin_tracking_error": _masked_mean(lin, alive),
+        "ang_tracking_error": _masked_mean(ang, alive),
+        "ee_force": _masked_mean(ee_force, hold),
+        "ee_torque": _masked_mean(ee_torque, hold),
+        "intent_alignment": _masked_mean(cos, aligned),
+        "fall_rate": float(failed.mean()) if failed.size else float("nan"),
+        "payload_tilt_deg": _masked_mean(traj.payload_tilt_deg[:, select], alive),
+    }
