@@ -10,11 +10,11 @@ import sys
 from pathlib import Path
 from typing import Annotated
 
-from typer._click import exceptions as click_exceptions  # typer vendors click
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
+from typer._click import exceptions as click_exceptions  # typer vendors click
 
 from paint_data.errors import ConfigError, PaintDataError
 

@@ -11,15 +11,13 @@ import dataclasses
 import types
 import typing
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 import yaml
 
 from paint_data.errors import ConfigError
 
 __all__ = ["from_dict", "load_config", "dump_config"]
-
-T = TypeVar("T")
 
 
 def _convert(value: Any, annotation: Any, where: str) -> Any:
@@ -71,21 +69,21 @@ def _convert(value: Any, annotation: Any, where: str) -> Any:
     return value
 
 
-def from_dict(cls: type[T], data: dict, where: str = "") -> T:
+def from_dict[T](cls: type[T], data: dict, where: str = "") -> T:
     """Build dataclass ``cls`` from ``data``; unknown keys and bad types raise ConfigError."""
     hints = typing.get_type_hints(cls)
     names = {f.name for f in dataclasses.fields(cls) if f.init}
     unknown = sorted(set(data) - names)
     if unknown:
         prefix = f"{where}." if where else ""
-        raise ConfigError(f"unknown config key {prefix}{unknown[0]!r}; valid keys: "
+        raise ConfigError(f"unknown config key {prefix + unknown[0]!r}; valid keys: "
                           f"{', '.join(sorted(names))}")
     kwargs = {key: _convert(value, hints[key], f"{where}.{key}" if where else key)
               for key, value in data.items()}
     return cls(**kwargs)
 
 
-def load_config(cls: type[T], path: str | Path) -> T:
+def load_config[T](cls: type[T], path: str | Path) -> T:
     """Read YAML file ``path`` into dataclass ``cls``."""
     path = Path(path)
     try:
@@ -97,7 +95,8 @@ def load_config(cls: type[T], path: str | Path) -> T:
         at = f" at line {mark.line + 1}" if mark else ""
         raise ConfigError(f"config file {path} is not valid YAML{at}") from None
     if not isinstance(data, dict):
-        raise ConfigError(f"config file {path} must hold a mapping of keys, got {type(data).__name__}")
+        raise ConfigError(
+            f"config file {path} must hold a mapping of keys, got {type(data).__name__}")
     return from_dict(cls, data)
 
 

@@ -8,7 +8,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from paint_data.eval.rollout import Trajectory  # noqa: E402
 
@@ -39,7 +38,8 @@ def plot_episode(traj: Trajectory, path: str | Path, episode: int = 0, title: st
     wrench, command, twist = pick(traj.wrench), pick(traj.base_command), pick(traj.base_twist)
     ax = axes[0, 1]
     for i, (name, color) in enumerate((("vx", "tab:red"), ("vy", "tab:green"))):
-        ax.plot(t, wrench[:, i] / force_gain, ":", color=color, label=f"{name} intent F/{force_gain:g}")
+        ax.plot(t, wrench[:, i] / force_gain, ":", color=color,
+                label=f"{name} intent F/{force_gain:g}")
         ax.plot(t, command[:, i], "--", color=color, alpha=0.7, label=f"{name} commanded")
         ax.plot(t, twist[:, i], color=color, label=f"{name} actual")
     ax.set(xlabel="time (s)", ylabel="m/s", title="linear velocity, heading frame")

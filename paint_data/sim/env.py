@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 from mujoco import batch as mj_batch
 
@@ -50,6 +51,8 @@ TERMINATION_REASONS = ("none", "fall", "payload_drop", "unstable", "timeout")
 FRAME_DIM = 18  # arm q, qd, previous arm command
 CRITIC_EXTRA_DIM = 3 + 3 + 9 + 9 + 3
 ROBOT_JOINTS = spot.LEG_JOINTS + spot.ARM_JOINTS  # 18 joints the reward penalties cover
+BAD_STATE_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
+                      int(mujoco.mjtWarning.mjWARN_BADQACC)]
 
 
 @dataclass
@@ -218,6 +221,7 @@ class TransportEnv:
         self._handle_height0 = sc.init_qpos[self._payload_q + 2]  # grasp plane height at start
         self.state: EnvState | None = None
         self.last_info: dict = {}
+        self._bad_counts = np.zeros(n, dtype=np.int64)
 
     # ------------------------------------------------------------------ actions
     def decode_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -348,6 +352,11 @@ class TransportEnv:
             self.batch.step(nstep=spot.N_SUBSTEPS)
         except mj_batch.SimulationError as error:
             unstable[error.ids] = True
+        # MuJoCo resets a simulation whose state blew up (NaN, Inf, huge values) and counts a
+        # warning: catch those silent resets too.
+        bad_counts = self.batch.warning[:, BAD_STATE_WARNINGS, 1].sum(axis=1)
+        unstable |= bad_counts > self._bad_counts
+        self._bad_counts = bad_counts.copy()
         unstable |= ~np.isfinite(qpos).all(axis=1) | ~np.isfinite(qvel).all(axis=1)
         unstable |= np.abs(qvel).max(axis=1) > 100.0
 

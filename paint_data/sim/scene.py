@@ -13,8 +13,8 @@ the payload collides only with the ground (contype 2, conaffinity 0; ground cona
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import mujoco
 import numpy as np
@@ -60,7 +60,8 @@ class PayloadConfig:
     def __post_init__(self) -> None:
         if self.preset not in PAYLOAD_PRESETS:
             raise ConfigError(
-                f"unknown payload preset {self.preset!r}; choose one of {', '.join(PAYLOAD_PRESETS)}"
+                f"unknown payload preset {self.preset!r}; "
+                f"choose one of {', '.join(PAYLOAD_PRESETS)}"
             )
         if self.length_m is None:
             self.length_m = PAYLOAD_PRESETS[self.preset]

@@ -47,7 +47,8 @@ class TerrainConfig:
 
     def __post_init__(self) -> None:
         if self.kind not in TERRAIN_KINDS:
-            raise ConfigError(f"unknown terrain {self.kind!r}; choose one of {', '.join(TERRAIN_KINDS)}")
+            raise ConfigError(
+                f"unknown terrain {self.kind!r}; choose one of {', '.join(TERRAIN_KINDS)}")
         for name in ("rough_amplitude_m", "step_height_m"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"terrain {name} must be >= 0, got {getattr(self, name)}")

@@ -1,0 +1,138 @@
+import numpy as np
+import pytest
+
+from paint_data.errors import ConfigError
+from paint_data.policies import POLICIES, make_policy
+from paint_data.sim import spot_constants as spot
+from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv
+from paint_data.sim.profiles import ProfileConfig
+from paint_data.sim.scene import PayloadConfig
+
+
+def _run(env, policy, steps, seed):
+    obs = env.reset(seed=seed)
+    trace = [obs["policy"].copy()]
+    for _ in range(steps):
+        obs, reward, *_ = env.step(policy.act(obs))
+        trace.append(np.concatenate([obs["policy"], obs["critic"], reward[:, None]], axis=1))
+    return trace
+
+
+@pytest.fixture(scope="module")
+def env():
+    return TransportEnv(EnvConfig(num_envs=4, history=3, episode_seconds=2.0))
+
+
+def test_observation_groups_have_the_documented_shapes(env):
+    obs = env.reset(seed=0)
+    assert obs["policy"].shape == (4, 3 * 18) and obs["policy"].dtype == np.float32
+    assert obs["wrench"].shape == (4, 3)
+    slices = env.critic_slices()
+    assert obs["critic"].shape == (4, max(s.stop for s in slices.values()))
+    # at reset the history is padded with the first frame: arm at the default pose
+    frames = obs["critic"][:, slices["o_trans"]].reshape(4, 3, 18)
+    np.testing.assert_allclose(frames[:, :, :6], np.broadcast_to(spot.ARM_DEFAULT, (4, 3, 6)),
+                               atol=1e-6)
+    np.testing.assert_allclose(frames[:, :, 12:], np.broadcast_to(spot.ARM_DEFAULT, (4, 3, 6)),
+                               atol=1e-6)
+
+
+def test_same_seed_repeats_exactly_and_other_seeds_differ(env):
+    policy = make_policy("admittance", env)
+    first = _run(env, policy, 40, seed=5)
+    second = _run(env, policy, 40, seed=5)
+    for a, b in zip(first, second):
+        np.testing.assert_array_equal(a, b)
+    other = _run(env, policy, 40, seed=6)
+    assert not np.array_equal(first[-1], other[-1])
+    assert not np.array_equal(first[0], other[0])  # noise and mass differ from the start
+
+
+def test_admittance_follows_a_30_newton_push_carrying_4_kg():
+    env = TransportEnv(EnvConfig(
+        num_envs=2, episode_seconds=10.0, auto_reset=False, mass_range_kg=None,
+        payload=PayloadConfig(mass_kg=4.0),
+        profile=ProfileConfig(zero_probability=0.0)))
+    policy = make_policy("admittance", env)
+    obs = env.reset(seed=0)
+    env.state.plan.targets[:] = 0.0
+    env.state.plan.targets[:, 0, 0] = 30.0  # constant forward push on the plateau
+    speeds = []
+    for step in range(int(8.0 / env.dt)):
+        obs, _, terminated, _, info = env.step(policy.act(obs))
+        assert not terminated.any()
+        if step * env.dt >= 3.0:
+            assert np.allclose(info["wrench"][:, 0], 30.0)
+            speeds.append(env._base_twist()[:, 0])
+    speed = np.mean(speeds, axis=0)
+    assert np.all(np.abs(speed - 0.75) <= 0.15 * 0.75), speed
+
+
+def test_a_fallen_robot_terminates_with_reason_fall_and_auto_resets():
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=2.0))
+    env.reset(seed=0)
+    env._qpos[0, env._base_q + 2] = 0.15  # base dropped near the ground
+    env.batch.forward()
+    _, reward, terminated, truncated, info = env.step(np.zeros((2, 9)))
+    assert terminated.tolist() == [True, False] and not truncated.any()
+    assert TERMINATION_REASONS[info["termination_reason"][0]] == "fall"
+    assert info["reward_terms"]["termination"][0] == pytest.approx(-50.0)
+    assert env.state.step[0] == 0 and env.state.step[1] == 1  # env 0 started over
+    assert env._qpos[0, env._base_q + 2] == pytest.approx(spot.STANDING_HEIGHT)
+
+
+def test_blow_up_is_caught_and_reported_as_unstable():
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=2.0, auto_reset=False))
+    env.reset(seed=0)
+    env._qvel[1, :] = np.nan
+    _, reward, terminated, _, info = env.step(np.zeros((2, 9)))
+    assert terminated.tolist() == [False, True]
+    assert TERMINATION_REASONS[info["termination_reason"][1]] == "unstable"
+    assert np.all(np.isfinite(reward))
+
+
+def test_payload_drop_terminates():
+    env = TransportEnv(EnvConfig(num_envs=1, episode_seconds=2.0, auto_reset=False))
+    env.reset(seed=0)
+    tilt = np.deg2rad(60)  # payload pitched far beyond the 45 degree limit
+    env._qpos[0, env._payload_q + 3:env._payload_q + 7] = [np.cos(tilt / 2), 0,
+                                                            np.sin(tilt / 2), 0]
+    env.batch.forward()
+    _, _, terminated, _, info = env.step(np.zeros((1, 9)))
+    assert TERMINATION_REASONS[info["termination_reason"][0]] in ("payload_drop", "unstable")
+    assert terminated[0]
+
+
+def test_episodes_time_out_at_episode_seconds():
+    env = TransportEnv(EnvConfig(num_envs=1, episode_seconds=0.2, auto_reset=False))
+    env.reset(seed=1)
+    for _ in range(10):
+        _, _, terminated, truncated, info = env.step(np.zeros((1, 9)))
+    assert truncated[0] and not terminated[0]
+    assert TERMINATION_REASONS[info["termination_reason"][0]] == "timeout"
+
+
+@pytest.mark.parametrize("name", sorted(POLICIES))
+def test_every_registered_policy_acts_in_range(env, name):
+    policy = make_policy(name, env)
+    obs = env.reset(seed=2)
+    for _ in range(5):
+        action = policy.act(obs)
+        assert action.shape == (4, 9) and np.all(np.abs(action) <= 1.0)
+        obs, *_ = env.step(action)
+
+
+def test_damped_arm_does_not_read_the_wrench(env):
+    policy = make_policy("damped-arm", env)
+    obs = env.reset(seed=3)
+    a = policy.act(obs)
+    policy.reset(np.arange(4))
+    obs["wrench"] = obs["wrench"] + 100.0
+    np.testing.assert_array_equal(policy.act(obs), a)
+
+
+def test_config_rejects_bad_history_and_mass_range():
+    with pytest.raises(ConfigError, match="history H must be >= 1, got 0"):
+        EnvConfig(history=0)
+    with pytest.raises(ConfigError, match="mass range"):
+        EnvConfig(mass_range_kg=(5.0, 1.0))

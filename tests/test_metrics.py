@@ -1,0 +1,54 @@
+import numpy as np
+
+from paint_data.eval.metrics import episode_metrics, hold_mask
+from paint_data.eval.rollout import Trajectory
+
+
+def _trajectory(T=200, n=2):
+    z = lambda *shape: np.zeros((T, n) + shape)  # noqa: E731
+    wrench = z(3)
+    wrench[:, :, 0] = 20.0  # constant 20 N forward, tau 5 N·m
+    wrench[:, :, 2] = 5.0
+    wrench[:50] = 0.0  # rest, then a step at t = 1 s
+    twist = z(3)
+    twist[:, :, 0] = 0.4  # error 0.1 m/s where F = 20 N, 0.4 where F = 0
+    twist[:, :, 2] = 0.3  # error 0.2 rad/s where tau = 5, 0.3 where tau = 0
+    ee_velocity = z(3)
+    ee_velocity[:, 0, 0] = 1.0  # episode 0 moves along F: cos = 1
+    ee_velocity[:, 1, 1] = 1.0  # episode 1 moves across F: cos = 0
+    ee_force = z(3)
+    ee_force[:, :, 1] = 3.0
+    ee_force[:, :, 2] = 4.0  # |F_ee| = 5 N
+    ee_torque = z(3)
+    ee_torque[:, :, 2] = 2.0
+    alive = np.ones((T, n), bool)
+    alive[150:, 1] = False  # episode 1 fell at step 150
+    tilt = np.full((T, n), 3.0)
+    return Trajectory(time_s=np.arange(T) * 0.02, alive=alive, base_xy=z(2), payload_xy=z(2),
+                      partner_xy=z(2), base_command=z(3), base_twist=twist, wrench=wrench,
+                      ee_force=ee_force, ee_torque=ee_torque, ee_velocity=ee_velocity,
+                      payload_tilt_deg=tilt, reward=np.zeros((T, n)), reward_terms={},
+                      mass_kg=np.array([2.0, 2.0]), reason=["timeout", "fall"],
+                      episode_steps=np.array([200, 150]))
+
+
+def test_metrics_on_a_hand_built_trajectory():
+    traj = _trajectory()
+    m = episode_metrics(traj, dt=0.02)
+    alive_steps = 200 + 150
+    rest = 50 * 2
+    lin = (rest * 0.4 + (alive_steps - rest) * 0.1) / alive_steps
+    ang = (rest * 0.3 + (alive_steps - rest) * 0.2) / alive_steps
+    assert abs(m["lin_tracking_error"] - lin) < 1e-12
+    assert abs(m["ang_tracking_error"] - ang) < 1e-12
+    assert m["ee_force"] == 5.0 and m["ee_torque"] == 2.0
+    # cos = 1 over episode 0's 150 forced steps, 0 over episode 1's 100
+    assert abs(m["intent_alignment"] - 150 / 250) < 1e-12
+    assert m["fall_rate"] == 0.5
+    assert m["payload_tilt_deg"] == 3.0
+
+
+def test_hold_phase_starts_after_the_wrench_settles():
+    wrench = _trajectory().wrench
+    hold = hold_mask(wrench, dt=0.02, settle_s=1.0)
+    assert not hold[:100].any() and hold[100:].all()
