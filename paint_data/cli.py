@@ -155,23 +155,52 @@ def envelope(
         raise ConfigError(f"--masses must be numbers separated by commas, got {masses!r}") from None
     if any(m < 0 for m in mass_list):
         raise ConfigError(f"payload masses must be >= 0 kg, got {masses!r}")
-    console.print(f"running {len(mass_list)} x 220 commands for {seconds:g} s ...")
+    from paint_data.sim.envelope import DEFAULT_GRID
+
+    count = len(DEFAULT_GRID["vx"]) * len(DEFAULT_GRID["vy"]) * len(DEFAULT_GRID["wz"])
+    console.print(f"holding {count} commands for {seconds:g} s at each of {len(mass_list)} "
+                  "payload masses ...")
     rows = measure_envelope(mass_list, seconds=seconds, terrain=TerrainConfig(kind=terrain))
     if out:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(rows, indent=1))
-    summary = {}
-    for mass in mass_list:
-        mine = [r for r in rows if r["mass_kg"] == mass]
-        falls = [r for r in mine if r["fell"]]
-        summary[str(mass)] = {"commands": len(mine), "falls": len(falls),
-                              "falling_commands": [[r["vx"], r["vy"], r["wz"]] for r in falls]}
+    summary = envelope_summary(rows, mass_list)
     if json_out:
         print(json.dumps(summary))
         return
+    table = Table(title=f"LL command envelope ({terrain}, {seconds:g} s per command)")
+    for column in ("payload (kg)", "fell", "fell inside default clip", "min speed ratio inside",
+                   "min yaw ratio inside"):
+        table.add_column(column, justify="right")
     for mass, entry in summary.items():
-        Console().print(f"{mass} kg: {entry['falls']}/{entry['commands']} commands fall: "
-                        f"{entry['falling_commands']}")
+        table.add_row(mass, f"{entry['falls']}/{entry['commands']}",
+                      f"{entry['falls_inside']}/{entry['commands_inside']}",
+                      f"{entry['min_speed_ratio_inside']:.2f}",
+                      f"{entry['min_yaw_ratio_inside']:.2f}")
+    Console().print(table)
+
+
+def envelope_summary(rows: list[dict], masses: list[float]) -> dict:
+    """Per mass: falls overall and inside the default envelope, and the worst tracking there."""
+    import numpy as np
+
+    from paint_data.sim.env import EnvConfig
+    from paint_data.sim.locomotion import CommandEnvelope
+
+    clip = CommandEnvelope(*EnvConfig().envelope).clip
+    summary = {}
+    for mass in masses:
+        mine = [r for r in rows if r["mass_kg"] == mass]
+        commands = np.array([[r["vx"], r["vy"], r["wz"]] for r in mine])
+        inside = [r for r, c in zip(mine, commands) if np.allclose(clip(c), c)]
+        summary[str(mass)] = {
+            "commands": len(mine), "falls": sum(r["fell"] for r in mine),
+            "commands_inside": len(inside), "falls_inside": sum(r["fell"] for r in inside),
+            "min_speed_ratio_inside": min(r["speed_ratio"] for r in inside if r["speed_ratio"]),
+            "min_yaw_ratio_inside": min(r["yaw_ratio"] for r in inside if r["yaw_ratio"]),
+            "falling_commands": [[r["vx"], r["vy"], r["wz"]] for r in mine if r["fell"]],
+        }
+    return summary
 
 
 @bench_app.command("env")
