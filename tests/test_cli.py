@@ -82,3 +82,14 @@ def test_help_lists_the_commands():
     assert result.returncode == 0
     for command in ("assets", "demo", "envelope", "bench"):
         assert command in result.stdout
+
+
+def test_corrupt_assets_are_one_line(assets, tmp_path):
+    import shutil
+
+    cache = tmp_path / "cache"
+    shutil.copytree(assets.root, cache / assets.root.name)
+    onnx = cache / assets.root.name / "spot_locomotion.onnx"
+    onnx.write_bytes(onnx.read_bytes()[:-10] + b"0123456789")
+    result = run("assets", "--check", env={"PAINT_DATA_CACHE": str(cache)})
+    _one_error_line(result, "spot_locomotion.onnx has the wrong sha256", "paint-data assets")
