@@ -3,7 +3,8 @@ import pytest
 
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.env import EnvConfig, TransportEnv
-from paint_data.sim.locomotion import CommandEnvelope, Locomotion, quat_rotate_inverse
+from paint_data.sim.locomotion import CommandEnvelope, Locomotion
+from paint_data.sim.math3d import cross, quat_rotate_inverse
 from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.scene import PayloadConfig
 from paint_data.sim.terrain import TerrainConfig
@@ -61,6 +62,12 @@ def test_quat_rotate_inverse_undoes_a_rotation():
     conj = quat * np.array([1, -1, -1, -1])
     np.testing.assert_allclose(quat_rotate_inverse(conj, back), v, atol=1e-12)
     assert abs(np.linalg.norm(back) - np.linalg.norm(v)) < 1e-12
+
+
+def test_cross_matches_numpy():
+    rng = np.random.default_rng(3)
+    a, b = rng.normal(size=(5, 3)), rng.normal(size=(5, 3))
+    np.testing.assert_allclose(cross(a, b), np.cross(a, b), atol=1e-15)
 
 
 def test_envelope_clips_per_axis_and_combined():

@@ -38,7 +38,8 @@ from mujoco import batch as mj_batch
 from paint_data.assets import ensure_assets
 from paint_data.errors import ConfigError
 from paint_data.sim import spot_constants as spot
-from paint_data.sim.locomotion import CommandEnvelope, Locomotion, quat_rotate_inverse
+from paint_data.sim.locomotion import CommandEnvelope, Locomotion
+from paint_data.sim.math3d import cross, quat_rotate_inverse
 from paint_data.sim.partner import PartnerConfig, partner_xfrc
 from paint_data.sim.profiles import ProfileConfig, WrenchPlan, sample_plans, wrench_at
 from paint_data.sim.rewards import RewardConfig, RewardInputs, compute_rewards
@@ -222,6 +223,7 @@ class TransportEnv:
         self.state: EnvState | None = None
         self.last_info: dict = {}
         self._bad_counts = np.zeros(n, dtype=np.int64)
+        self._twist = np.zeros((n, 3))
 
     # ------------------------------------------------------------------ actions
     def decode_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -305,13 +307,17 @@ class TransportEnv:
         st.prev_vel[ids, 0], st.prev_vel[ids, 1] = ee[1], payload[1]
         st.acc[ids] = 0.0
         st.target_z[ids] = self._handle_height0
+        self._twist = self._compute_base_twist()
         frame, noisy = self._proprio_frame(ids)
         st.history[ids] = frame[:, None, :]  # padded with the first frame, like lerobot
         st.noisy_history[ids] = noisy[:, None, :]
 
     # ------------------------------------------------------------------ step
-    def step(self, action: np.ndarray):
-        """Advance all environments one 50 Hz control step.
+    def step(self, action: np.ndarray, active: np.ndarray | None = None):
+        """Advance all environments (or the ``active`` (n,) bool subset) one 50 Hz step.
+
+        Inactive environments keep their physics state and episode clock; their rows of the
+        returned arrays are meaningless (collection uses this to idle finished slots).
 
         Returns:
             obs: observation groups after the step (fresh episodes for those reset).
@@ -348,8 +354,9 @@ class TransportEnv:
         self._ctrl[:, self._actuators] = self.locomotion.targets(obs_ll, arm_cmd)
 
         unstable = np.zeros(self.n, bool)
+        ids = None if active is None else np.flatnonzero(active)
         try:
-            self.batch.step(nstep=spot.N_SUBSTEPS)
+            self.batch.step(ids=ids, nstep=spot.N_SUBSTEPS)
         except mj_batch.SimulationError as error:
             unstable[error.ids] = True
         # MuJoCo resets a simulation whose state blew up (NaN, Inf, huge values) and counts a
@@ -360,7 +367,8 @@ class TransportEnv:
         unstable |= ~np.isfinite(qpos).all(axis=1) | ~np.isfinite(qvel).all(axis=1)
         unstable |= np.abs(qvel).max(axis=1) > 100.0
 
-        st.step += 1
+        st.step += 1 if active is None else active.astype(int)
+        self._twist = self._compute_base_twist()
         (_, ee_vel), (_, payload_vel) = self._relative_kinematics()
         velocities = np.stack([ee_vel, payload_vel], axis=1)
         st.acc[:] = (velocities - st.prev_vel) / self.dt
@@ -417,7 +425,11 @@ class TransportEnv:
         return (ee_pos, ee_vel), (pl_pos, pl_vel)
 
     def _base_twist(self) -> np.ndarray:
-        """(n, 3) base vx, vy in the heading frame (m/s) and yaw rate (rad/s)."""
+        """(n, 3) base vx, vy in the heading frame (m/s) and yaw rate (rad/s), as of the
+        last step or reset."""
+        return self._twist
+
+    def _compute_base_twist(self) -> np.ndarray:
         quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
         vel = _world_to_heading(self._qvel[:, self._base_qd:self._base_qd + 3], _yaw(quat))
         omega_body = self._qvel[:, self._base_qd + 3:self._base_qd + 6]
@@ -439,7 +451,7 @@ class TransportEnv:
         force_on_gripper = cfrc[:, 3:]
         point = self._site_xpos[:, self._site["r0/grip"]]
         com = self._subtree_com[:, self._root_body]
-        torque_on_gripper = cfrc[:, :3] + np.cross(com - point, force_on_gripper)
+        torque_on_gripper = cfrc[:, :3] + cross(com - point, force_on_gripper)
         return -np.concatenate([force_on_gripper, torque_on_gripper], axis=1)
 
     def _evaluate(self, action, prev_action, wrench, unstable):

@@ -24,16 +24,9 @@ import onnxruntime as ort
 
 from paint_data.errors import AssetError
 from paint_data.sim import spot_constants as spot
+from paint_data.sim.math3d import quat_rotate_inverse
 
-__all__ = ["Locomotion", "CommandEnvelope", "quat_rotate_inverse"]
-
-
-def quat_rotate_inverse(quat_wxyz: np.ndarray, vec: np.ndarray) -> np.ndarray:
-    """Rotate world vectors into the frames given by unit quaternions; shapes (..., 4), (..., 3)."""
-    w = quat_wxyz[..., :1]
-    xyz = quat_wxyz[..., 1:]
-    t = 2.0 * np.cross(xyz, vec)
-    return vec - w * t + np.cross(xyz, t)
+__all__ = ["Locomotion", "CommandEnvelope"]
 
 
 class CommandEnvelope:

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from paint_data.errors import ConfigError
+from paint_data.sim.math3d import cross
 
 __all__ = ["PartnerConfig", "partner_xfrc", "heading_to_world"]
 
@@ -95,7 +96,6 @@ def partner_xfrc(config: PartnerConfig, wrench_heading: np.ndarray, base_yaw: np
             - config.damping_n_s_per_m * handle_vel_z)
     vertical[:, 2] = np.clip(lift, 0.0, config.max_vertical_force_n)  # a hand only lifts
     reference = grasp_pos if config.intent_reference == "grasp" else handle_pos
-    torque = np.cross(reference - payload_com, planar) + np.cross(handle_pos - payload_com,
-                                                                  vertical)
+    torque = cross(reference - payload_com, planar) + cross(handle_pos - payload_com, vertical)
     torque[:, 2] += wrench_heading[:, 2]
     return np.concatenate([planar + vertical, torque], axis=1)

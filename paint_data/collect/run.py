@@ -1,0 +1,243 @@
+"""Collection: episode tasks run in worker processes (or on Ray), committed in order.
+
+Episode ``i`` of a run is seeded by ``(seed, i)`` alone, and a simulated episode does not
+depend on which other episodes share its batch (physics per simulation, the LL policy row by
+row, all noise drawn from the episode's own generator). So the dataset's contents are the
+same whatever the number of workers, the backend or how often the run was resumed.
+
+Work is cut into tasks of ``batch_size`` consecutive episodes; a worker simulates one task as
+one batch of environments and returns its episodes (frames, metadata, MCAP bytes). The parent
+commits each task's episodes to the dataset in episode order (``DatasetWriter.commit``).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from paint_data.config import dump_config, from_dict
+from paint_data.datasets.schema import features as dataset_features
+from paint_data.datasets.writer import DatasetWriter, Episode
+from paint_data.errors import ConfigError
+from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv
+
+__all__ = ["CollectConfig", "collect", "run_task", "episode_seed"]
+
+FORMATS = ("lerobot", "mcap")
+BACKENDS = ("local", "ray")
+
+
+@dataclass
+class CollectConfig:
+    """A collection run.
+
+    Attributes:
+        out: dataset directory.
+        policy: acting policy name (see ``paint_data.policies``).
+        episodes: total episodes the dataset should hold.
+        env: the environment (``num_envs`` is ignored: tasks set their own batch size).
+        seed: run seed; episode i is seeded by (seed, i).
+        workers: local worker processes (``local`` backend) or concurrent Ray tasks.
+        backend: ``local`` or ``ray``.
+        ray_address: Ray cluster address (None starts a local Ray instance).
+        resume: continue the dataset at ``out`` instead of creating it.
+        formats: what to write: ``lerobot`` and/or ``mcap``.
+        batch_size: episodes per task, simulated side by side in one worker.
+    """
+
+    out: str
+    policy: str = "admittance"
+    episodes: int = 16
+    env: EnvConfig = field(default_factory=EnvConfig)
+    seed: int = 0
+    workers: int = 1
+    backend: str = "local"
+    ray_address: str | None = None
+    resume: bool = False
+    formats: tuple[str, ...] = FORMATS
+    batch_size: int = 32
+
+    def __post_init__(self) -> None:
+        if self.episodes < 1:
+            raise ConfigError(f"--episodes must be >= 1, got {self.episodes}")
+        if self.workers < 1:
+            raise ConfigError(f"--workers must be >= 1, got {self.workers}")
+        if self.batch_size < 1:
+            raise ConfigError(f"--batch-size must be >= 1, got {self.batch_size}")
+        if self.backend not in BACKENDS:
+            raise ConfigError(f"unknown backend {self.backend!r}; choose local or ray")
+        unknown = [f for f in self.formats if f not in FORMATS]
+        if unknown or not self.formats:
+            raise ConfigError(f"unknown format {unknown[0] if unknown else ''!r}; --formats "
+                              f"takes a comma-separated subset of {', '.join(FORMATS)}")
+        if "lerobot" not in self.formats:
+            raise ConfigError("--formats must include lerobot (the dataset is the commit log)")
+        from paint_data.policies import POLICIES
+
+        if self.policy not in POLICIES:
+            raise ConfigError(f"unknown policy {self.policy!r}; choose one of "
+                              f"{', '.join(POLICIES)}")
+
+    def run_record(self) -> dict:
+        """What identifies the run in the dataset's sidecar (resume must match it)."""
+        env = dump_config(replace(self.env, num_envs=1, auto_reset=False))
+        return {"policy": self.policy, "seed": self.seed, "env": env,
+                "formats": list(self.formats), "episodes": self.episodes,
+                "workers": self.workers, "backend": self.backend,
+                "commit": _git_commit(), "simulator": _simulator()}
+
+
+def episode_seed(seed: int, index: int) -> int:
+    """The seed of episode ``index`` of a run seeded with ``seed``."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint64)[0] >> 1)
+
+
+# ---------------------------------------------------------------- worker side
+_ENV_CACHE: dict[str, TransportEnv] = {}
+
+
+def _env_for(env_config: dict, batch: int) -> TransportEnv:
+    key = json.dumps(env_config, sort_keys=True) + f"/{batch}"
+    if key not in _ENV_CACHE:
+        config = from_dict(EnvConfig, {**env_config, "num_envs": batch, "auto_reset": False})
+        _ENV_CACHE.clear()  # one live env per worker process
+        _ENV_CACHE[key] = TransportEnv(config)
+    return _ENV_CACHE[key]
+
+
+def run_task(task: dict) -> list[Episode]:
+    """Simulate episodes ``task["first"] .. task["first"] + task["count"] - 1``.
+
+    ``task`` is a plain dict (it crosses process and machine boundaries): ``env`` (an
+    EnvConfig as a dict), ``policy``, ``seed``, ``first``, ``count``, ``formats``.
+    """
+    from paint_data.collect.recorder import EpisodeRecorder, frame_after_step, frame_before_step
+    from paint_data.datasets.mcap_log import encode_episode_mcap
+    from paint_data.policies import make_policy
+
+    env = _env_for(task["env"], task["count"])
+    policy = make_policy(task["policy"], env)
+    n = env.n
+    indices = np.arange(task["first"], task["first"] + task["count"])
+    env.reset(seed=task["seed"])
+    env.reset_envs(np.arange(n), np.array([episode_seed(task["seed"], i) for i in indices]))
+    policy.reset(np.arange(n))
+    obs = env.observe()
+    specs = dataset_features()
+    dims = {k: v["shape"][0] for k, v in specs.items() if k in _RECORDED}
+    recorder = EpisodeRecorder(n, env.config.max_steps, dims,
+                               {"next.done": "bool"})
+    active = np.ones(n, bool)
+    reasons = np.zeros(n, int)
+    while active.any():
+        before = frame_before_step(env, obs)
+        action = policy.act(obs)
+        obs, reward, terminated, truncated, info = env.step(action, active=active)
+        done = (terminated | truncated) & active
+        recorder.record({**before, **frame_after_step(action, reward, done, info)}, active)
+        reasons[done] = info["termination_reason"][done]
+        active &= ~done
+    episodes = []
+    mass = env.state.mass_kg
+    for slot, index in enumerate(indices):
+        frames = recorder.pop(slot)
+        meta = {"seed": episode_seed(task["seed"], int(index)),
+                "payload_mass_kg": float(mass[slot]),
+                "payload_preset": env.config.payload.preset,
+                "terrain": env.config.terrain.kind, "profile": env.config.profile.name,
+                "policy": task["policy"], "termination": TERMINATION_REASONS[reasons[slot]],
+                "return": float(frames["next.reward"].sum())}
+        blob = encode_episode_mcap(frames, {"episode_index": int(index), **meta}) \
+            if "mcap" in task["formats"] else None
+        episodes.append(Episode(frames, meta, blob))
+    return episodes
+
+
+_RECORDED = ("observation.state", "action", "action.normalized",
+             "observation.privileged.wrench", "observation.privileged.payload_mass",
+             "observation.base.twist", "observation.base.pose", "observation.ee.pose",
+             "observation.ee.wrench", "observation.payload.pose", "next.reward",
+             "next.reward_terms", "next.done")
+
+
+# ---------------------------------------------------------------- parent side
+def _tasks(config: CollectConfig, start: int) -> list[dict]:
+    env = dump_config(replace(config.env, num_envs=1, auto_reset=False))
+    return [{"env": env, "policy": config.policy, "seed": config.seed, "first": first,
+             "count": min(config.batch_size, config.episodes - first),
+             "formats": list(config.formats)}
+            for first in range(start, config.episodes, config.batch_size)]
+
+
+def _local_results(tasks: list[dict], workers: int):
+    if workers == 1:
+        for task in tasks:
+            yield run_task(task)
+        return
+    import multiprocessing as mp
+
+    with mp.get_context("spawn").Pool(workers) as pool:
+        yield from pool.imap(run_task, tasks)
+
+
+def _ray_results(tasks: list[dict], workers: int, address: str | None):
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(address=address, num_cpus=None if address else workers,
+                 include_dashboard=False, log_to_driver=False, configure_logging=False)
+    remote = ray.remote(num_cpus=1)(run_task)
+    pending = [remote.remote(task) for task in tasks[:workers]]
+    queue = list(tasks[workers:])
+    while pending:  # keep `workers` tasks in flight, collect in order
+        result = ray.get(pending.pop(0))
+        if queue:
+            pending.append(remote.remote(queue.pop(0)))
+        yield result
+
+
+def collect(config: CollectConfig, progress=None) -> dict:
+    """Run (or resume) a collection; return a summary. ``progress(episodes, frames)`` is
+    called after each commit."""
+    out = Path(config.out)
+    run = config.run_record()
+    specs = dataset_features()
+    if config.resume:
+        writer = DatasetWriter.open(out, run)
+    else:
+        writer = DatasetWriter.create(out, specs, run)
+    start = writer.total_episodes
+    tasks = _tasks(config, start)
+    started, frames = time.perf_counter(), 0
+    results = (_ray_results(tasks, config.workers, config.ray_address)
+               if config.backend == "ray" else _local_results(tasks, config.workers))
+    for episodes in results:
+        writer.commit(episodes)
+        frames += sum(e.length for e in episodes)
+        if progress is not None:
+            progress(writer.total_episodes, writer.total_frames)
+    elapsed = time.perf_counter() - started
+    return {"out": str(out), "episodes": writer.total_episodes, "frames": writer.total_frames,
+            "new_episodes": writer.total_episodes - start, "new_frames": frames,
+            "seconds": elapsed, "frames_per_s": frames / elapsed if elapsed > 0 else 0.0}
+
+
+def _git_commit() -> str | None:
+    try:
+        result = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                                cwd=Path(__file__).resolve().parent, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return result.stdout.strip() or None
+
+
+def _simulator() -> str:
+    import mujoco
+
+    return f"MuJoCo {mujoco.__version__}"
+

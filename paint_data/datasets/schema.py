@@ -1,0 +1,91 @@
+"""The dataset schema: LeRobot v3.0 features, units and per-episode metadata columns.
+
+Every frame t holds the observation before the step, the action taken at t and
+``next.reward`` / ``next.done`` after it. Feature names, units and frames are documented in
+``data/README.md``; this module is the single source the writer, loader and docs use.
+"""
+
+from __future__ import annotations
+
+from paint_data.sim import spot_constants as spot
+from paint_data.sim.rewards import REWARD_TERMS
+
+__all__ = ["FPS", "TASK", "ROBOT_TYPE", "features", "EPISODE_META", "DEFAULT_COLUMNS"]
+
+FPS = 50
+TASK = "carry the payload with the partner, following the partner's intent wrench"
+ROBOT_TYPE = "spot_arm"
+
+_ARM = [name.removeprefix("arm_") for name in spot.ARM_JOINTS]
+STATE_NAMES = ([f"{j}.pos" for j in _ARM] + [f"{j}.vel" for j in _ARM]
+               + [f"{j}.prev_cmd" for j in _ARM])
+ACTION_NAMES = ["base.vx", "base.vy", "base.wz"] + [f"{j}.target" for j in _ARM]
+POSE_NAMES = ["x", "y", "z", "qw", "qx", "qy", "qz"]
+
+# name: (shape, names, description with units and frame)
+_BASE_FEATURES = {
+    "observation.state": (18, STATE_NAMES,
+                          "arm q (rad), arm qd (rad/s), previous arm joint command (rad); "
+                          "with the observation noise the policy saw"),
+    "action": (9, ACTION_NAMES, "base command vx, vy (m/s), wz (rad/s) after envelope "
+                                "clipping, heading frame; arm joint targets (rad)"),
+    "action.normalized": (9, ACTION_NAMES, "the policy's raw action in [-1, 1]"),
+    "observation.privileged.wrench": (3, ["fx", "fy", "tz"],
+                                      "true partner intent: Fx, Fy (N), tau_z (N·m), heading "
+                                      "frame, expressed at the grasp point"),
+    "observation.privileged.payload_mass": (1, ["mass_kg"], "payload mass (kg)"),
+    "observation.base.twist": (3, ["vx", "vy", "wz"],
+                               "base velocity vx, vy (m/s) heading frame, yaw rate (rad/s)"),
+    "observation.base.pose": (7, POSE_NAMES, "base position (m) and quaternion wxyz, world"),
+    "observation.ee.pose": (7, POSE_NAMES, "grip site position (m) and quaternion wxyz, world"),
+    "observation.ee.wrench": (6, ["fx", "fy", "fz", "tx", "ty", "tz"],
+                              "force (N) and torque about the grip site (N·m) the gripper "
+                              "exerts on the payload (grasp weld), world frame"),
+    "observation.payload.pose": (7, POSE_NAMES,
+                                 "payload centre position (m) and quaternion wxyz, world"),
+    "next.reward": (1, None, "total reward after the step"),
+    "next.reward_terms": (len(REWARD_TERMS), list(REWARD_TERMS),
+                          "weighted reward terms (x dt) after the step"),
+    "next.done": (1, None, "the episode ended with this step"),
+}
+_TEACHER_FEATURES = {
+    "teacher.action_mean": (9, ACTION_NAMES, "teacher Gaussian mean, normalised action"),
+    "teacher.action_std": (9, ACTION_NAMES, "teacher Gaussian std, normalised action"),
+}
+_ESTIMATOR_FEATURES = {
+    "observation.estimated.wrench": (3, ["fx", "fy", "tz"],
+                                     "the intent estimator's Fx, Fy (N), tau_z (N·m)"),
+}
+DEFAULT_COLUMNS = ("timestamp", "frame_index", "episode_index", "index", "task_index")
+
+# Per-episode metadata columns added to meta/episodes (lerobot keeps extra columns).
+EPISODE_META = {
+    "paint/seed": "int64",
+    "paint/payload_mass_kg": "float64",
+    "paint/payload_preset": "string",
+    "paint/terrain": "string",
+    "paint/profile": "string",
+    "paint/policy": "string",
+    "paint/termination": "string",
+    "paint/return": "float64",
+}
+
+
+def descriptions(teacher: bool = False, estimator: bool = False) -> dict[str, str]:
+    table = {**_BASE_FEATURES, **(_TEACHER_FEATURES if teacher else {}),
+             **(_ESTIMATOR_FEATURES if estimator else {})}
+    return {name: desc for name, (_, _, desc) in table.items()}
+
+
+def features(teacher: bool = False, estimator: bool = False) -> dict[str, dict]:
+    """LeRobot feature dict (with the five default columns) for a collection run."""
+    table = {**_BASE_FEATURES, **(_TEACHER_FEATURES if teacher else {}),
+             **(_ESTIMATOR_FEATURES if estimator else {})}
+    out = {}
+    for name, (dim, names, _) in table.items():
+        dtype = "bool" if name == "next.done" else "float32"
+        out[name] = {"dtype": dtype, "shape": (dim,), "names": names}
+    out["timestamp"] = {"dtype": "float32", "shape": (1,), "names": None}
+    for name in DEFAULT_COLUMNS[1:]:
+        out[name] = {"dtype": "int64", "shape": (1,), "names": None}
+    return out

@@ -1,0 +1,381 @@
+"""Whole-episode writer for LeRobot v3.0 datasets, with atomic commits and resume.
+
+Layout (as lerobot 0.6 writes it): ``meta/info.json``, ``meta/stats.json``,
+``meta/tasks.parquet``, ``meta/episodes/chunk-CCC/file-FFF.parquet`` and
+``data/chunk-CCC/file-FFF.parquet`` (one row group per episode, snappy), plus our sidecar
+``meta/paint_data.json`` (the collection run that made the dataset) and ``mcap/``.
+
+A :meth:`DatasetWriter.commit` writes a batch of episodes as new files: each file is written
+under a temporary name and renamed into place, data first, then MCAP, then the episodes
+table, then ``stats.json``, and ``info.json`` last. ``info.json``'s ``total_episodes`` is the
+commit point: a run killed at any moment leaves the episodes it names intact, and
+:meth:`DatasetWriter.open` (``--resume``) removes whatever a half-finished commit left behind.
+A batch rolls over into several data files when it exceeds ``data_files_size_in_mb``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from paint_data.datasets.schema import DEFAULT_COLUMNS, EPISODE_META, FPS, ROBOT_TYPE, TASK
+from paint_data.errors import PaintDataError
+
+__all__ = ["Episode", "DatasetWriter", "episode_stats", "aggregate_stats", "arrow_schema",
+           "DatasetError"]
+
+CODEBASE_VERSION = "v3.0"
+CHUNKS_SIZE = 1000
+DATA_FILE_MB = 100
+QUANTILES = (0.01, 0.10, 0.50, 0.90, 0.99)
+SIDECAR = "meta/paint_data.json"
+
+
+class DatasetError(PaintDataError):
+    """A dataset directory is missing, corrupt or does not match the requested run."""
+
+
+@dataclass
+class Episode:
+    """One recorded episode.
+
+    Attributes:
+        frames: feature name -> (T, D) array (or (T,) for scalars), non-default features only.
+        meta: the ``paint/*`` episode metadata (see ``schema.EPISODE_META``), without prefix.
+        mcap: the episode's MCAP log as bytes, or None.
+    """
+
+    frames: dict[str, np.ndarray]
+    meta: dict
+    mcap: bytes | None = field(default=None, repr=False)
+
+    @property
+    def length(self) -> int:
+        return len(next(iter(self.frames.values())))
+
+
+def episode_stats(columns: dict[str, np.ndarray]) -> dict[str, dict[str, np.ndarray]]:
+    """lerobot's per-episode stats (min, max, mean, std, count, q01..q99) for every column.
+
+    Computed on one (T, sum D) matrix at once; quantiles are exact (lerobot's recorder uses
+    a histogram approximation of the same quantities).
+    """
+    names = list(columns)
+    blocks = [np.asarray(columns[n], dtype=np.float64).reshape(len(columns[n]), -1)
+              for n in names]
+    matrix = np.concatenate(blocks, axis=1)
+    count = matrix.shape[0]
+    summary = {
+        "min": matrix.min(axis=0), "max": matrix.max(axis=0), "mean": matrix.mean(axis=0),
+        "std": matrix.std(axis=0),
+    }
+    if count >= 2:
+        quantiles = np.quantile(matrix, QUANTILES, axis=0)
+    else:
+        quantiles = np.repeat(summary["mean"][None], len(QUANTILES), axis=0)
+    for q, row in zip(QUANTILES, quantiles):
+        summary[f"q{int(q * 100):02d}"] = row
+    out, start = {}, 0
+    for name, block in zip(names, blocks):
+        stop = start + block.shape[1]
+        out[name] = {k: v[start:stop] for k, v in summary.items()}
+        out[name]["count"] = np.array([count])
+        start = stop
+    return out
+
+
+def aggregate_stats(stats_list: list[dict]) -> dict:
+    """Combine per-episode stats exactly as lerobot's ``aggregate_stats`` does (count-weighted
+    means, parallel-algorithm variance, count-weighted quantiles); kept here so writing does
+    not import torch."""
+    out = {}
+    for key in {k for stats in stats_list for k in stats}:
+        items = [s[key] for s in stats_list if key in s]
+        counts = np.stack([np.asarray(s["count"]) for s in items]).astype(np.float64)
+        means = np.stack([s["mean"] for s in items])
+        total = counts.sum(axis=0)
+        weights = counts.reshape(counts.shape + (1,) * (means.ndim - counts.ndim))
+        mean = (means * weights).sum(axis=0) / total
+        variance = ((np.stack([s["std"] for s in items]) ** 2 + (means - mean) ** 2)
+                    * weights).sum(axis=0) / total
+        merged = {"min": np.min(np.stack([s["min"] for s in items]), axis=0),
+                  "max": np.max(np.stack([s["max"] for s in items]), axis=0),
+                  "mean": mean, "std": np.sqrt(variance),
+                  "count": total.astype(np.int64)}
+        for q in (k for k in items[0] if k.startswith("q") and k[1:].isdigit()):
+            merged[q] = (np.stack([s[q] for s in items]) * weights).sum(axis=0) / total
+        out[key] = merged
+    return out
+
+
+def arrow_schema(features: dict) -> pa.Schema:
+    """The data files' Arrow schema, with the ``huggingface`` metadata lerobot writes."""
+    fields, hf = [], {}
+    for name, spec in features.items():
+        value = {"dtype": spec["dtype"], "_type": "Value"}
+        kind = pa.bool_() if spec["dtype"] == "bool" else pa.from_numpy_dtype(
+            np.dtype(spec["dtype"]))
+        if tuple(spec["shape"]) == (1,):
+            fields.append(pa.field(name, kind))
+            hf[name] = value
+        else:
+            fields.append(pa.field(name, pa.list_(kind, spec["shape"][0])))
+            hf[name] = {"feature": value, "length": spec["shape"][0], "_type": "List"}
+    meta = json.dumps({"info": {"features": hf}})
+    return pa.schema(fields, metadata={b"huggingface": meta.encode()})
+
+
+def _write_atomic(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    write(tmp)
+    os.replace(tmp, path)
+
+
+def _write_json(path: Path, data: dict) -> None:
+    _write_atomic(path, lambda tmp: tmp.write_text(json.dumps(data, indent=4)))
+
+
+def _chunk_file(chunk: int, file: int) -> str:
+    return f"chunk-{chunk:03d}/file-{file:03d}.parquet"
+
+
+class DatasetWriter:
+    """Appends episodes to a LeRobot v3.0 dataset at ``root``; see the module docstring.
+
+    Use :meth:`create` for a new dataset and :meth:`open` to continue one.
+    """
+
+    def __init__(self, root: Path, features: dict, info: dict, run: dict,
+                 stats: dict | None, next_file: tuple[int, int]):
+        self.root, self.features, self.info, self.run = Path(root), features, info, run
+        self.stats = stats
+        self._next_file = next_file
+        self._schema = arrow_schema(features)
+        self._data_keys = [k for k in features if k not in DEFAULT_COLUMNS]
+
+    # --------------------------------------------------------------- construction
+    @classmethod
+    def create(cls, root: str | Path, features: dict, run: dict) -> DatasetWriter:
+        """Start a new, empty dataset; ``root`` must not hold one already."""
+        root = Path(root)
+        if (root / "meta" / "info.json").exists():
+            raise DatasetError(f"{root} already holds a dataset: pass --resume to continue it "
+                               "or choose another --out")
+        info = {
+            "codebase_version": CODEBASE_VERSION, "fps": FPS,
+            "features": {k: {**v, "shape": list(v["shape"])} for k, v in features.items()},
+            "total_episodes": 0, "total_frames": 0, "total_tasks": 1,
+            "chunks_size": CHUNKS_SIZE, "data_files_size_in_mb": DATA_FILE_MB,
+            "video_files_size_in_mb": 200, "data_path": "data/" + "chunk-{chunk_index:03d}/"
+            "file-{file_index:03d}.parquet", "video_path": None, "robot_type": ROBOT_TYPE,
+            "splits": {},
+        }
+        import pandas as pd
+
+        tasks = pd.DataFrame({"task_index": [0]}, index=pd.Index([TASK], name="task"))
+        _write_atomic(root / "meta" / "tasks.parquet", tasks.to_parquet)
+        _write_json(root / SIDECAR, run)
+        _write_json(root / "meta" / "info.json", info)
+        return cls(root, features, info, run, None, (0, 0))
+
+    @classmethod
+    def open(cls, root: str | Path, run: dict) -> DatasetWriter:
+        """Continue the dataset at ``root``: check it was made by the same run settings,
+        remove what an interrupted commit left behind, and return a writer after its last
+        committed episode."""
+        root = Path(root)
+        info_path = root / "meta" / "info.json"
+        if not info_path.exists():
+            raise DatasetError(f"nothing to resume: {info_path} does not exist")
+        info = json.loads(info_path.read_text())
+        previous = json.loads((root / SIDECAR).read_text()) if (root / SIDECAR).exists() else {}
+        differing = sorted(k for k in set(previous) | set(run)
+                           if k not in RESUME_FREE_KEYS and previous.get(k) != run.get(k))
+        if differing:
+            raise DatasetError(f"cannot resume {root}: the run settings differ in "
+                               f"{', '.join(differing)}; rerun with the original settings")
+        features = {k: {**v, "shape": tuple(v["shape"])} for k, v in info["features"].items()}
+        total = info["total_episodes"]
+        keep_files = set()
+        for path in sorted((root / "meta" / "episodes").glob("*/*.parquet")):
+            table = pq.read_table(path, columns=["episode_index", "data/chunk_index",
+                                                 "data/file_index"])
+            if table.num_rows and max(table.column("episode_index").to_pylist()) >= total:
+                path.unlink()  # written by a commit whose info.json never landed
+                continue
+            keep_files.update(zip(table.column("data/chunk_index").to_pylist(),
+                                  table.column("data/file_index").to_pylist()))
+        last = (-1, -1)
+        for path in sorted((root / "data").glob("*/*.parquet")):
+            chunk, file = int(path.parent.name[6:]), int(path.stem[5:])
+            if (chunk, file) not in keep_files:
+                path.unlink()
+            else:
+                last = max(last, (chunk, file))
+        for path in list((root / "mcap").glob("episode_*.mcap")) if (root / "mcap").exists() \
+                else []:
+            if int(path.stem.split("_")[1]) >= total:
+                path.unlink()
+        for tmp in root.rglob(".*.tmp"):
+            tmp.unlink()
+        writer = cls(root, features, info, run, None, _after(last))
+        writer.stats = writer._stats_from_episodes()
+        if writer.stats is not None:
+            _write_json(root / "meta" / "stats.json", _serialise(writer.stats))
+        return writer
+
+    # --------------------------------------------------------------- commit
+    @property
+    def total_episodes(self) -> int:
+        return self.info["total_episodes"]
+
+    @property
+    def total_frames(self) -> int:
+        return self.info["total_frames"]
+
+    def commit(self, episodes: list[Episode]) -> None:
+        """Append ``episodes`` (in order) atomically; see the module docstring."""
+        if not episodes:
+            return
+        ep_index, frame_index = self.total_episodes, self.total_frames
+        groups, size = [[]], 0
+        for episode in episodes:  # roll over to a new data file past the size limit
+            nbytes = sum(v.nbytes for v in episode.frames.values())
+            if groups[-1] and size + nbytes > DATA_FILE_MB * 1024**2:
+                groups.append([])
+                size = 0
+            groups[-1].append(episode)
+            size += nbytes
+        rows, new_stats = [], []
+        for group in groups:
+            chunk, file = self._next_file
+            tables = []
+            for episode in group:
+                columns = self._columns(episode, ep_index, frame_index)
+                stats = episode_stats(columns)
+                new_stats.append(stats)
+                tables.append(self._table(columns))
+                rows.append(self._episode_row(episode, ep_index, frame_index, chunk, file,
+                                              stats))
+                if episode.mcap is not None:
+                    blob = episode.mcap
+                    _write_atomic(self.root / "mcap" / f"episode_{ep_index:06d}.mcap",
+                                  lambda tmp, blob=blob: tmp.write_bytes(blob))
+                ep_index += 1
+                frame_index += episode.length
+            _write_atomic(self.root / "data" / _chunk_file(chunk, file),
+                          lambda tmp, tables=tables: _write_row_groups(tables, tmp))
+            self._next_file = _after((chunk, file))
+        for chunk_file in sorted({(r["data/chunk_index"], r["data/file_index"]) for r in rows}):
+            mine = [r for r in rows if (r["data/chunk_index"], r["data/file_index"]) ==
+                    chunk_file]
+            table = pa.Table.from_pylist(mine, schema=self._episodes_schema())
+            _write_atomic(self.root / "meta" / "episodes" / _chunk_file(*chunk_file),
+                          lambda tmp, table=table: pq.write_table(table, tmp))
+        self.stats = aggregate_stats(([self.stats] if self.stats else []) + new_stats)
+        _write_json(self.root / "meta" / "stats.json", _serialise(self.stats))
+        self.info["total_episodes"] = ep_index
+        self.info["total_frames"] = frame_index
+        self.info["splits"] = {"train": f"0:{ep_index}"}
+        _write_json(self.root / "meta" / "info.json", self.info)
+
+    # --------------------------------------------------------------- internals
+    def _columns(self, episode: Episode, ep_index: int, start: int) -> dict[str, np.ndarray]:
+        missing = [k for k in self._data_keys if k not in episode.frames]
+        extra = [k for k in episode.frames if k not in self.features]
+        if missing or extra:
+            raise ValueError(f"episode features do not match the dataset: missing {missing}, "
+                             f"unexpected {extra}")
+        n = episode.length
+        columns = {k: episode.frames[k] for k in self._data_keys}
+        frame = np.arange(n, dtype=np.int64)
+        columns["timestamp"] = (frame / FPS).astype(np.float32)
+        columns["frame_index"] = frame
+        columns["episode_index"] = np.full(n, ep_index, np.int64)
+        columns["index"] = frame + start
+        columns["task_index"] = np.zeros(n, np.int64)
+        return columns
+
+    def _table(self, columns: dict[str, np.ndarray]) -> pa.Table:
+        arrays = []
+        for name in self._schema.names:
+            spec = self.features[name]
+            value = np.ascontiguousarray(columns[name])
+            if tuple(spec["shape"]) == (1,):
+                arrays.append(pa.array(value.reshape(-1).astype(spec["dtype"])))
+            else:
+                flat = pa.array(value.astype(spec["dtype"]).reshape(-1))
+                arrays.append(pa.FixedSizeListArray.from_arrays(flat, spec["shape"][0]))
+        return pa.Table.from_arrays(arrays, schema=self._schema)
+
+    def _episodes_schema(self) -> pa.Schema:
+        fields = [("episode_index", pa.int64()), ("tasks", pa.list_(pa.string())),
+                  ("length", pa.int64()), ("data/chunk_index", pa.int64()),
+                  ("data/file_index", pa.int64()), ("dataset_from_index", pa.int64()),
+                  ("dataset_to_index", pa.int64())]
+        for name in self.features:
+            for stat in ("min", "max", "mean", "std", "count", "q01", "q10", "q50", "q90",
+                         "q99"):
+                kind = pa.int64() if stat == "count" else pa.float64()
+                fields.append((f"stats/{name}/{stat}", pa.list_(kind)))
+        fields += [("meta/episodes/chunk_index", pa.int64()),
+                   ("meta/episodes/file_index", pa.int64())]
+        fields += [(k, pa.string() if v == "string" else getattr(pa, v)())
+                   for k, v in EPISODE_META.items()]
+        return pa.schema(fields)
+
+    def _episode_row(self, episode: Episode, ep_index: int, start: int, chunk: int, file: int,
+                     stats: dict) -> dict:
+        row = {"episode_index": ep_index, "tasks": [TASK], "length": episode.length,
+               "data/chunk_index": chunk, "data/file_index": file,
+               "dataset_from_index": start, "dataset_to_index": start + episode.length,
+               "meta/episodes/chunk_index": chunk, "meta/episodes/file_index": file}
+        for name, values in stats.items():
+            for stat, value in values.items():
+                row[f"stats/{name}/{stat}"] = value.tolist()
+        for key in EPISODE_META:
+            row[key] = episode.meta[key.removeprefix("paint/")]
+        return row
+
+    def _stats_from_episodes(self) -> dict | None:
+        paths = sorted((self.root / "meta" / "episodes").glob("*/*.parquet"))
+        if not paths:
+            return None
+        per_episode = []
+        for path in paths:
+            table = pq.read_table(path)
+            for row in table.to_pylist():
+                per_episode.append({
+                    name: {stat: np.asarray(row[f"stats/{name}/{stat}"]) for stat in (
+                        "min", "max", "mean", "std", "count", "q01", "q10", "q50", "q90",
+                        "q99")} for name in self.features})
+        return aggregate_stats(per_episode)
+
+
+RESUME_FREE_KEYS = {"episodes", "workers", "backend", "ray_address", "commit"}
+
+
+def _after(last: tuple[int, int]) -> tuple[int, int]:
+    chunk, file = last
+    if chunk < 0:
+        return 0, 0
+    return (chunk + 1, 0) if file + 1 >= CHUNKS_SIZE else (chunk, file + 1)
+
+
+def _write_row_groups(tables: list[pa.Table], path: Path) -> None:
+    with pq.ParquetWriter(str(path), tables[0].schema, compression="snappy",
+                          use_dictionary=True) as writer:
+        for table in tables:  # one row group per episode, as lerobot writes them
+            writer.write_table(table, row_group_size=max(table.num_rows, 1))
+
+
+def _serialise(stats: dict) -> dict:
+    return {name: {k: np.asarray(v).tolist() for k, v in values.items()}
+            for name, values in stats.items()}
