@@ -80,3 +80,146 @@ def bench_env(n_envs=(1, 64), seconds: float = 3.0, seed: int = 0) -> dict:
     result.update(n_envs=max(n_envs), env_steps_per_s=largest["env_steps_per_s"],
                   physics_steps_per_s=physics, ratio=largest["ratio"])
     return result
+
+
+def _synthetic_episodes(n_episodes: int, length: int, seed: int = 0):
+    """Episodes with the collection schema and random values (for I/O benchmarks)."""
+    from paint_data.datasets.schema import DEFAULT_COLUMNS, features
+    from paint_data.datasets.writer import Episode
+
+    rng = np.random.default_rng(seed)
+    specs = {k: v for k, v in features().items() if k not in DEFAULT_COLUMNS}
+    episodes = []
+    for k in range(n_episodes):
+        frames = {}
+        for name, spec in specs.items():
+            width = spec["shape"][0]
+            if spec["dtype"] == "bool":
+                frames[name] = np.zeros(length, bool)
+                frames[name][-1] = True
+            elif width == 1:
+                frames[name] = rng.normal(size=length).astype(np.float32)
+            else:
+                frames[name] = rng.normal(size=(length, width)).astype(np.float32)
+        meta = {"seed": k, "payload_mass_kg": 4.0, "payload_preset": "short",
+                "terrain": "flat", "profile": "ramp-hold-ramp", "policy": "bench",
+                "termination": "timeout", "return": 0.0}
+        episodes.append(Episode(frames, meta))
+    return episodes
+
+
+def bench_write(n_episodes: int = 8, length: int = 1000) -> dict:
+    """Frames/s through our writer and through lerobot's ``add_frame`` + ``save_episode`` +
+    ``finalize``, same frames and features. ``ours_per_s`` commits all episodes at once (as
+    collection commits each task); ``ours_one_commit_per_episode_per_s`` commits each alone."""
+    import tempfile
+    from pathlib import Path
+
+    from paint_data.datasets.schema import TASK, features
+    from paint_data.datasets.writer import DatasetWriter
+
+    import pandas  # noqa: F401  (imported before timing: both writers use it)
+
+    episodes = _synthetic_episodes(n_episodes, length)
+    frames = n_episodes * length
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        writer = DatasetWriter.create(Path(tmp) / "ours", features(), {"policy": "bench"})
+        writer.commit(episodes)  # one commit, as collection commits a task's episodes
+        ours = frames / (time.perf_counter() - start)
+        start = time.perf_counter()
+        writer = DatasetWriter.create(Path(tmp) / "ours1", features(), {"policy": "bench"})
+        for episode in episodes:
+            writer.commit([episode])
+        ours_single = frames / (time.perf_counter() - start)
+
+        from lerobot.datasets import LeRobotDataset
+
+        specs = {k: {**v} for k, v in features().items()
+                 if k not in ("timestamp", "frame_index", "episode_index", "index",
+                              "task_index")}
+        start = time.perf_counter()
+        dataset = LeRobotDataset.create("paint/bench", fps=50, features=specs,
+                                        root=Path(tmp) / "lerobot", use_videos=False)
+        for episode in episodes:
+            for t in range(length):
+                frame = {k: np.atleast_1d(v[t]) for k, v in episode.frames.items()}
+                frame["task"] = TASK
+                dataset.add_frame(frame)
+            dataset.save_episode()
+        dataset.finalize()
+        theirs = frames / (time.perf_counter() - start)
+    return {"frames": frames, "ours_per_s": ours, "lerobot_per_s": theirs,
+            "ratio": ours / theirs, "ours_one_commit_per_episode_per_s": ours_single,
+            "ratio_one_commit_per_episode": ours_single / theirs}
+
+
+def bench_load(history: int = 8, n_episodes: int = 20, length: int = 500,
+               lerobot_items: int = 300) -> dict:
+    """History windows/s: our loader (every frame, batched) vs ``LeRobotDataset[i]`` with
+    ``delta_timestamps`` over H frames of the same two features."""
+    import tempfile
+    from pathlib import Path
+
+    from paint_data.datasets.loader import HistoryWindows
+    from paint_data.datasets.schema import FPS, features
+    from paint_data.datasets.writer import DatasetWriter
+
+    keys = ["observation.state", "observation.privileged.wrench"]
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp) / "ds"
+        writer = DatasetWriter.create(root, features(), {"policy": "bench"})
+        writer.commit(_synthetic_episodes(n_episodes, length))
+        windows = HistoryWindows(root, history, keys)  # builds the memory-mapped cache once
+        start, reps = time.perf_counter(), 0
+        while time.perf_counter() - start < 1.0:
+            batch = windows.batch(np.arange(len(windows)))
+            reps += 1
+        ours = reps * len(windows) / (time.perf_counter() - start)
+
+        from lerobot.datasets import LeRobotDataset
+
+        deltas = [(i - history + 1) / FPS for i in range(history)]
+        dataset = LeRobotDataset("paint/bench", root=root,
+                                 delta_timestamps={k: deltas for k in keys})
+        rng = np.random.default_rng(0)
+        picks = rng.integers(0, len(dataset), lerobot_items)
+        dataset[int(picks[0])]
+        start = time.perf_counter()
+        for i in picks:
+            dataset[int(i)]
+        theirs = lerobot_items / (time.perf_counter() - start)
+        assert batch[keys[0]].shape == (len(windows), history, 18)
+    return {"history": history, "ours_per_s": ours, "lerobot_per_s": theirs,
+            "ratio": ours / theirs}
+
+
+def bench_collect(episodes: int = 192, batch_size: int = 32, episode_seconds: float = 10.0,
+                  formats=("lerobot", "mcap")) -> dict:
+    """End-to-end ``collect`` frames/s with 1 and 2 workers against bare physics.
+
+    The same episodes are collected twice into temporary datasets; bare physics is the
+    ``bench env`` figure (mj_step on one MjData / 2 substeps) measured in the same process.
+    """
+    import tempfile
+    from pathlib import Path
+
+    from paint_data.collect.run import CollectConfig, collect
+
+    env_config = EnvConfig(episode_seconds=episode_seconds)
+    rates = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for workers in (1, 2):
+            config = CollectConfig(out=str(Path(tmp) / f"k{workers}"), episodes=episodes,
+                                   batch_size=batch_size, env=env_config, workers=workers,
+                                   formats=tuple(formats))
+            start = time.perf_counter()
+            summary = collect(config)
+            rates[workers] = summary["frames"] / (time.perf_counter() - start)
+    env = TransportEnv(EnvConfig(num_envs=1))
+    env.reset()
+    physics = _physics_rate(env, 3.0) / spot.N_SUBSTEPS
+    return {"episodes": episodes, "frames": summary["frames"], "formats": list(formats),
+            "physics_steps_per_s": physics, "per_worker_frames_per_s": rates[1],
+            "per_worker_ratio": rates[1] / physics, "two_workers_frames_per_s": rates[2],
+            "two_worker_speedup": rates[2] / rates[1]}

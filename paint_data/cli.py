@@ -203,6 +203,171 @@ def envelope_summary(rows: list[dict], masses: list[float]) -> dict:
     return summary
 
 
+PolicyName = Annotated[str, typer.Option("--policy", help="Acting policy: zero, admittance or "
+                                                        "damped-arm.")]
+
+
+@app.command()
+def collect(
+    out: Annotated[Path, typer.Option(help="Dataset directory (LeRobot v3.0).")],
+    policy: PolicyName = "admittance",
+    episodes: Annotated[int, typer.Option(help="Episodes the dataset should hold.")] = 16,
+    workers: Annotated[int, typer.Option(help="Worker processes (or concurrent Ray tasks).")] = 1,
+    seed: Seed = 0,
+    backend: Annotated[str, typer.Option(help="local or ray.")] = "local",
+    ray_address: Annotated[str | None, typer.Option(
+        help="Ray cluster address; default starts a local Ray instance.")] = None,
+    resume: Annotated[bool, typer.Option(
+        "--resume", help="Complete an interrupted run in --out.")] = False,
+    formats: Annotated[str, typer.Option(help="lerobot and/or mcap, comma separated.")] =
+        "lerobot,mcap",
+    batch_size: Annotated[int, typer.Option(
+        help="Episodes simulated side by side per task.")] = 64,
+    terrain: Terrain = "flat",
+    payload: Payload = "short",
+    mass: Mass = None,
+    mass_range: MassRange = None,
+    profile: Profile = "ramp-hold-ramp",
+    episode_seconds: EpisodeSeconds = 20.0,
+    history: History = 8,
+    config: ConfigFile = None,
+    json_out: Json = False,
+) -> None:
+    """Record rollouts of a policy as a LeRobot v3.0 dataset (and MCAP logs)."""
+    from paint_data.collect.run import CollectConfig
+    from paint_data.collect.run import collect as run_collect
+
+    env = env_config(terrain=terrain, payload=payload, mass=mass, mass_range=mass_range,
+                     profile=profile, episode_seconds=episode_seconds, history=history,
+                     seed=seed, num_envs=1, config_file=config)
+    cfg = CollectConfig(out=str(out), policy=policy, episodes=episodes, env=env, seed=seed,
+                        workers=workers, backend=backend, ray_address=ray_address,
+                        resume=resume, formats=tuple(f for f in formats.split(",") if f),
+                        batch_size=batch_size)
+    progress = Progress(TextColumn("[bold]collect"), BarColumn(),
+                        TextColumn("{task.completed}/{task.total} episodes"),
+                        TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),
+                        console=console, transient=True)
+    with progress:
+        task = progress.add_task("collect", total=episodes, rate="")
+        import time
+
+        start = time.perf_counter()
+
+        def update(done_episodes: int, frames: int) -> None:
+            elapsed = time.perf_counter() - start
+            progress.update(task, completed=done_episodes,
+                            rate=f"{frames / max(elapsed, 1e-9):,.0f} frames/s")
+
+        summary = run_collect(cfg, progress=update)
+    if json_out:
+        print(json.dumps(summary))
+        return
+    Console().print(f"{summary['out']}: {summary['episodes']} episodes, {summary['frames']} "
+                    f"frames ({summary['new_episodes']} new, "
+                    f"{summary['frames_per_s']:,.0f} frames/s)")
+
+
+@app.command()
+def inspect(
+    path: Annotated[Path, typer.Argument(help="Dataset directory.")],
+    json_out: Json = False,
+) -> None:
+    """Summarise a dataset and validate its layout; exit 2 naming every problem found."""
+    from paint_data.datasets.inspect import inspect_dataset
+
+    report = inspect_dataset(path)
+    if json_out:
+        print(json.dumps(report))
+    else:
+        if "episodes" in report:
+            Console().print(f"{path}: {report['episodes']} episodes, {report['frames']} frames "
+                            f"at {report['fps']} fps")
+            Console().print("features: " + ", ".join(
+                f"{k} {tuple(v)}" for k, v in report["features"].items()))
+        if "terminations" in report:
+            Console().print(f"terminations: {report['terminations']}")
+            hist = report["mass_histogram"]
+            Console().print("payload mass (kg): " + "  ".join(
+                f"{lo:g}-{lo + 1:g}: {c}" for lo, c in zip(hist["bins_kg"], hist["counts"])))
+    for problem in report["problems"]:
+        console.print(f"[red]error:[/red] {problem}", highlight=False, soft_wrap=True)
+    if report["problems"]:
+        raise typer.Exit(2)
+
+
+@app.command()
+def publish(
+    path: Annotated[Path, typer.Argument(help="Dataset directory.")],
+    repo_id: Annotated[str, typer.Option(help="Hub dataset id, ORG/NAME.")],
+    private: Annotated[bool, typer.Option("--private", help="Create a private repo.")] = False,
+    dry_run: Annotated[bool, typer.Option(
+        "--dry-run", help="Validate and list what would be uploaded.")] = False,
+    json_out: Json = False,
+) -> None:
+    """Write a dataset card and upload the dataset to the Hugging Face Hub."""
+    from paint_data.datasets.publish import publish as run_publish
+
+    result = run_publish(path, repo_id, private=private, dry_run=dry_run)
+    if json_out:
+        print(json.dumps(result))
+        return
+    verb = "uploaded" if result["uploaded"] else "would upload"
+    Console().print(f"{verb} {len(result['files'])} files ({result['bytes'] / 1e6:.1f} MB) "
+                    f"to {repo_id}{' (private)' if private else ''}")
+    if not result["uploaded"]:
+        for name in result["files"]:
+            Console().print(f"  {name}")
+
+
+@bench_app.command("write")
+def bench_write_command(
+    episodes: Annotated[int, typer.Option(help="Episodes of 1,000 frames.")] = 8,
+    json_out: Json = False,
+) -> None:
+    """Our episode writer vs lerobot's add_frame/save_episode on the same frames."""
+    from paint_data.bench import bench_write
+
+    _print_ratio(bench_write(episodes), json_out, "frames/s written")
+
+
+@bench_app.command("load")
+def bench_load_command(
+    history: Annotated[int, typer.Option(help="H, frames per window.")] = 8,
+    json_out: Json = False,
+) -> None:
+    """Our window loader vs LeRobotDataset with delta_timestamps."""
+    from paint_data.bench import bench_load
+
+    _print_ratio(bench_load(history), json_out, "windows/s")
+
+
+@bench_app.command("collect")
+def bench_collect_command(
+    episodes: Annotated[int, typer.Option(help="Episodes per measurement.")] = 192,
+    json_out: Json = False,
+) -> None:
+    """End-to-end collect frames/s with 1 and 2 workers vs bare physics."""
+    from paint_data.bench import bench_collect
+
+    result = bench_collect(episodes)
+    if json_out:
+        print(json.dumps(result))
+        return
+    Console().print(f"1 worker {result['per_worker_frames_per_s']:,.0f} frames/s "
+                    f"({result['per_worker_ratio']:.2f} of bare physics), 2 workers "
+                    f"{result['two_workers_frames_per_s']:,.0f} frames/s "
+                    f"({result['two_worker_speedup']:.2f}x)")
+
+
+def _print_ratio(result: dict, json_out: bool, unit: str) -> None:
+    if json_out:
+        print(json.dumps(result))
+        return
+    Console().print(f"ours {result['ours_per_s']:,.0f} {unit}, lerobot "
+                    f"{result['lerobot_per_s']:,.0f} {unit}: {result['ratio']:,.0f}x")
+
+
 @bench_app.command("env")
 def bench_env_command(
     seconds: Annotated[float, typer.Option(help="Seconds of timing per measurement.")] = 3.0,
@@ -232,7 +397,9 @@ def bench_env_command(
 def main() -> None:
     """Console entry point: run the app, turning user errors into one line and exit 2."""
     try:
-        app(standalone_mode=False)
+        code = app(standalone_mode=False)  # returns typer.Exit's code instead of exiting
+        if isinstance(code, int) and code:
+            sys.exit(code)
     except PaintDataError as error:
         console.print(f"[red]error:[/red] {error}", highlight=False, soft_wrap=True)
         sys.exit(2)
@@ -240,8 +407,11 @@ def main() -> None:
         console.print(f"[red]error:[/red] {error.format_message()}", highlight=False,
                       soft_wrap=True)
         sys.exit(2)
-    except click_exceptions.Abort:
+    except typer.Abort:
         console.print("aborted")
         sys.exit(130)
-    except click_exceptions.Exit as done:
+    except typer.Exit as done:
         sys.exit(done.exit_code)
+    except KeyboardInterrupt:
+        console.print("interrupted: committed episodes are kept; rerun with --resume")
+        sys.exit(130)

@@ -93,3 +93,28 @@ def test_corrupt_assets_are_one_line(assets, tmp_path):
     onnx.write_bytes(onnx.read_bytes()[:-10] + b"0123456789")
     result = run("assets", "--check", env={"PAINT_DATA_CACHE": str(cache)})
     _one_error_line(result, "spot_locomotion.onnx has the wrong sha256", "paint-data assets")
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["--episodes", "0"], ["--episodes", "0"]),
+    (["--formats", "csv"], ["'csv'"]),
+    (["--backend", "spark"], ["'spark'"]),
+    (["--policy", "teleop"], ["'teleop'"]),
+    (["--workers", "0"], ["--workers"]),
+    (["--resume"], ["nothing to resume"]),
+])
+def test_collect_bad_values_are_one_line(args, needles, tmp_path):
+    _one_error_line(run("collect", "--out", str(tmp_path / "ds"), *args), *needles)
+
+
+def test_collect_then_inspect_from_the_command_line(tmp_path):
+    out = tmp_path / "ds"
+    result = run("collect", "--out", str(out), "--episodes", "2", "--episode-seconds", "0.5",
+                 "--json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["episodes"] == 2
+    report = run("inspect", str(out), "--json")
+    assert report.returncode == 0 and json.loads(report.stdout)["frames"] == 50
+    (out / "meta" / "info.json").write_text("{not json")
+    broken = run("inspect", str(out))
+    assert broken.returncode == 2 and "info.json is not valid JSON" in broken.stderr

@@ -4,27 +4,34 @@ from __future__ import annotations
 
 import numpy as np
 
-from paint_data.sim.env import TransportEnv, _yaw  # noqa: F401  (yaw kept for callers)
+from paint_data.sim.env import TransportEnv
 
 __all__ = ["EpisodeRecorder", "frame_before_step", "frame_after_step"]
 
 
 def _rotation_to_quat(rot: np.ndarray) -> np.ndarray:
-    """(n, 3, 3) rotation matrices to (n, 4) unit quaternions wxyz (Shepperd's method)."""
-    n = rot.shape[0]
-    quat = np.empty((n, 4))
-    trace = rot[:, 0, 0] + rot[:, 1, 1] + rot[:, 2, 2]
-    s = np.sqrt(np.maximum(1.0 + trace, 1e-12)) * 2.0
-    quat[:, 0] = 0.25 * s
-    quat[:, 1] = (rot[:, 2, 1] - rot[:, 1, 2]) / s
-    quat[:, 2] = (rot[:, 0, 2] - rot[:, 2, 0]) / s
-    quat[:, 3] = (rot[:, 1, 0] - rot[:, 0, 1]) / s
-    bad = trace <= 0.0  # fall back where 1 + trace is small: mujoco's exact conversion
-    if bad.any():
-        import mujoco
+    """(n, 3, 3) rotation matrices to (n, 4) unit quaternions wxyz, w >= 0.
 
-        for i in np.flatnonzero(bad):  # rare: only strongly rotated frames
-            mujoco.mju_mat2Quat(quat[i], rot[i].reshape(-1))
+    Evaluates the four standard formulas and keeps, per row, the one whose pivot (the
+    largest of 1 + trace and the diagonal terms) keeps it well conditioned.
+    """
+    r = rot
+    t0 = 1.0 + r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2]
+    t1 = 1.0 + r[:, 0, 0] - r[:, 1, 1] - r[:, 2, 2]
+    t2 = 1.0 - r[:, 0, 0] + r[:, 1, 1] - r[:, 2, 2]
+    t3 = 1.0 - r[:, 0, 0] - r[:, 1, 1] + r[:, 2, 2]
+    pivots = np.stack([t0, t1, t2, t3], axis=1)
+    best = np.argmax(pivots, axis=1)
+    s = 0.5 / np.sqrt(np.maximum(pivots[np.arange(len(r)), best], 1e-12))
+    d21, d02, d10 = r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]
+    s21, s02, s10 = r[:, 2, 1] + r[:, 1, 2], r[:, 0, 2] + r[:, 2, 0], r[:, 1, 0] + r[:, 0, 1]
+    candidates = np.stack([
+        np.stack([t0, d21, d02, d10], axis=1),
+        np.stack([d21, t1, s10, s02], axis=1),
+        np.stack([d02, s10, t2, s21], axis=1),
+        np.stack([d10, s02, s21, t3], axis=1)], axis=1)  # (n, 4 branches, 4)
+    quat = candidates[np.arange(len(r)), best] * s[:, None]
+    quat *= np.where(quat[:, :1] < 0, -1.0, 1.0)
     return quat / np.linalg.norm(quat, axis=1, keepdims=True)
 
 

@@ -60,7 +60,7 @@ class CollectConfig:
     ray_address: str | None = None
     resume: bool = False
     formats: tuple[str, ...] = FORMATS
-    batch_size: int = 32
+    batch_size: int = 64
 
     def __post_init__(self) -> None:
         if self.episodes < 1:

@@ -370,8 +370,10 @@ def _after(last: tuple[int, int]) -> tuple[int, int]:
 
 
 def _write_row_groups(tables: list[pa.Table], path: Path) -> None:
+    # Dictionary encoding only pays for the integer index columns; on float columns it is
+    # tried and abandoned per page, which costs more than the rest of the write.
     with pq.ParquetWriter(str(path), tables[0].schema, compression="snappy",
-                          use_dictionary=True) as writer:
+                          use_dictionary=["episode_index", "task_index"]) as writer:
         for table in tables:  # one row group per episode, as lerobot writes them
             writer.write_table(table, row_group_size=max(table.num_rows, 1))
 

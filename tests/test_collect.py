@@ -1,0 +1,229 @@
+"""Collection end to end: real simulation, real parquet read by the real lerobot loader."""
+
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from paint_data.collect.run import CollectConfig, collect, run_task
+from paint_data.datasets.inspect import inspect_dataset
+from paint_data.datasets.loader import HistoryWindows
+from paint_data.errors import PaintDataError
+from paint_data.sim.env import EnvConfig
+
+SHORT = EnvConfig(episode_seconds=1.0)
+
+
+def _collect(path, **kw):
+    kw.setdefault("episodes", 3)
+    kw.setdefault("batch_size", 2)
+    kw.setdefault("env", SHORT)
+    return collect(CollectConfig(out=str(path), **kw))
+
+
+def _data(path):
+    tables = [pq.read_table(p) for p in sorted((path / "data").glob("*/*.parquet"))]
+    return {name: np.concatenate([np.asarray(t.column(name).to_pylist()) for t in tables])
+            for name in tables[0].column_names}
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    path = tmp_path_factory.mktemp("ds") / "run"
+    _collect(path, episodes=3, batch_size=2)
+    return path
+
+
+def test_lerobot_loads_exactly_the_written_values(dataset):
+    from lerobot.datasets import LeRobotDataset
+
+    task = {"env": json.loads((dataset / "meta" / "paint_data.json").read_text())["env"],
+            "policy": "admittance", "seed": 0, "first": 0, "count": 2,
+            "formats": ["lerobot"]}
+    episodes = run_task(task)  # the same episodes simulated again, in memory
+    ds = LeRobotDataset("paint/test", root=dataset)
+    assert ds.num_episodes == 3 and ds.num_frames == 150 and ds.fps == 50
+    for index in (0, 37, 49, 50, 99):
+        item = ds[index]
+        episode, frame = episodes[index // 50], index % 50
+        assert int(item["episode_index"]) == index // 50 and int(item["frame_index"]) == frame
+        for name, values in episode.frames.items():
+            got = item[name].numpy()
+            np.testing.assert_array_equal(got.reshape(-1), np.asarray(values[frame]).reshape(-1),
+                                          err_msg=name)
+    meta = [row for p in sorted((dataset / "meta" / "episodes").glob("*/*.parquet"))
+            for row in pq.read_table(p).to_pylist()]
+    assert meta[0]["paint/termination"] == "timeout" and meta[0]["paint/policy"] == "admittance"
+    assert meta[1]["paint/payload_mass_kg"] == pytest.approx(float(
+        episodes[1].frames["observation.privileged.payload_mass"][0]), rel=1e-6)
+
+
+def test_history_windows_match_lerobot_delta_timestamps(dataset):
+    from lerobot.datasets import LeRobotDataset
+
+    keys = ["observation.state", "observation.privileged.wrench"]
+    history = 8
+    deltas = [(i - history + 1) / 50 for i in range(history)]
+    ds = LeRobotDataset("paint/test", root=dataset, delta_timestamps={k: deltas for k in keys})
+    windows = HistoryWindows(dataset, history, keys)
+    picks = np.array([0, 3, 7, 8, 52, 100, 149])
+    batch = windows.batch(picks)
+    for row, index in enumerate(picks):
+        item = ds[int(index)]
+        for key in keys:
+            np.testing.assert_array_equal(batch[key][row], item[key].numpy())
+            np.testing.assert_array_equal(batch[f"{key}_is_pad"][row],
+                                          item[f"{key}_is_pad"].numpy())
+    assert windows.window("observation.state").shape == (150, 8, 18)
+    item = windows.torch_dataset()[52]
+    assert tuple(item["observation.state"].shape) == (8, 18)
+    with pytest.raises(PaintDataError, match="longer than episode"):
+        HistoryWindows(dataset, 51, keys)
+    with pytest.raises(PaintDataError, match="no feature 'observation.nope'"):
+        HistoryWindows(dataset, 4, ["observation.nope"])
+
+
+def test_mcap_round_trip_through_the_mcap_reader(dataset):
+    from mcap.reader import make_reader
+
+    data = _data(dataset)
+    counts, wrench, frames = {}, [], set()
+    with open(dataset / "mcap" / "episode_000001.mcap", "rb") as handle:
+        reader = make_reader(handle, validate_crcs=True)
+        summary = reader.get_summary()
+        for schema, channel, message in reader.iter_messages(log_time_order=True):
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            body = json.loads(message.data)
+            if channel.topic == "/wrench/true":
+                wrench.append([body["fx"], body["fy"], body["tz"]])
+            if channel.topic == "/tf":
+                assert schema.name == "foxglove.FrameTransform"
+                frames.add(body["child_frame_id"])
+    assert summary.statistics.message_count == sum(counts.values())
+    assert counts["/tf"] == 150 and all(counts[t] == 50 for t in counts if t != "/tf")
+    assert frames == {"base", "ee", "payload"}
+    expected = data["observation.privileged.wrench"][data["episode_index"] == 1]
+    np.testing.assert_allclose(wrench, expected, rtol=1e-5, atol=1e-4)
+
+
+def test_one_and_two_workers_write_identical_datasets(tmp_path, dataset):
+    _collect(tmp_path / "k2", episodes=3, batch_size=2, workers=2)
+    one, two = _data(dataset), _data(tmp_path / "k2")
+    assert one.keys() == two.keys()
+    for name in one:
+        np.testing.assert_array_equal(one[name], two[name], err_msg=name)
+
+
+def test_ray_backend_writes_the_same_dataset(tmp_path, dataset):
+    pytest.importorskip("ray")
+    import ray
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        _collect(tmp_path / "ray", episodes=3, batch_size=2, workers=2, backend="ray")
+    finally:
+        ray.shutdown()
+    one, other = _data(dataset), _data(tmp_path / "ray")
+    for name in one:
+        np.testing.assert_array_equal(one[name], other[name], err_msg=name)
+
+
+def test_sigkill_mid_run_then_resume_gives_exactly_n_valid_episodes(tmp_path, dataset):
+    out = tmp_path / "killed"
+    args = [sys.executable, "-c", "from paint_data.cli import main; main()", "collect",
+            "--out", str(out), "--episodes", "6", "--batch-size", "1",
+            "--episode-seconds", "1", "--formats", "lerobot,mcap"]
+    process = subprocess.Popen(args, start_new_session=True, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    info = out / "meta" / "info.json"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if info.exists() and json.loads(info.read_text())["total_episodes"] >= 2:
+            break
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    committed = json.loads(info.read_text())["total_episodes"]
+    assert 2 <= committed < 6, "the run must be killed mid-way"
+    assert inspect_dataset(out)["problems"] == []  # what was committed is a valid dataset
+    result = subprocess.run(args + ["--resume"], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    report = inspect_dataset(out)
+    assert report["problems"] == [] and report["episodes"] == 6 and report["frames"] == 300
+    resumed = _data(out)
+    np.testing.assert_array_equal(resumed["episode_index"], np.repeat(np.arange(6), 50))
+    np.testing.assert_array_equal(resumed["index"], np.arange(300))
+    reference = _data(dataset)  # the uninterrupted run's first 3 episodes are the same
+    for name in reference:
+        np.testing.assert_array_equal(resumed[name][:150], reference[name], err_msg=name)
+
+
+def test_inspect_names_truncated_and_missing_files(tmp_path):
+    out = tmp_path / "broken"
+    _collect(out, episodes=2, batch_size=1)
+    assert inspect_dataset(out)["problems"] == []
+    data_file = out / "data" / "chunk-000" / "file-001.parquet"
+    data_file.write_bytes(data_file.read_bytes()[:500])
+    mcap_file = out / "mcap" / "episode_000000.mcap"
+    mcap_file.write_bytes(mcap_file.read_bytes()[:3000])
+    problems = inspect_dataset(out)["problems"]
+    assert any("data/chunk-000/file-001.parquet is corrupt or truncated" in p for p in problems)
+    assert any("mcap/episode_000000.mcap" in p for p in problems)
+    (out / "meta" / "info.json").unlink()
+    problems = inspect_dataset(out)["problems"]
+    assert problems == [f"missing {out / 'meta' / 'info.json'}"]
+
+
+def test_resume_refuses_other_settings_and_create_refuses_existing(tmp_path):
+    out = tmp_path / "run"
+    _collect(out, episodes=1, batch_size=1)
+    with pytest.raises(PaintDataError, match="already holds a dataset"):
+        _collect(out, episodes=2)
+    with pytest.raises(PaintDataError, match="differ in seed"):
+        _collect(out, episodes=2, resume=True, seed=4)
+    with pytest.raises(PaintDataError, match="nothing to resume"):
+        _collect(tmp_path / "none", episodes=2, resume=True)
+
+
+def test_rotation_to_quaternion_matches_mujoco():
+    import mujoco
+
+    from paint_data.collect.recorder import _rotation_to_quat
+
+    rng = np.random.default_rng(0)
+    quats = rng.normal(size=(500, 4))
+    quats /= np.linalg.norm(quats, axis=1, keepdims=True)
+    quats *= np.sign(quats[:, :1])
+    mats = np.zeros((500, 9))
+    for quat, mat in zip(quats, mats):
+        mujoco.mju_quat2Mat(mat, quat)
+    np.testing.assert_allclose(_rotation_to_quat(mats.reshape(-1, 3, 3)), quats, atol=1e-12)
+
+
+def test_publish_dry_run_writes_a_card_and_lists_files(dataset):
+    from paint_data.datasets.publish import publish
+
+    result = publish(dataset, "paint-lab/transport-test", dry_run=True)
+    assert not result["uploaded"] and "meta/info.json" in result["files"]
+    assert not any(".paint_cache" in f for f in result["files"])
+    card = (dataset / "README.md").read_text()
+    assert "observation.privileged.wrench" in card and "N·m" in card and "MuJoCo" in card
+    with pytest.raises(PaintDataError, match="ORG/NAME"):
+        publish(dataset, "no-slash", dry_run=True)
+
+
+def test_io_benchmarks_report_their_ratio():
+    from paint_data.bench import bench_load, bench_write
+
+    write = bench_write(n_episodes=2, length=100)
+    load = bench_load(history=4, n_episodes=3, length=60, lerobot_items=20)
+    for result in (write, load):
+        assert result["ours_per_s"] > 0 and result["lerobot_per_s"] > 0
+        assert abs(result["ratio"] - result["ours_per_s"] / result["lerobot_per_s"]) < 1e-9
