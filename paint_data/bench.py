@@ -115,10 +115,10 @@ def bench_write(n_episodes: int = 8, length: int = 1000) -> dict:
     import tempfile
     from pathlib import Path
 
+    import pandas  # noqa: F401  (imported before timing: both writers use it)
+
     from paint_data.datasets.schema import TASK, features
     from paint_data.datasets.writer import DatasetWriter
-
-    import pandas  # noqa: F401  (imported before timing: both writers use it)
 
     episodes = _synthetic_episodes(n_episodes, length)
     frames = n_episodes * length

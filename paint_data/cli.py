@@ -39,6 +39,9 @@ Seed = Annotated[int, typer.Option(help="Seed; the same seed repeats a run exact
 ConfigFile = Annotated[Path | None, typer.Option(
     "--config", help="YAML file of EnvConfig fields; command-line options override it.")]
 Json = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
+PolicyName = Annotated[str, typer.Option("--policy", help="Acting policy: zero, admittance, "
+                                                        "damped-arm, teacher:PATH or "
+                                                        "student:PATH.")]
 
 
 def _parse_range(text: str) -> tuple[float, float]:
@@ -92,7 +95,7 @@ def assets(check: Annotated[bool, typer.Option(
 
 @app.command()
 def demo(
-    policy: Annotated[str, typer.Option(help="zero, admittance or damped-arm.")] = "admittance",
+    policy: PolicyName = "admittance",
     episodes: Annotated[int, typer.Option(help="Episodes, simulated side by side.")] = 4,
     terrain: Terrain = "flat",
     payload: Payload = "short",
@@ -203,10 +206,6 @@ def envelope_summary(rows: list[dict], masses: list[float]) -> dict:
     return summary
 
 
-PolicyName = Annotated[str, typer.Option("--policy", help="Acting policy: zero, admittance or "
-                                                        "damped-arm.")]
-
-
 @app.command()
 def collect(
     out: Annotated[Path, typer.Option(help="Dataset directory (LeRobot v3.0).")],
@@ -223,6 +222,8 @@ def collect(
         "lerobot,mcap",
     batch_size: Annotated[int, typer.Option(
         help="Episodes simulated side by side per task.")] = 64,
+    label_teacher: Annotated[str | None, typer.Option(
+        help="Teacher policy file whose action distribution is stored per frame.")] = None,
     terrain: Terrain = "flat",
     payload: Payload = "short",
     mass: Mass = None,
@@ -243,7 +244,7 @@ def collect(
     cfg = CollectConfig(out=str(out), policy=policy, episodes=episodes, env=env, seed=seed,
                         workers=workers, backend=backend, ray_address=ray_address,
                         resume=resume, formats=tuple(f for f in formats.split(",") if f),
-                        batch_size=batch_size)
+                        batch_size=batch_size, label_teacher=label_teacher)
     progress = Progress(TextColumn("[bold]collect"), BarColumn(),
                         TextColumn("{task.completed}/{task.total} episodes"),
                         TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),

@@ -1,6 +1,5 @@
 """Collection end to end: real simulation, real parquet read by the real lerobot loader."""
 
-import io
 import json
 import os
 import signal

@@ -48,6 +48,8 @@ class CollectConfig:
         resume: continue the dataset at ``out`` instead of creating it.
         formats: what to write: ``lerobot`` and/or ``mcap``.
         batch_size: episodes per task, simulated side by side in one worker.
+        label_teacher: a teacher policy file whose action distribution is stored for every
+            frame while ``policy`` acts (DAgger labelling), or None.
     """
 
     out: str
@@ -61,6 +63,7 @@ class CollectConfig:
     resume: bool = False
     formats: tuple[str, ...] = FORMATS
     batch_size: int = 64
+    label_teacher: str | None = None
 
     def __post_init__(self) -> None:
         if self.episodes < 1:
@@ -77,16 +80,31 @@ class CollectConfig:
                               f"takes a comma-separated subset of {', '.join(FORMATS)}")
         if "lerobot" not in self.formats:
             raise ConfigError("--formats must include lerobot (the dataset is the commit log)")
-        from paint_data.policies import POLICIES
+        from paint_data.policies import check_policy_name
 
-        if self.policy not in POLICIES:
-            raise ConfigError(f"unknown policy {self.policy!r}; choose one of "
-                              f"{', '.join(POLICIES)}")
+        check_policy_name(self.policy, self.env)
+        if self.label_teacher is not None:
+            check_policy_name(f"teacher:{self.label_teacher}", self.env)
+
+    @property
+    def records_teacher(self) -> bool:
+        """Whether frames carry teacher.action_mean/std (a teacher acts or labels)."""
+        return self.label_teacher is not None or self.policy.startswith("teacher:")
 
     def run_record(self) -> dict:
         """What identifies the run in the dataset's sidecar (resume must match it)."""
         env = dump_config(replace(self.env, num_envs=1, auto_reset=False))
-        return {"policy": self.policy, "seed": self.seed, "env": env,
+        from paint_data.policies.exported import file_sha256
+
+        files = {}
+        if ":" in self.policy:
+            path = self.policy.partition(":")[2]
+            files["policy"] = {"path": path, "sha256": file_sha256(path)}
+        if self.label_teacher:
+            files["label_teacher"] = {"path": self.label_teacher,
+                                      "sha256": file_sha256(self.label_teacher)}
+        return {"policy": self.policy, "label_teacher": self.label_teacher,
+                "policy_files": files, "seed": self.seed, "env": env,
                 "formats": list(self.formats), "episodes": self.episodes,
                 "workers": self.workers, "backend": self.backend,
                 "commit": _git_commit(), "simulator": _simulator()}
@@ -122,20 +140,29 @@ def run_task(task: dict) -> list[Episode]:
 
     env = _env_for(task["env"], task["count"])
     policy = make_policy(task["policy"], env)
+    teacher = None
+    if task.get("label_teacher"):
+        teacher = make_policy(f"teacher:{task['label_teacher']}", env)
+    elif task["policy"].startswith("teacher:"):
+        teacher = policy
     n = env.n
     indices = np.arange(task["first"], task["first"] + task["count"])
     env.reset(seed=task["seed"])
     env.reset_envs(np.arange(n), np.array([episode_seed(task["seed"], i) for i in indices]))
     policy.reset(np.arange(n))
     obs = env.observe()
-    specs = dataset_features()
-    dims = {k: v["shape"][0] for k, v in specs.items() if k in _RECORDED}
+    specs = dataset_features(teacher=teacher is not None)
+    recorded = _RECORDED + (("teacher.action_mean", "teacher.action_std") if teacher else ())
+    dims = {k: v["shape"][0] for k, v in specs.items() if k in recorded}
     recorder = EpisodeRecorder(n, env.config.max_steps, dims,
                                {"next.done": "bool"})
     active = np.ones(n, bool)
     reasons = np.zeros(n, int)
     while active.any():
         before = frame_before_step(env, obs)
+        if teacher is not None:
+            before["teacher.action_mean"], before["teacher.action_std"] = \
+                teacher.distribution(obs)
         action = policy.act(obs)
         obs, reward, terminated, truncated, info = env.step(action, active=active)
         done = (terminated | truncated) & active
@@ -170,7 +197,7 @@ def _tasks(config: CollectConfig, start: int) -> list[dict]:
     env = dump_config(replace(config.env, num_envs=1, auto_reset=False))
     return [{"env": env, "policy": config.policy, "seed": config.seed, "first": first,
              "count": min(config.batch_size, config.episodes - first),
-             "formats": list(config.formats)}
+             "formats": list(config.formats), "label_teacher": config.label_teacher}
             for first in range(start, config.episodes, config.batch_size)]
 
 
@@ -206,7 +233,7 @@ def collect(config: CollectConfig, progress=None) -> dict:
     called after each commit."""
     out = Path(config.out)
     run = config.run_record()
-    specs = dataset_features()
+    specs = dataset_features(teacher=config.records_teacher)
     if config.resume:
         writer = DatasetWriter.open(out, run)
     else:

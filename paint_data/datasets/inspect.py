@@ -23,7 +23,8 @@ def _read_json(path: Path, problems: list[str]) -> dict | None:
     try:
         return json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        problems.append(f"{path} is not valid JSON ({error.msg if hasattr(error, 'msg') else error})")
+        reason = error.msg if hasattr(error, "msg") else error
+        problems.append(f"{path} is not valid JSON ({reason})")
         return None
 
 

@@ -1,4 +1,8 @@
-"""Policies behind one interface, and the registry the CLI resolves ``--policy`` names with."""
+"""Policies behind one interface, and the registry the CLI resolves ``--policy`` names with.
+
+Names: ``zero``, ``admittance``, ``damped-arm``, or ``teacher:PATH`` / ``student:PATH`` for a
+policy file (see :mod:`paint_data.policies.exported`).
+"""
 
 from __future__ import annotations
 
@@ -6,17 +10,48 @@ from paint_data.errors import ConfigError
 from paint_data.policies.base import Policy
 from paint_data.policies.scripted import AdmittancePolicy, DampedArmPolicy, ZeroPolicy
 
-__all__ = ["Policy", "POLICIES", "make_policy"]
+__all__ = ["Policy", "POLICIES", "make_policy", "check_policy_name"]
 
 POLICIES = {
     "zero": ZeroPolicy,
     "admittance": AdmittancePolicy,
     "damped-arm": DampedArmPolicy,
 }
+FILE_KINDS = ("teacher", "student")
+
+
+def _split(name: str) -> tuple[str, str] | None:
+    kind, sep, path = name.partition(":")
+    return (kind, path) if sep and kind in FILE_KINDS else None
+
+
+def check_policy_name(name: str, env_config=None) -> None:
+    """Raise ConfigError unless ``name`` names a policy usable with ``env_config``."""
+    if name in POLICIES:
+        return
+    parts = _split(name)
+    if parts is None:
+        raise ConfigError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}, "
+                          "teacher:PATH or student:PATH")
+    from paint_data.policies.exported import read_spec
+
+    kind, path = parts
+    spec = read_spec(path)
+    if spec.kind != kind:
+        raise ConfigError(f"{path} is a {spec.kind} policy, not a {kind}")
+    if env_config is not None and (problems := spec.mismatches(env_config)):
+        raise ConfigError(f"policy file {path} does not match the environment: "
+                          + "; ".join(problems))
 
 
 def make_policy(name: str, env) -> Policy:
     """Build the policy called ``name`` for ``env``; unknown names raise ConfigError."""
-    if name not in POLICIES:
-        raise ConfigError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}")
-    return POLICIES[name](env)
+    if name in POLICIES:
+        return POLICIES[name](env)
+    parts = _split(name)
+    if parts is None:
+        check_policy_name(name)
+    from paint_data.policies.exported import ExportedPolicy
+
+    kind, path = parts
+    return ExportedPolicy(path, env, kind=kind)

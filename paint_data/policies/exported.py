@@ -1,0 +1,184 @@
+"""Policy files: a self-contained ONNX actor plus the spec that says what it expects.
+
+A policy file is one ``.onnx`` file. Its graph takes observation groups by name (``policy``,
+and for teachers ``wrench``; float32, batch first) and returns ``action_mean`` and
+``action_std`` (n, 9) of a Gaussian over the normalised HL action; observation normalisation
+is baked into the graph. The metadata entry ``paint_data.policy_spec`` holds the
+:class:`PolicySpec` as JSON: kind, history H, input widths, the action scaling (LL envelope
+and arm scale) the actions were trained for, and how the file was produced. Loading checks
+the spec against the environment and refuses a file that does not match.
+
+    export_policy(actor, "teacher.onnx", PolicySpec.for_env(env.config, kind="teacher"))
+    policy = make_policy("teacher:teacher.onnx", env)     # via the registry
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from paint_data.errors import ConfigError
+
+__all__ = ["PolicySpec", "ExportedPolicy", "export_policy", "read_spec", "file_sha256"]
+
+SPEC_KEY = "paint_data.policy_spec"
+KINDS = ("teacher", "student")
+
+
+@dataclass
+class PolicySpec:
+    """What a policy file expects and produces.
+
+    Attributes:
+        kind: ``teacher`` (reads the privileged wrench) or ``student`` (proprioception only).
+        history: H, frames of o_trans in the ``policy`` input.
+        inputs: observation groups the graph takes, in order, with their widths.
+        action_dim: 9 (base command 3 + arm targets 6), normalised to [-1, 1].
+        envelope: the LL envelope (vx forward, vx backward, vy, wz, combined) actions scale to.
+        arm_scale_rad: arm action scale around the default pose (rad per unit).
+        produced_by: the command (or description) that made the file.
+        metrics: evaluation figures recorded with the file (free form).
+    """
+
+    kind: str
+    history: int
+    inputs: dict[str, int]
+    action_dim: int = 9
+    envelope: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 2.0)
+    arm_scale_rad: float = 0.5
+    produced_by: str = ""
+    metrics: dict = field(default_factory=dict)
+
+    @classmethod
+    def for_env(cls, config, kind: str, **extra) -> PolicySpec:
+        """The spec matching an ``EnvConfig``'s observations and action scaling."""
+        inputs = {"policy": config.history * 18}
+        if kind == "teacher":
+            inputs["wrench"] = 3
+        return cls(kind=kind, history=config.history, inputs=inputs,
+                   envelope=tuple(config.envelope), arm_scale_rad=config.arm_scale_rad,
+                   **extra)
+
+    def mismatches(self, config) -> list[str]:
+        """Differences between this spec and an ``EnvConfig`` (empty when usable)."""
+        problems = []
+        if self.history != config.history:
+            problems.append(f"history H={self.history}, the environment has "
+                            f"H={config.history} (pass --history {self.history})")
+        widths = {"policy": config.history * 18, "wrench": 3}
+        for group, width in self.inputs.items():
+            if group not in widths:
+                problems.append(f"input {group!r} is not an observation group")
+            elif widths[group] != width and self.history == config.history:
+                problems.append(f"input {group!r} has width {width}, expected {widths[group]}")
+        if tuple(self.envelope) != tuple(config.envelope):
+            problems.append(f"command envelope {tuple(self.envelope)}, the environment uses "
+                            f"{tuple(config.envelope)}")
+        if self.arm_scale_rad != config.arm_scale_rad:
+            problems.append(f"arm scale {self.arm_scale_rad} rad, the environment uses "
+                            f"{config.arm_scale_rad} rad")
+        if self.action_dim != 9:
+            problems.append(f"action_dim {self.action_dim}, expected 9")
+        return problems
+
+
+def file_sha256(path: str | Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def read_spec(path: str | Path) -> PolicySpec:
+    """The spec stored in policy file ``path``; ConfigError if it is not a policy file."""
+    import onnx
+
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"policy file {path} does not exist")
+    try:
+        model = onnx.load(str(path), load_external_data=False)
+    except Exception as error:  # noqa: BLE001 - onnx raises several types for bad files
+        raise ConfigError(f"{path} is not an ONNX policy file ({type(error).__name__})") from None
+    entries = {p.key: p.value for p in model.metadata_props}
+    if SPEC_KEY not in entries:
+        raise ConfigError(f"{path} has no {SPEC_KEY} metadata: not a paint-data policy file")
+    data = json.loads(entries[SPEC_KEY])
+    data["envelope"] = tuple(data["envelope"])
+    return PolicySpec(**data)
+
+
+def export_policy(module, path: str | Path, spec: PolicySpec) -> Path:
+    """Export torch ``module`` (forward(*inputs) -> (mean, std)) with ``spec`` to ``path``."""
+    import io
+    import warnings
+
+    import onnx
+    import torch
+
+    if spec.kind not in KINDS:
+        raise ConfigError(f"policy kind must be one of {KINDS}, got {spec.kind!r}")
+    path = Path(path)
+    names = list(spec.inputs)
+    example = tuple(torch.zeros(1, spec.inputs[n]) for n in names)
+    axes = {n: {0: "batch"} for n in names + ["action_mean", "action_std"]}
+    buffer = io.BytesIO()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        module = module.eval()
+        torch.onnx.export(module, example, buffer, input_names=names,
+                          output_names=["action_mean", "action_std"], dynamic_axes=axes,
+                          dynamo=False)
+    model = onnx.load_from_string(buffer.getvalue())
+    entry = model.metadata_props.add()
+    entry.key, entry.value = SPEC_KEY, json.dumps(asdict(spec))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    onnx.save(model, str(path))
+    return path
+
+
+class ExportedPolicy:
+    """A policy file behind the :class:`~paint_data.policies.base.Policy` interface.
+
+    Acts with the Gaussian's mean; :meth:`distribution` gives mean and std (for DAgger
+    labelling and the KL distillation targets).
+
+    Args:
+        path: the ``.onnx`` policy file.
+        env: the environment it will act in (checked against the file's spec).
+        kind: required kind (``teacher``/``student``), or None for either.
+    """
+
+    def __init__(self, path: str | Path, env, kind: str | None = None):
+        import onnxruntime as ort
+
+        self.path = Path(path)
+        self.spec = read_spec(self.path)
+        if kind is not None and self.spec.kind != kind:
+            raise ConfigError(f"{self.path} is a {self.spec.kind} policy, not a {kind}")
+        problems = self.spec.mismatches(env.config)
+        if problems:
+            raise ConfigError(f"policy file {self.path} does not match the environment: "
+                              + "; ".join(problems))
+        options = ort.SessionOptions()
+        options.intra_op_num_threads = 1
+        options.inter_op_num_threads = 1
+        self._session = ort.InferenceSession(str(self.path), options,
+                                             providers=["CPUExecutionProvider"])
+        self.name = f"{self.spec.kind}:{self.path.name}"
+        self.uses_privileged = "wrench" in self.spec.inputs
+        self.sha256 = file_sha256(self.path)
+
+    def reset(self, env_ids: np.ndarray) -> None:
+        pass
+
+    def distribution(self, obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """(n, 9) mean and std of the action Gaussian (normalised action units)."""
+        feeds = {name: np.ascontiguousarray(obs[name], dtype=np.float32)
+                 for name in self.spec.inputs}
+        mean, std = self._session.run(["action_mean", "action_std"], feeds)
+        return mean.astype(np.float64), std.astype(np.float64)
+
+    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        return np.clip(self.distribution(obs)[0], -1.0, 1.0)

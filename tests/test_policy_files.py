@@ -1,0 +1,85 @@
+"""Policy files: export, load, refuse a mismatch, act and label in collection."""
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+import torch
+
+from paint_data.collect.run import CollectConfig, collect
+from paint_data.errors import ConfigError
+from paint_data.policies import make_policy
+from paint_data.policies.exported import PolicySpec, export_policy, read_spec
+from paint_data.sim.env import EnvConfig, TransportEnv
+
+
+class TinyActor(torch.nn.Module):
+    def __init__(self, widths, seed=0):
+        super().__init__()
+        torch.manual_seed(seed)
+        self.net = torch.nn.Sequential(torch.nn.Linear(sum(widths), 16), torch.nn.ELU(),
+                                       torch.nn.Linear(16, 9), torch.nn.Tanh())
+        self.log_std = torch.nn.Parameter(torch.full((9,), -1.0))
+
+    def forward(self, *groups):
+        mean = 0.5 * self.net(torch.cat(groups, dim=-1))
+        return mean, self.log_std.exp().expand_as(mean)
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    root = tmp_path_factory.mktemp("policies")
+    config = EnvConfig(history=4, episode_seconds=1.0)
+    teacher_spec = PolicySpec.for_env(config, "teacher", produced_by="test")
+    student_spec = PolicySpec.for_env(config, "student", produced_by="test")
+    teacher = TinyActor([72, 3])
+    student = TinyActor([72], seed=1)
+    return {"config": config, "teacher_module": teacher,
+            "teacher": export_policy(teacher, root / "teacher.onnx", teacher_spec),
+            "student": export_policy(student, root / "student.onnx", student_spec)}
+
+
+def test_exported_teacher_reproduces_the_module(files):
+    env = TransportEnv(EnvConfig(num_envs=3, history=4))
+    obs = env.reset(seed=0)
+    policy = make_policy(f"teacher:{files['teacher']}", env)
+    mean, std = policy.distribution(obs)
+    with torch.no_grad():
+        ref_mean, ref_std = files["teacher_module"](torch.from_numpy(obs["policy"]),
+                                                   torch.from_numpy(obs["wrench"]))
+    np.testing.assert_allclose(mean, ref_mean.numpy(), atol=1e-5)
+    np.testing.assert_allclose(std, np.exp(-1.0), atol=1e-6)
+    assert policy.uses_privileged and policy.act(obs).shape == (3, 9)
+    assert read_spec(files["teacher"]).produced_by == "test"
+
+
+def test_a_mismatched_policy_file_is_refused(files, assets):
+    env = TransportEnv(EnvConfig(num_envs=1, history=8))
+    with pytest.raises(ConfigError, match="history H=4, the environment has H=8"):
+        make_policy(f"teacher:{files['teacher']}", env)
+    env4 = TransportEnv(EnvConfig(num_envs=1, history=4))
+    with pytest.raises(ConfigError, match="is a student policy, not a teacher"):
+        make_policy(f"teacher:{files['student']}", env4)
+    with pytest.raises(ConfigError, match="not a paint-data policy file"):
+        make_policy(f"student:{assets.locomotion_onnx}", env4)
+    with pytest.raises(ConfigError, match="does not exist"):
+        make_policy("student:/no/such.onnx", env4)
+
+
+def test_collect_with_a_student_acting_and_the_teacher_labelling(files, tmp_path):
+    out = tmp_path / "dagger"
+    collect(CollectConfig(out=str(out), policy=f"student:{files['student']}", episodes=2,
+                          batch_size=2, env=files["config"], label_teacher=str(files["teacher"]),
+                          formats=("lerobot",)))
+    table = pq.read_table(sorted((out / "data").glob("*/*.parquet"))[0])
+    std = np.asarray(table.column("teacher.action_std").to_pylist())
+    mean = np.asarray(table.column("teacher.action_mean").to_pylist())
+    acted = np.asarray(table.column("action.normalized").to_pylist())
+    np.testing.assert_allclose(std, np.exp(-1.0), atol=1e-6)
+    assert mean.shape == (100, 9) and not np.allclose(mean, acted)  # the student acted
+    from lerobot.datasets import LeRobotDataset
+
+    item = LeRobotDataset("paint/dagger", root=out)[10]
+    np.testing.assert_allclose(item["teacher.action_mean"].numpy(), mean[10], atol=0)
+    with pytest.raises(ConfigError, match="history H=4, the environment has H=8"):
+        CollectConfig(out=str(tmp_path / "bad"), policy=f"teacher:{files['teacher']}",
+                      env=EnvConfig(history=8))
