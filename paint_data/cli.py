@@ -137,6 +137,9 @@ def demo(
     outcomes = ", ".join(f"{e['mass_kg']:.1f} kg: {e['termination']}" for e in result["episodes"])
     Console().print(f"episodes: {outcomes}")
     Console().print(f"figure: {result['figure']}   metrics: {out / 'metrics.json'}")
+    data = result["dataset"]
+    Console().print(f"dataset: {data['path']} ({data['episodes']} episodes, {data['frames']} "
+                    "frames, LeRobot v3.0 + MCAP; `paint-data inspect` it)")
 
 
 @app.command()

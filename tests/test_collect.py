@@ -226,3 +226,14 @@ def test_io_benchmarks_report_their_ratio():
     for result in (write, load):
         assert result["ours_per_s"] > 0 and result["lerobot_per_s"] > 0
         assert abs(result["ratio"] - result["ours_per_s"] / result["lerobot_per_s"]) < 1e-9
+
+
+def test_env_reset_starts_the_episodes_collect_records(dataset):
+    from paint_data.sim.env import TransportEnv
+
+    env = TransportEnv(EnvConfig(num_envs=3, episode_seconds=1.0))
+    env.reset(seed=0)
+    meta = [row for p in sorted((dataset / "meta" / "episodes").glob("*/*.parquet"))
+            for row in pq.read_table(p).to_pylist()]
+    np.testing.assert_allclose(env.state.mass_kg, [m["paint/payload_mass_kg"] for m in meta])
+    assert [int(s) for s in env.state.episode_seed] == [m["paint/seed"] for m in meta]

@@ -24,7 +24,7 @@ from paint_data.config import dump_config, from_dict
 from paint_data.datasets.schema import features as dataset_features
 from paint_data.datasets.writer import DatasetWriter, Episode
 from paint_data.errors import ConfigError
-from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv
+from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv, episode_seed
 
 __all__ = ["CollectConfig", "collect", "run_task", "episode_seed"]
 
@@ -108,11 +108,6 @@ class CollectConfig:
                 "formats": list(self.formats), "episodes": self.episodes,
                 "workers": self.workers, "backend": self.backend,
                 "commit": _git_commit(), "simulator": _simulator()}
-
-
-def episode_seed(seed: int, index: int) -> int:
-    """The seed of episode ``index`` of a run seeded with ``seed``."""
-    return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint64)[0] >> 1)
 
 
 # ---------------------------------------------------------------- worker side

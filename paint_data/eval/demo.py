@@ -1,11 +1,14 @@
-"""The main job on small defaults: a few simulated transport episodes, metrics and a figure."""
+"""The main job on small defaults: simulated transport episodes with their metrics and a
+figure, then the same episodes collected as a LeRobot dataset with MCAP logs."""
 
 from __future__ import annotations
 
 import json
+import shutil
 from dataclasses import replace
 from pathlib import Path
 
+from paint_data.collect.run import CollectConfig, collect
 from paint_data.config import dump_config
 from paint_data.eval.metrics import episode_metrics
 from paint_data.eval.plots import plot_episode
@@ -21,7 +24,8 @@ def run_demo(config: EnvConfig, policy_name: str = "admittance", out_dir: str | 
     """Run one episode per environment of ``config`` with ``policy_name``.
 
     Writes ``episode.png`` (episode 0) and ``metrics.json`` (metrics over all episodes,
-    per-episode outcomes, the config) into ``out_dir``; returns the metrics dict.
+    per-episode outcomes, the config) into ``out_dir``, and collects the episodes into
+    ``out_dir/dataset`` (replaced if present); returns the metrics dict.
     """
     config = replace(config, auto_reset=False)
     env = TransportEnv(config)
@@ -43,5 +47,13 @@ def run_demo(config: EnvConfig, policy_name: str = "admittance", out_dir: str | 
         "figure": str(figure),
         "config": dump_config(config),
     }
+    dataset = out / "dataset"
+    if dataset.exists():
+        shutil.rmtree(dataset)
+    summary = collect(CollectConfig(out=str(dataset), policy=policy_name,
+                                    episodes=config.num_envs, env=config, seed=config.seed,
+                                    batch_size=config.num_envs))
+    result["dataset"] = {"path": str(dataset), "episodes": summary["episodes"],
+                         "frames": summary["frames"]}
     (out / "metrics.json").write_text(json.dumps(result, indent=2))
     return result

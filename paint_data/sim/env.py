@@ -46,7 +46,7 @@ from paint_data.sim.rewards import RewardConfig, RewardInputs, compute_rewards
 from paint_data.sim.scene import PayloadConfig, Scene, build_scene
 from paint_data.sim.terrain import TerrainConfig
 
-__all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS"]
+__all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS", "episode_seed"]
 
 TERMINATION_REASONS = ("none", "fall", "payload_drop", "unstable", "timeout")
 FRAME_DIM = 18  # arm q, qd, previous arm command
@@ -102,7 +102,7 @@ class EnvConfig:
         fall_tilt_cos: base up-axis z component below this ends the episode.
         drop_height_m: payload centre lower than this above the ground ends the episode (m).
         drop_tilt_deg: payload tilt beyond this ends the episode (deg).
-        seed: base seed; environment i's first episode uses seed (seed, i).
+        seed: base seed; environment i's first episode is episode i of this seed.
         auto_reset: reset finished environments inside :meth:`TransportEnv.step`.
         nthread: threads of the physics batch (1 keeps the env on one core).
     """
@@ -152,7 +152,7 @@ class EnvState:
 
     rngs: list[np.random.Generator]
     step: np.ndarray  # (n,) control steps taken in the episode
-    episode_seed: np.ndarray  # (n,) seed of the current episode (-1: derived stream)
+    episode_seed: np.ndarray  # (n,) seed of the current episode
     mass_kg: np.ndarray  # (n,) simulated payload mass
     plan: WrenchPlan
     noise: np.ndarray  # (n, max_steps + 1, 21) standard-normal draws for the episode
@@ -242,13 +242,17 @@ class TransportEnv:
 
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int | None = None) -> dict[str, np.ndarray]:
-        """Reset every environment; environment i's episode stream is seeded by (seed, i)."""
+        """Reset every environment; environment i starts episode i of ``seed``
+        (seeded by :func:`episode_seed`, the same episode ``collect`` records as number i)."""
         seed = self.config.seed if seed is None else seed
-        rngs = [np.random.default_rng([seed, i]) for i in range(self.n)]
+        rngs = [np.random.default_rng(episode_seed(seed, i)) for i in range(self.n)]
         n, h = self.n, self.config.history
-        plan = sample_plans(self.config.profile, self.config.episode_seconds, rngs[:1])
+        # A template plan only fixes array shapes; reset_envs draws the real ones.
+        plan = sample_plans(self.config.profile, self.config.episode_seconds,
+                            [np.random.default_rng(0)])
         self.state = EnvState(
-            rngs=rngs, step=np.zeros(n, int), episode_seed=np.full(n, -1),
+            rngs=rngs, step=np.zeros(n, int),
+            episode_seed=np.array([episode_seed(seed, i) for i in range(n)]),
             mass_kg=np.zeros(n), plan=_tile_plan(plan, n),
             noise=np.zeros((n, self.config.max_steps + 1, 21)),
             history=np.zeros((n, h, FRAME_DIM)), noisy_history=np.zeros((n, h, FRAME_DIM)),
@@ -525,6 +529,11 @@ class TransportEnv:
 
 
 # ---------------------------------------------------------------------- helpers
+def episode_seed(seed: int, index: int) -> int:
+    """The seed of episode ``index`` of a run seeded with ``seed`` (a 63-bit integer)."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint64)[0] >> 1)
+
+
 def _yaw(quat_wxyz: np.ndarray) -> np.ndarray:
     w, x, y, z = quat_wxyz.T
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
