@@ -194,7 +194,7 @@ def bench_load(history: int = 8, n_episodes: int = 20, length: int = 500,
             "ratio": ours / theirs}
 
 
-def bench_collect(episodes: int = 192, batch_size: int = 32, episode_seconds: float = 10.0,
+def bench_collect(episodes: int = 256, batch_size: int = 64, episode_seconds: float = 10.0,
                   formats=("lerobot", "mcap")) -> dict:
     """End-to-end ``collect`` frames/s with 1 and 2 workers against bare physics.
 

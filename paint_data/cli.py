@@ -348,7 +348,7 @@ def bench_load_command(
 
 @bench_app.command("collect")
 def bench_collect_command(
-    episodes: Annotated[int, typer.Option(help="Episodes per measurement.")] = 192,
+    episodes: Annotated[int, typer.Option(help="Episodes per measurement.")] = 256,
     json_out: Json = False,
 ) -> None:
     """End-to-end collect frames/s with 1 and 2 workers vs bare physics."""
