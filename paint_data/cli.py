@@ -272,6 +272,75 @@ def collect(
                     f"{summary['frames_per_s']:,.0f} frames/s)")
 
 
+@app.command("eval")
+def eval_command(
+    policy: PolicyName = "admittance",
+    masses: Annotated[str, typer.Option(help="Payload masses (kg), comma separated.")] =
+        "2,4,8",
+    episodes: Annotated[int, typer.Option(help="Episodes per mass.")] = 8,
+    terrain: Terrain = "flat",
+    payload: Payload = "short",
+    profile: Profile = "ramp-hold-ramp",
+    episode_seconds: EpisodeSeconds = 20.0,
+    history: History = 8,
+    seed: Seed = 0,
+    out: Annotated[Path | None, typer.Option(help="Write metrics.json and metrics.md here.")] =
+        None,
+    config: ConfigFile = None,
+    json_out: Json = False,
+) -> None:
+    """Closed-loop Table II metrics per payload mass (same episode seeds for every policy)."""
+    from paint_data.eval.evaluate import evaluate, markdown_table
+
+    try:
+        mass_list = [float(m) for m in masses.split(",")]
+    except ValueError:
+        raise ConfigError(f"--masses must be numbers separated by commas, got {masses!r}") from None
+    base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
+                      profile=profile, episode_seconds=episode_seconds, history=history,
+                      seed=seed, num_envs=1, config_file=config)
+    from paint_data.policies import check_policy_name
+
+    check_policy_name(policy, base)
+    with _progress() as bar:
+        task = bar.add_task(f"{policy}", total=len(mass_list) * base.max_steps)
+        result = evaluate(policy, base, mass_list, episodes, seed, out,
+                          progress=lambda k, step, total: bar.update(
+                              task, completed=k * total + step))
+    if json_out:
+        print(json.dumps({"policy": result["policy"], "per_mass": result["per_mass"]}))
+        return
+    Console().print(markdown_table([result]))
+    if out:
+        Console().print(f"written: {out / 'metrics.json'}, {out / 'metrics.md'}")
+
+
+@app.command("train-teacher")
+def train_teacher_command(
+    out: Annotated[Path, typer.Option(help="Run directory.")],
+    iterations: Annotated[int, typer.Option(help="PPO iterations.")] = 1000,
+    envs: Annotated[int, typer.Option(help="Environments (a quarter on rough terrain).")] = 64,
+    seed: Seed = 0,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue from the newest "
+                                                         "checkpoint in --out.")] = False,
+    history: History = 8,
+    json_out: Json = False,
+) -> None:
+    """Train the privileged teacher with PPO (rsl_rl); export teacher.onnx."""
+    from paint_data.models.teacher import TeacherConfig, train_teacher
+
+    config = TeacherConfig(out=str(out), iterations=iterations, envs=envs, seed=seed,
+                           resume=resume, history=history)
+    command = " ".join(["paint-data", "train-teacher"] + sys.argv[2:])
+    summary = train_teacher(config, command=command)
+    if json_out:
+        print(json.dumps(summary))
+        return
+    Console().print(f"teacher: {summary['teacher']} ({summary['iterations']} iterations, "
+                    f"{summary['env_steps']:,} env steps, {summary['env_steps_per_s']:,.0f} "
+                    f"steps/s, {summary['total_seconds'] / 60:.1f} min)")
+
+
 @app.command()
 def inspect(
     path: Annotated[Path, typer.Argument(help="Dataset directory.")],

@@ -51,7 +51,10 @@ __all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS", "e
 TERMINATION_REASONS = ("none", "fall", "payload_drop", "unstable", "timeout")
 FRAME_DIM = 18  # arm q, qd, previous arm command
 CRITIC_EXTRA_DIM = 3 + 3 + 9 + 9 + 3
-ROBOT_JOINTS = spot.LEG_JOINTS + spot.ARM_JOINTS  # 18 joints the reward penalties cover
+# The joint torque and joint DoF penalties cover the 6 arm joints, the joints the HL commands:
+# over all 18 joints the walking legs' velocities alone (sum qd^2 ~ 200 (rad/s)^2) would cost
+# twice the largest force-tracking reward and teach the HL to stand still.
+PENALISED_JOINTS = spot.ARM_JOINTS
 BAD_STATE_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
                       int(mujoco.mjtWarning.mjWARN_BADQACC)]
 
@@ -164,7 +167,7 @@ class EnvState:
     wrench: np.ndarray  # (n, 3) wrench applied during the last step
     prev_vel: np.ndarray  # (n, 2, 3) last EE and payload velocities, heading frame
     acc: np.ndarray  # (n, 2, 3) EE and payload accelerations over the last step
-    prev_qvel: np.ndarray  # (n, 18) for joint accelerations
+    prev_qvel: np.ndarray  # (n, 6) arm joint velocities, for joint accelerations
     target_z: np.ndarray  # (n,) partner handle target height above ground (m)
 
 
@@ -201,9 +204,9 @@ class TransportEnv:
         self._joint_q = sc.qpos_indices(0, spot.ACTUATED_JOINTS)
         self._joint_qd = sc.dof_indices(0, spot.ACTUATED_JOINTS)
         self._arm_q, self._arm_qd = self._joint_q[12:18], self._joint_qd[12:18]
-        self._robot_qd = self._joint_qd[:18]
+        self._penalised_qd = self._joint_qd[12:18]
         self._actuators = sc.actuator_indices(0, spot.ACTUATED_JOINTS)
-        self._robot_actuators = self._actuators[:18]
+        self._penalised_actuators = self._actuators[12:18]
         base = model.joint("r0/base")
         self._base_q, self._base_qd = base.qposadr[0], base.dofadr[0]
         payload_joint = model.joint("payload")
@@ -258,7 +261,7 @@ class TransportEnv:
             history=np.zeros((n, h, FRAME_DIM)), noisy_history=np.zeros((n, h, FRAME_DIM)),
             action=np.zeros((n, 9)), arm_command=np.tile(spot.ARM_DEFAULT, (n, 1)),
             base_command=np.zeros((n, 3)), wrench=np.zeros((n, 3)),
-            prev_vel=np.zeros((n, 2, 3)), acc=np.zeros((n, 2, 3)), prev_qvel=np.zeros((n, 18)),
+            prev_vel=np.zeros((n, 2, 3)), acc=np.zeros((n, 2, 3)), prev_qvel=np.zeros((n, 6)),
             target_z=np.zeros(n))
         self.reset_envs(np.arange(n))
         return self.observe()
@@ -475,13 +478,13 @@ class TransportEnv:
         reasons = np.select([unstable, fell, dropped], [3, 1, 2], default=0)
 
         twist = self._base_twist()
-        robot_qvel = qvel[:, self._robot_qd]
-        joint_acc = (robot_qvel - st.prev_qvel) / self.dt
-        st.prev_qvel[:] = robot_qvel
+        arm_qvel = qvel[:, self._penalised_qd]
+        joint_acc = (arm_qvel - st.prev_qvel) / self.dt
+        st.prev_qvel[:] = arm_qvel
         inputs = RewardInputs(
             wrench=wrench, base_lin_vel=twist[:, :2], base_yaw_rate=twist[:, 2],
             payload_height=self.payload_height_in_base(),
-            joint_torque=self._act_force[:, self._robot_actuators], joint_vel=robot_qvel,
+            joint_torque=self._act_force[:, self._penalised_actuators], joint_vel=arm_qvel,
             joint_acc=joint_acc, action=action, prev_action=prev_action,
             terminated=reasons != 0, arm_q=qpos[:, self._arm_q], arm_default=spot.ARM_DEFAULT)
         if unstable.any():  # keep NaNs out of rewards and observations of dead episodes

@@ -7,6 +7,10 @@ An exp(-error) term lies in [0, 1] and is largest when tracking is perfect, so a
 weight would reward *not* following the partner. We read the signs as a typo and use
 **positive** weights +2e-2 and +1e-2 for force and torque tracking; every other weight is
 used as printed.
+
+Joint reading: the joint torque and joint DoF penalties sum over the 6 arm joints, the joints
+the HL commands (the legs belong to the frozen LL). Over all 18 joints the walking legs alone
+(sum qd^2 ~ 200 (rad/s)^2) would outweigh the force-tracking reward two to one.
 """
 
 from __future__ import annotations
@@ -27,8 +31,8 @@ class RewardConfig:
         torque_tracking: weight of exp(-(tau/B_t - w_z)^2 / sigma_t).
         payload_height: weight of the squared excursion of the payload height outside
             [h_min, h_max] in the base frame.
-        joint_torque: weight of sum of squared joint torques (N·m)^2, legs and arm.
-        joint_dof: weight of sum qd^2 + 0.00025 qdd^2 over legs and arm.
+        joint_torque: weight of sum of squared arm joint torques (N·m)^2.
+        joint_dof: weight of sum qd^2 + 0.00025 qdd^2 over the arm joints.
         action: weight of sum (a_t - a_{t-1})^2 + 0.5 a_t^2 over the 9 normalised HL actions.
         termination: weight of the termination indicator (-50/dt, so -50 per termination).
         arm_posture: weight of ||q_arm - q_arm_default||_2 (rad).

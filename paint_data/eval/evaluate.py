@@ -1,0 +1,74 @@
+"""Closed-loop evaluation: the paper's Table II metrics per payload mass for any policy.
+
+For each mass the same episode seeds are used (episode i of ``seed``), so two policies
+evaluated with the same arguments face identical partner intents, headings and noise.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+from paint_data.errors import ConfigError
+from paint_data.eval.metrics import METRIC_NAMES, episode_metrics
+from paint_data.eval.rollout import rollout
+from paint_data.policies import make_policy
+from paint_data.sim.env import EnvConfig, TransportEnv
+from paint_data.sim.scene import PayloadConfig
+
+__all__ = ["evaluate", "markdown_table", "mass_key"]
+
+UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
+         "ee_torque": "N·m", "intent_alignment": "", "fall_rate": "", "payload_tilt_deg": "deg"}
+
+
+def mass_key(mass: float) -> str:
+    """'2' for 2.0 kg, '2.5' for 2.5 kg."""
+    return f"{mass:g}"
+
+
+def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int = 8,
+             seed: int = 0, out: str | Path | None = None, progress=None) -> dict:
+    """Run ``episodes`` episodes per mass with ``policy``; return (and write) the metrics.
+
+    Returns ``{"policy": ..., "per_mass": {"2": {metric: value, ...}, ...}, "config": ...}``.
+    With ``out``, writes ``metrics.json`` and ``metrics.md`` there.
+    """
+    if episodes < 1:
+        raise ConfigError(f"--episodes must be >= 1, got {episodes}")
+    if not masses or any(m < 0 for m in masses):
+        raise ConfigError(f"--masses must be non-negative kg, got {list(masses)}")
+    per_mass = {}
+    for k, mass in enumerate(masses):
+        config = replace(base, num_envs=episodes, auto_reset=False, mass_range_kg=None,
+                         payload=PayloadConfig(preset=base.payload.preset, mass_kg=mass),
+                         seed=seed)
+        env = TransportEnv(config)
+        actor = make_policy(policy, env)
+        traj = rollout(env, actor, seed=seed,
+                       progress=None if progress is None else
+                       (lambda step, total, k=k: progress(k, step, total)))
+        per_mass[mass_key(mass)] = episode_metrics(traj, env.dt)
+    result = {"policy": policy, "per_mass": per_mass, "episodes": episodes, "seed": seed,
+              "terrain": base.terrain.kind, "profile": base.profile.name,
+              "episode_seconds": base.episode_seconds}
+    if out is not None:
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "metrics.json").write_text(json.dumps(result, indent=2))
+        (out / "metrics.md").write_text(markdown_table([result]))
+    return result
+
+
+def markdown_table(results: list[dict]) -> str:
+    """Table II layout: one row per metric, one column per policy, masses as a/b/c."""
+    masses = list(results[0]["per_mass"])
+    header = "| metric (" + " / ".join(f"{m} kg" for m in masses) + ") | " + " | ".join(
+        f"`{r['policy']}`" for r in results) + " |"
+    lines = [header, "|---" * (len(results) + 1) + "|"]
+    for name in METRIC_NAMES:
+        unit = f" ({UNITS[name]})" if UNITS[name] else ""
+        cells = [" / ".join(f"{r['per_mass'][m][name]:.3f}" for m in masses) for r in results]
+        lines.append(f"| {name}{unit} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,252 @@
+"""The privileged teacher: PPO (rsl_rl's OnPolicyRunner) on the transport task.
+
+The actor sees o_trans and the true (noisy) partner wrench, the critic the privileged state
+(asymmetric actor-critic); both are MLPs (128, 128, 128) with observation normalisation. The
+actor is first fitted to the ``admittance`` policy by behaviour cloning (a warm start: the
+mapping v = F/40 is the right first guess), then PPO improves it on the paper's rewards over a
+mixture of flat and rough terrain with payloads of 0-10 kg. The result is exported as a policy
+file (``teacher.onnx``) that ``--policy teacher:PATH`` loads.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from paint_data.errors import ConfigError
+from paint_data.sim.env import EnvConfig
+from paint_data.sim.terrain import TerrainConfig
+
+__all__ = ["TeacherConfig", "train_teacher", "rsl_train_cfg", "export_teacher"]
+
+
+@dataclass
+class TeacherConfig:
+    """A teacher training run.
+
+    Attributes:
+        out: run directory (TensorBoard logs, checkpoints, ``teacher.onnx``, curves).
+        iterations: PPO iterations (each ``steps_per_env`` steps of every environment).
+        envs: environments in total.
+        rough_share: share of the environments on rough terrain (5 cm).
+        history: H of the o_trans observation.
+        episode_seconds: episode length (s).
+        seed: seed of the environments and of torch.
+        resume: continue from the newest checkpoint in ``out``.
+        bc_steps: admittance steps per environment for the behaviour-cloning warm start
+            (0 skips the warm start).
+        bc_epochs: epochs of the warm start.
+        steps_per_env: rollout length per iteration.
+        learning_rate: PPO learning rate (adaptive schedule on the KL).
+        init_std: initial action standard deviation (normalised units).
+        entropy_coef: PPO entropy bonus.
+        save_interval: iterations between checkpoints.
+    """
+
+    out: str
+    iterations: int = 1000
+    envs: int = 64
+    rough_share: float = 0.25
+    history: int = 8
+    episode_seconds: float = 20.0
+    seed: int = 0
+    resume: bool = False
+    bc_steps: int = 200
+    bc_epochs: int = 40
+    steps_per_env: int = 24
+    learning_rate: float = 3e-4
+    init_std: float = 0.15
+    entropy_coef: float = 0.0
+    save_interval: int = 100
+
+    def __post_init__(self) -> None:
+        if self.iterations < 1:
+            raise ConfigError(f"--iterations must be >= 1, got {self.iterations}")
+        if self.envs < 1:
+            raise ConfigError(f"--envs must be >= 1, got {self.envs}")
+        if not 0.0 <= self.rough_share <= 1.0:
+            raise ConfigError(f"rough_share must be in [0, 1], got {self.rough_share}")
+        if self.history < 1:
+            raise ConfigError(f"history H must be >= 1, got {self.history}")
+
+    def env_configs(self) -> list[EnvConfig]:
+        rough = int(round(self.envs * self.rough_share))
+        flat = self.envs - rough
+        base = EnvConfig(history=self.history, episode_seconds=self.episode_seconds,
+                         seed=self.seed, mass_range_kg=(0.0, 10.0))
+        configs = []
+        if flat:
+            configs.append(replace(base, num_envs=flat))
+        if rough:
+            configs.append(replace(base, num_envs=rough, seed=self.seed + 1,
+                                   terrain=TerrainConfig(kind="rough", rough_amplitude_m=0.05)))
+        return configs
+
+
+def rsl_train_cfg(config: TeacherConfig) -> dict:
+    """The plain rsl_rl 5.x training dict for ``config``."""
+    mlp = {"hidden_dims": [128, 128, 128], "activation": "elu", "obs_normalization": True}
+    return {
+        "num_steps_per_env": config.steps_per_env,
+        "save_interval": config.save_interval,
+        "obs_groups": {"actor": ["policy", "wrench"], "critic": ["critic"]},
+        "logger": "tensorboard",
+        "multi_gpu": None,
+        "check_for_nan": True,
+        "algorithm": {"class_name": "PPO", "num_learning_epochs": 5, "num_mini_batches": 4,
+                      "clip_param": 0.2, "gamma": 0.99, "lam": 0.95, "value_loss_coef": 1.0,
+                      "entropy_coef": config.entropy_coef,
+                      "learning_rate": config.learning_rate, "max_grad_norm": 1.0,
+                      "schedule": "adaptive", "desired_kl": 0.01},
+        "actor": {"class_name": "MLPModel", **mlp, "distribution_cfg": {
+            "class_name": "GaussianDistribution", "init_std": config.init_std,
+            "std_type": "log"}},
+        "critic": {"class_name": "MLPModel", **mlp},
+    }
+
+
+def _behaviour_clone(runner, vec_env, config: TeacherConfig) -> float:
+    """Fit the actor's mean to ``admittance`` on states the admittance policy visits."""
+    import torch
+
+    from paint_data.policies import make_policy
+
+    actor = runner.alg.actor
+    rng = np.random.default_rng(config.seed)
+    observations, targets = [], []
+    policies = [make_policy("admittance", env) for env in vec_env.envs]
+    for _ in range(config.bc_steps):
+        obs = vec_env.get_observations()
+        target = np.concatenate([p.act(o) for p, o in zip(policies, vec_env._obs)])
+        observations.append(obs.clone())
+        targets.append(torch.from_numpy(target.astype(np.float32)))
+        noisy = np.clip(target + rng.normal(0.0, 0.1, target.shape), -1, 1)
+        vec_env.step(torch.from_numpy(noisy))
+    data = torch.cat(observations)
+    labels = torch.cat(targets)
+    actor.update_normalization(data)
+    critic = runner.alg.critic
+    critic.update_normalization(data)
+    optimizer = torch.optim.Adam(actor.mlp.parameters(), lr=1e-3)
+    generator = torch.Generator().manual_seed(config.seed)
+    loss = torch.tensor(0.0)
+    for _ in range(config.bc_epochs):
+        order = torch.randperm(len(labels), generator=generator)
+        for batch in order.split(512):
+            prediction = actor(data[batch])
+            loss = torch.nn.functional.mse_loss(prediction, labels[batch])
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+    return float(loss)
+
+
+class _ExportedActor:
+    """Builds the torch module a policy file is exported from (normaliser, MLP, std)."""
+
+    @staticmethod
+    def build(actor):
+        import torch
+
+        class ActorModule(torch.nn.Module):
+            def __init__(self):
+                super().__init__()
+                self.normalizer = copy.deepcopy(actor.obs_normalizer).eval()
+                self.mlp = copy.deepcopy(actor.mlp).eval()
+                dist = actor.distribution
+                std = (dist.log_std_param.detach().exp() if dist.std_type == "log"
+                       else dist.std_param.detach())
+                self.register_buffer("std", std.clone())
+
+            def forward(self, policy, wrench):
+                mean = self.mlp(self.normalizer(torch.cat([policy, wrench], dim=-1)))
+                return mean, self.std.expand_as(mean)
+
+        return ActorModule()
+
+
+def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by: str,
+                   metrics: dict | None = None) -> Path:
+    """Write the runner's actor as a teacher policy file."""
+    from paint_data.policies.exported import PolicySpec, export_policy
+
+    spec = PolicySpec.for_env(env_config, "teacher", produced_by=produced_by,
+                              metrics=metrics or {})
+    return export_policy(_ExportedActor.build(runner.alg.actor), path, spec)
+
+
+def plot_learning_curve(log_dir: Path, path: Path) -> Path | None:
+    """PNG of the mean episode return and each reward term over iterations."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from paint_data.eval.plots import plt
+
+    accumulator = EventAccumulator(str(log_dir))
+    accumulator.Reload()
+    tags = accumulator.Tags().get("scalars", [])
+    if "Train/mean_reward" not in tags:
+        return None
+    terms = [t for t in tags if "/reward/" in t]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4), constrained_layout=True)
+    events = accumulator.Scalars("Train/mean_reward")
+    axes[0].plot([e.step for e in events], [e.value for e in events])
+    axes[0].set(xlabel="iteration", ylabel="mean episode return", title="learning curve")
+    for tag in terms:
+        events = accumulator.Scalars(tag)
+        axes[1].plot([e.step for e in events], [e.value for e in events],
+                     label=tag.split("/reward/")[-1])
+    axes[1].set(xlabel="iteration", ylabel="mean per step (weighted)", title="reward terms",
+                yscale="symlog", )
+    axes[1].legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> dict:
+    """Train (or resume) a teacher; returns a summary with timings and file paths."""
+    import torch
+    from rsl_rl.runners import OnPolicyRunner
+
+    from paint_data.sim.env import TransportEnv
+    from paint_data.sim.vec_env import RslVecEnv
+
+    torch.manual_seed(config.seed)
+    torch.set_num_threads(1)
+    out = Path(config.out)
+    out.mkdir(parents=True, exist_ok=True)
+    checkpoints = sorted(out.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    if config.resume and not checkpoints:
+        raise ConfigError(f"nothing to resume: no model_*.pt in {out}")
+    if not config.resume and checkpoints:
+        raise ConfigError(f"{out} already holds a training run: pass --resume or another --out")
+    (out / "teacher_config.json").write_text(json.dumps(asdict(config), indent=2))
+    env_configs = config.env_configs()
+    started = time.perf_counter()
+    vec_env = RslVecEnv([TransportEnv(c) for c in env_configs])
+    runner = OnPolicyRunner(vec_env, rsl_train_cfg(config), log_dir=str(out), device="cpu")
+    bc_loss = None
+    if config.resume:
+        runner.load(str(checkpoints[-1]))
+    elif config.bc_steps > 0:
+        bc_loss = _behaviour_clone(runner, vec_env, config)
+    bc_seconds = time.perf_counter() - started
+    learn_started = time.perf_counter()
+    runner.learn(config.iterations)
+    learn_seconds = time.perf_counter() - learn_started
+    env_steps = config.iterations * config.steps_per_env * vec_env.num_envs
+    teacher = export_teacher(runner, out / "teacher.onnx", env_configs[0], command or
+                             f"train_teacher({asdict(config)})")
+    curve = plot_learning_curve(out, out / "learning_curve.png")
+    summary = {"out": str(out), "iterations": config.iterations, "env_steps": env_steps,
+               "bc_loss": bc_loss, "bc_seconds": bc_seconds, "learn_seconds": learn_seconds,
+               "env_steps_per_s": env_steps / learn_seconds,
+               "total_seconds": time.perf_counter() - started, "teacher": str(teacher),
+               "learning_curve": str(curve) if curve else None}
+    (out / "train_summary.json").write_text(json.dumps(summary, indent=2))
+    return summary

@@ -1,0 +1,66 @@
+"""rsl_rl adapter: one or more ``TransportEnv`` batches as a single ``rsl_rl`` VecEnv.
+
+Several batches (for example 48 environments on flat ground and 16 on rough terrain) are
+stepped one after the other and their observation groups concatenated, so a teacher trains
+on a mixture of terrains. Observation groups: ``policy`` (o_trans), ``wrench`` (privileged
+intent), ``critic`` (privileged state); ``extras["log"]`` carries each reward term as
+``/reward/<name>`` (mean per step) for TensorBoard.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from paint_data.config import dump_config
+from paint_data.sim.env import TransportEnv
+
+__all__ = ["RslVecEnv"]
+
+
+class RslVecEnv(VecEnv):
+    """``rsl_rl.env.VecEnv`` over the concatenation of ``envs`` (auto-resetting batches)."""
+
+    def __init__(self, envs: list[TransportEnv]):
+        if not envs or any(not env.config.auto_reset for env in envs):
+            raise ValueError("RslVecEnv needs at least one auto-resetting TransportEnv")
+        self.envs = envs
+        self.num_envs = sum(env.n for env in envs)
+        self.num_actions = TransportEnv.action_dim
+        self.max_episode_length = envs[0].config.max_steps
+        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long)
+        self.device = "cpu"
+        self.cfg = {"envs": [dump_config(env.config) for env in envs]}
+        self._splits = np.cumsum([0] + [env.n for env in envs])
+        self._obs = [env.reset() for env in envs]
+
+    def _tensordict(self) -> TensorDict:
+        groups = {key: torch.from_numpy(np.concatenate([o[key] for o in self._obs]))
+                  for key in self._obs[0]}
+        return TensorDict(groups, batch_size=[self.num_envs])
+
+    def get_observations(self) -> TensorDict:
+        return self._tensordict()
+
+    def step(self, actions: torch.Tensor):
+        actions = actions.detach().cpu().numpy().astype(np.float64)
+        rewards, dones, timeouts, terms = [], [], [], {}
+        for k, env in enumerate(self.envs):
+            part = actions[self._splits[k]:self._splits[k + 1]]
+            obs, reward, terminated, truncated, info = env.step(part)
+            self._obs[k] = obs
+            rewards.append(reward)
+            dones.append(terminated | truncated)
+            timeouts.append(truncated)
+            for name, value in info["reward_terms"].items():
+                terms.setdefault(name, []).append(value)
+        self.episode_length_buf = torch.from_numpy(
+            np.concatenate([env.state.step for env in self.envs])).long()
+        extras = {"time_outs": torch.from_numpy(np.concatenate(timeouts)),
+                  "log": {f"/reward/{name}": float(np.concatenate(v).mean())
+                          for name, v in terms.items()}}
+        reward = torch.from_numpy(np.concatenate(rewards).astype(np.float32))
+        done = torch.from_numpy(np.concatenate(dones)).long()
+        return self._tensordict(), reward, done, extras

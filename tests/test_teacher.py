@@ -1,0 +1,89 @@
+"""PPO teacher in CI time: losses move, checkpoints round-trip, the export matches."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from paint_data.errors import ConfigError
+from paint_data.models.teacher import TeacherConfig, rsl_train_cfg, train_teacher
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("teacher") / "run"
+    config = TeacherConfig(out=str(out), iterations=4, envs=8, bc_steps=30, bc_epochs=10,
+                           episode_seconds=2.0, steps_per_env=16, save_interval=2)
+    return config, train_teacher(config, command="pytest")
+
+
+def test_a_few_ppo_iterations_save_a_checkpoint_and_a_policy_file(run):
+    config, summary = run
+    out = config.out
+    assert summary["iterations"] == 4 and summary["env_steps"] == 4 * 16 * 8
+    assert summary["bc_loss"] is not None and summary["bc_loss"] < 0.05
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(out)
+    events.Reload()
+    losses = [e.value for e in events.Scalars("Loss/surrogate")]
+    values = [e.value for e in events.Scalars("Loss/value")]
+    assert len(losses) == 4 and len(set(np.round(losses, 12))) > 1  # the loss changes
+    assert len(set(np.round(values, 12))) > 1
+    assert any("/reward/force_tracking" in t for t in events.Tags()["scalars"])
+    saved = json.loads((Path(out) / "train_summary.json").read_text())
+    assert saved["teacher"].endswith("teacher.onnx") and (Path(out) / "teacher.onnx").exists()
+
+
+def test_checkpoint_loads_and_the_export_reproduces_its_actions(run):
+    from rsl_rl.runners import OnPolicyRunner
+
+    from paint_data.policies.exported import ExportedPolicy
+    from paint_data.sim.env import TransportEnv
+    from paint_data.sim.vec_env import RslVecEnv
+
+    config, summary = run
+    envs = [TransportEnv(c) for c in config.env_configs()]
+    runner = OnPolicyRunner(RslVecEnv(envs), rsl_train_cfg(config), log_dir=None, device="cpu")
+    checkpoints = sorted(Path(config.out).glob("model_*.pt"),
+                         key=lambda p: int(p.stem.split("_")[1]))
+    runner.load(str(checkpoints[-1]))
+    actor = runner.alg.actor.eval()
+    obs = envs[0].reset(seed=3)
+    policy = ExportedPolicy(summary["teacher"], envs[0], kind="teacher")
+    mean, std = policy.distribution(obs)
+    with torch.no_grad():
+        td = {k: torch.from_numpy(v) for k, v in obs.items()}
+        from tensordict import TensorDict
+
+        expected = actor(TensorDict(td, batch_size=[envs[0].n])).numpy()
+    np.testing.assert_allclose(mean, expected, atol=1e-5)
+    np.testing.assert_allclose(std[0], actor.distribution.log_std_param.exp().detach().numpy(),
+                               rtol=1e-6)
+
+
+def test_train_teacher_refuses_to_overwrite_or_resume_nothing(run, tmp_path):
+    config, _ = run
+    with pytest.raises(ConfigError, match="already holds a training run"):
+        train_teacher(TeacherConfig(out=config.out, iterations=1, envs=2))
+    with pytest.raises(ConfigError, match="nothing to resume"):
+        train_teacher(TeacherConfig(out=str(tmp_path / "new"), iterations=1, envs=2,
+                                    resume=True))
+
+
+def test_eval_reports_table_two_metrics_per_mass(tmp_path):
+    from paint_data.eval.evaluate import evaluate
+    from paint_data.sim.env import EnvConfig
+
+    result = evaluate("admittance", EnvConfig(episode_seconds=2.0), masses=(2.0, 4.0),
+                      episodes=2, out=tmp_path)
+    assert list(result["per_mass"]) == ["2", "4"]
+    assert set(result["per_mass"]["2"]) == {
+        "lin_tracking_error", "ang_tracking_error", "ee_force", "ee_torque",
+        "intent_alignment", "fall_rate", "payload_tilt_deg"}
+    assert (tmp_path / "metrics.md").read_text().count("|") > 20
+    again = evaluate("admittance", EnvConfig(episode_seconds=2.0), masses=(2.0, 4.0),
+                     episodes=2)
+    assert again["per_mass"] == result["per_mass"]  # same seeds, same numbers
