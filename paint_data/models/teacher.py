@@ -192,17 +192,18 @@ def plot_learning_curve(log_dir: Path, path: Path) -> Path | None:
     if "Train/mean_reward" not in tags:
         return None
     terms = [t for t in tags if "/reward/" in t]
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4), constrained_layout=True)
-    events = accumulator.Scalars("Train/mean_reward")
-    axes[0].plot([e.step for e in events], [e.value for e in events])
-    axes[0].set(xlabel="iteration", ylabel="mean episode return", title="learning curve")
-    for tag in terms:
+    columns = 3
+    rows = (len(terms) + 1 + columns - 1) // columns
+    fig, axes = plt.subplots(rows, columns, figsize=(4 * columns, 2.8 * rows),
+                             constrained_layout=True, squeeze=False)
+    panels = [("Train/mean_reward", "mean episode return")] + [
+        (t, t.split("/reward/")[-1] + " (per step)") for t in terms]
+    for ax, (tag, title) in zip(axes.flat, panels):
         events = accumulator.Scalars(tag)
-        axes[1].plot([e.step for e in events], [e.value for e in events],
-                     label=tag.split("/reward/")[-1])
-    axes[1].set(xlabel="iteration", ylabel="mean per step (weighted)", title="reward terms",
-                yscale="symlog", )
-    axes[1].legend(fontsize=7)
+        ax.plot([e.step for e in events], [e.value for e in events], lw=1)
+        ax.set(title=title, xlabel="iteration")
+    for ax in list(axes.flat)[len(panels):]:
+        ax.axis("off")
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
