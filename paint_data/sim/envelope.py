@@ -18,7 +18,7 @@ from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv
 from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.scene import PayloadConfig
 
-__all__ = ["measure_envelope", "DEFAULT_GRID"]
+__all__ = ["measure_envelope", "envelope_summary", "DEFAULT_GRID"]
 
 DEFAULT_GRID = {
     "vx": (-1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5),
@@ -70,3 +70,25 @@ def measure_envelope(masses_kg=(0.0, 5.0, 10.0), grid: dict | None = None,
                 "yaw_ratio": float(twist[i, 2] / wz) if wz else None,
             })
     return rows
+
+
+def envelope_summary(rows: list[dict], masses: list[float]) -> dict:
+    """Per mass: falls overall and inside the default envelope, and the worst tracking there."""
+    import numpy as np
+
+    from paint_data.sim.locomotion import CommandEnvelope
+
+    clip = CommandEnvelope(*EnvConfig().envelope).clip
+    summary = {}
+    for mass in masses:
+        mine = [r for r in rows if r["mass_kg"] == mass]
+        commands = np.array([[r["vx"], r["vy"], r["wz"]] for r in mine])
+        inside = [r for r, c in zip(mine, commands) if np.allclose(clip(c), c)]
+        summary[str(mass)] = {
+            "commands": len(mine), "falls": sum(r["fell"] for r in mine),
+            "commands_inside": len(inside), "falls_inside": sum(r["fell"] for r in inside),
+            "min_speed_ratio_inside": min(r["speed_ratio"] for r in inside if r["speed_ratio"]),
+            "min_yaw_ratio_inside": min(r["yaw_ratio"] for r in inside if r["yaw_ratio"]),
+            "falling_commands": [[r["vx"], r["vy"], r["wz"]] for r in mine if r["fell"]],
+        }
+    return summary

@@ -1,0 +1,76 @@
+"""Shared pieces of the command line: the app, scene options, config building."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+from paint_data.errors import ConfigError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="PAINT cooperative-transport data pipeline: simulate, collect, train, "
+                       "evaluate.")
+bench_app = typer.Typer(no_args_is_help=True, help="Throughput benchmarks (ratios, one run).")
+app.add_typer(bench_app, name="bench", rich_help_panel="Benchmarks")
+console = Console(stderr=True)
+
+# Scene options: the same names on every command that builds an environment.
+Terrain = Annotated[str, typer.Option(help="Ground: flat, rough or steps.")]
+Payload = Annotated[str, typer.Option(help="Payload preset: short (0.8 m) or long (1.6 m).")]
+Mass = Annotated[float | None, typer.Option(help="Fixed payload mass (kg).")]
+MassRange = Annotated[str | None, typer.Option(
+    "--mass-range", help="Payload mass drawn per episode from LO,HI (kg); default 0,10.")]
+Profile = Annotated[str, typer.Option(
+    help="Partner intent: ramp-hold-ramp, sequential-steps or random-steps.")]
+EpisodeSeconds = Annotated[float, typer.Option(help="Episode length T (s).")]
+History = Annotated[int, typer.Option(help="H, frames of arm proprioception in o_trans.")]
+Seed = Annotated[int, typer.Option(help="Seed; the same seed repeats a run exactly.")]
+ConfigFile = Annotated[Path | None, typer.Option(
+    "--config", help="YAML file of EnvConfig fields; command-line options override it.")]
+Json = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
+PolicyName = Annotated[str, typer.Option("--policy", help="Acting policy: zero, admittance, "
+                                                        "damped-arm, teacher:PATH or "
+                                                        "student:PATH.")]
+
+
+def _parse_range(text: str) -> tuple[float, float]:
+    try:
+        low, high = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ConfigError(f"--mass-range must be LO,HI in kg, got {text!r}") from None
+    return low, high
+
+
+def env_config(*, terrain: str, payload: str, mass: float | None, mass_range: str | None,
+               profile: str, episode_seconds: float, history: int, seed: int,
+               num_envs: int, config_file: Path | None = None, **extra):
+    """Build an EnvConfig from a YAML file (optional) and the shared command-line options."""
+    from paint_data.config import from_dict, load_config
+    from paint_data.sim.env import EnvConfig
+    from paint_data.sim.profiles import ProfileConfig
+    from paint_data.sim.scene import PayloadConfig
+    from paint_data.sim.terrain import TerrainConfig
+
+    base = load_config(EnvConfig, config_file) if config_file else EnvConfig()
+    if mass is not None and mass_range is not None:
+        raise ConfigError("give either --mass or --mass-range, not both")
+    overrides = dict(
+        num_envs=num_envs, history=history, episode_seconds=episode_seconds, seed=seed,
+        terrain=TerrainConfig(**{**vars(base.terrain), "kind": terrain}),
+        payload=PayloadConfig(preset=payload, mass_kg=mass if mass is not None else 4.0),
+        profile=ProfileConfig(**{**vars(base.profile), "name": profile}),
+        mass_range_kg=None if mass is not None else (
+            _parse_range(mass_range) if mass_range else base.mass_range_kg),
+        **extra)
+    merged = {**{k: v for k, v in vars(base).items()}, **overrides}
+    return from_dict(EnvConfig, merged)
+
+
+def progress_bar() -> Progress:
+    return Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                    TextColumn("{task.completed}/{task.total} steps"), TimeRemainingColumn(),
+                    console=console, transient=True)

@@ -1,0 +1,143 @@
+"""Data commands: collect, inspect, publish."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+from paint_data.cli.common import (
+    ConfigFile,
+    EpisodeSeconds,
+    History,
+    Json,
+    Mass,
+    MassRange,
+    Payload,
+    PolicyName,
+    Profile,
+    Seed,
+    Terrain,
+    app,
+    console,
+    env_config,
+)
+
+
+@app.command(rich_help_panel="Datasets")
+def collect(
+    out: Annotated[Path, typer.Option(help="Dataset directory (LeRobot v3.0).")],
+    policy: PolicyName = "admittance",
+    episodes: Annotated[int, typer.Option(help="Episodes the dataset should hold.")] = 16,
+    workers: Annotated[int, typer.Option(help="Worker processes (or concurrent Ray tasks).")] = 1,
+    seed: Seed = 0,
+    backend: Annotated[str, typer.Option(help="local or ray.")] = "local",
+    ray_address: Annotated[str | None, typer.Option(
+        help="Ray cluster address; default starts a local Ray instance.")] = None,
+    resume: Annotated[bool, typer.Option(
+        "--resume", help="Complete an interrupted run in --out.")] = False,
+    formats: Annotated[str, typer.Option(help="lerobot and/or mcap, comma separated.")] =
+        "lerobot,mcap",
+    batch_size: Annotated[int, typer.Option(
+        help="Episodes simulated side by side per task.")] = 64,
+    label_teacher: Annotated[str | None, typer.Option(
+        help="Teacher policy file whose action distribution is stored per frame.")] = None,
+    terrain: Terrain = "flat",
+    payload: Payload = "short",
+    mass: Mass = None,
+    mass_range: MassRange = None,
+    profile: Profile = "ramp-hold-ramp",
+    episode_seconds: EpisodeSeconds = 20.0,
+    history: History = 8,
+    config: ConfigFile = None,
+    json_out: Json = False,
+) -> None:
+    """Record rollouts of a policy as a LeRobot v3.0 dataset (and MCAP logs)."""
+    from paint_data.collect.run import CollectConfig
+    from paint_data.collect.run import collect as run_collect
+
+    env = env_config(terrain=terrain, payload=payload, mass=mass, mass_range=mass_range,
+                     profile=profile, episode_seconds=episode_seconds, history=history,
+                     seed=seed, num_envs=1, config_file=config)
+    cfg = CollectConfig(out=str(out), policy=policy, episodes=episodes, env=env, seed=seed,
+                        workers=workers, backend=backend, ray_address=ray_address,
+                        resume=resume, formats=tuple(f for f in formats.split(",") if f),
+                        batch_size=batch_size, label_teacher=label_teacher)
+    progress = Progress(TextColumn("[bold]collect"), BarColumn(),
+                        TextColumn("{task.completed}/{task.total} episodes"),
+                        TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),
+                        console=console, transient=True)
+    with progress:
+        task = progress.add_task("collect", total=episodes, rate="")
+        import time
+
+        start = time.perf_counter()
+
+        def update(done_episodes: int, frames: int) -> None:
+            elapsed = time.perf_counter() - start
+            progress.update(task, completed=done_episodes,
+                            rate=f"{frames / max(elapsed, 1e-9):,.0f} frames/s")
+
+        summary = run_collect(cfg, progress=update)
+    if json_out:
+        print(json.dumps(summary))
+        return
+    Console().print(f"{summary['out']}: {summary['episodes']} episodes, {summary['frames']} "
+                    f"frames ({summary['new_episodes']} new, "
+                    f"{summary['frames_per_s']:,.0f} frames/s)")
+
+
+@app.command(rich_help_panel="Datasets")
+def inspect(
+    path: Annotated[Path, typer.Argument(help="Dataset directory.")],
+    json_out: Json = False,
+) -> None:
+    """Summarise a dataset and validate its layout; exit 2 naming every problem found."""
+    from paint_data.datasets.inspect import inspect_dataset
+
+    report = inspect_dataset(path)
+    if json_out:
+        print(json.dumps(report))
+    else:
+        if "episodes" in report:
+            Console().print(f"{path}: {report['episodes']} episodes, {report['frames']} frames "
+                            f"at {report['fps']} fps")
+            Console().print("features: " + ", ".join(
+                f"{k} {tuple(v)}" for k, v in report["features"].items()))
+        if "terminations" in report:
+            Console().print(f"terminations: {report['terminations']}")
+            hist = report["mass_histogram"]
+            Console().print("payload mass (kg): " + "  ".join(
+                f"{lo:g}-{lo + 1:g}: {c}" for lo, c in zip(hist["bins_kg"], hist["counts"])))
+    for problem in report["problems"]:
+        console.print(f"[red]error:[/red] {problem}", highlight=False, soft_wrap=True)
+    if report["problems"]:
+        raise typer.Exit(2)
+
+
+@app.command(rich_help_panel="Datasets")
+def publish(
+    path: Annotated[Path, typer.Argument(help="Dataset directory.")],
+    repo_id: Annotated[str, typer.Option(help="Hub dataset id, ORG/NAME.")],
+    private: Annotated[bool, typer.Option("--private", help="Create a private repo.")] = False,
+    dry_run: Annotated[bool, typer.Option(
+        "--dry-run", help="Validate and list what would be uploaded.")] = False,
+    json_out: Json = False,
+) -> None:
+    """Write a dataset card and upload the dataset to the Hugging Face Hub."""
+    from paint_data.datasets.publish import publish as run_publish
+
+    result = run_publish(path, repo_id, private=private, dry_run=dry_run)
+    if json_out:
+        print(json.dumps(result))
+        return
+    verb = "uploaded" if result["uploaded"] else "would upload"
+    Console().print(f"{verb} {len(result['files'])} files ({result['bytes'] / 1e6:.1f} MB) "
+                    f"to {repo_id}{' (private)' if private else ''}")
+    if not result["uploaded"]:
+        for name in result["files"]:
+            Console().print(f"  {name}")

@@ -1,0 +1,203 @@
+"""Simulation commands: assets, demo, envelope, eval, train-teacher."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from paint_data.cli.common import (
+    ConfigFile,
+    EpisodeSeconds,
+    History,
+    Json,
+    Mass,
+    MassRange,
+    Payload,
+    PolicyName,
+    Profile,
+    Seed,
+    Terrain,
+    app,
+    console,
+    env_config,
+    progress_bar,
+)
+from paint_data.errors import ConfigError
+
+
+@app.command(rich_help_panel="Simulate, train, evaluate")
+def assets(check: Annotated[bool, typer.Option(
+        "--check", help="Only verify the cache; never download.")] = False) -> None:
+    """Fetch and verify the judo-rai robot model and locomotion policy (cached)."""
+    from paint_data.assets import check_assets, ensure_assets
+
+    found = check_assets() if check else ensure_assets(quiet=False)
+    console.print(f"assets ok in {found.root} (judo-rai 0.1.0, MIT; sha256 verified)")
+
+
+@app.command(rich_help_panel="Simulate, train, evaluate")
+def demo(
+    policy: PolicyName = "admittance",
+    episodes: Annotated[int, typer.Option(help="Episodes, simulated side by side.")] = 4,
+    terrain: Terrain = "flat",
+    payload: Payload = "short",
+    mass: Mass = None,
+    mass_range: MassRange = None,
+    profile: Profile = "ramp-hold-ramp",
+    episode_seconds: EpisodeSeconds = 10.0,
+    history: History = 8,
+    seed: Seed = 0,
+    out: Annotated[Path, typer.Option(help="Output folder for episode.png, metrics.json.")] =
+        Path("runs/demo"),
+    config: ConfigFile = None,
+    json_out: Json = False,
+) -> None:
+    """Simulate short transport episodes; print their metrics and plot the first one."""
+    from paint_data.eval.demo import run_demo
+
+    if episodes < 1:
+        raise ConfigError(f"--episodes must be >= 1, got {episodes}")
+    cfg = env_config(terrain=terrain, payload=payload, mass=mass, mass_range=mass_range,
+                     profile=profile, episode_seconds=episode_seconds, history=history,
+                     seed=seed, num_envs=episodes, config_file=config)
+    with progress_bar() as bar:
+        task = bar.add_task(f"{policy}: {episodes} episodes", total=cfg.max_steps)
+        result = run_demo(cfg, policy, out, progress=lambda k, n: bar.update(task, completed=k))
+    if json_out:
+        print(json.dumps({"policy": policy, **result["metrics"]}))
+        return
+    table = Table(title=f"{policy}, {episodes} episodes of {episode_seconds:g} s "
+                        f"({terrain}, {payload}, {profile})")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    units = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
+             "ee_torque": "N·m", "intent_alignment": "", "fall_rate": "",
+             "payload_tilt_deg": "deg"}
+    for name, value in result["metrics"].items():
+        table.add_row(name, f"{value:.3f} {units[name]}")
+    Console().print(table)
+    outcomes = ", ".join(f"{e['mass_kg']:.1f} kg: {e['termination']}" for e in result["episodes"])
+    Console().print(f"episodes: {outcomes}")
+    Console().print(f"figure: {result['figure']}   metrics: {out / 'metrics.json'}")
+    data = result["dataset"]
+    Console().print(f"dataset: {data['path']} ({data['episodes']} episodes, {data['frames']} "
+                    "frames, LeRobot v3.0 + MCAP; `paint-data inspect` it)")
+
+
+@app.command(rich_help_panel="Simulate, train, evaluate")
+def envelope(
+    masses: Annotated[str, typer.Option(help="Payload masses (kg), comma separated.")] =
+        "0,5,10",
+    seconds: Annotated[float, typer.Option(help="Seconds each command is held.")] = 8.0,
+    terrain: Terrain = "flat",
+    out: Annotated[Path | None, typer.Option(help="Write every row as JSON here.")] = None,
+    json_out: Json = False,
+) -> None:
+    """Measure which constant base commands the LL follows without falling."""
+    from paint_data.sim.envelope import envelope_summary, measure_envelope
+    from paint_data.sim.terrain import TerrainConfig
+
+    try:
+        mass_list = [float(m) for m in masses.split(",")]
+    except ValueError:
+        raise ConfigError(f"--masses must be numbers separated by commas, got {masses!r}") from None
+    if any(m < 0 for m in mass_list):
+        raise ConfigError(f"payload masses must be >= 0 kg, got {masses!r}")
+    from paint_data.sim.envelope import DEFAULT_GRID
+
+    count = len(DEFAULT_GRID["vx"]) * len(DEFAULT_GRID["vy"]) * len(DEFAULT_GRID["wz"])
+    console.print(f"holding {count} commands for {seconds:g} s at each of {len(mass_list)} "
+                  "payload masses ...")
+    rows = measure_envelope(mass_list, seconds=seconds, terrain=TerrainConfig(kind=terrain))
+    if out:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(rows, indent=1))
+    summary = envelope_summary(rows, mass_list)
+    if json_out:
+        print(json.dumps(summary))
+        return
+    table = Table(title=f"LL command envelope ({terrain}, {seconds:g} s per command)")
+    for column in ("payload (kg)", "fell", "fell inside default clip", "min speed ratio inside",
+                   "min yaw ratio inside"):
+        table.add_column(column, justify="right")
+    for mass, entry in summary.items():
+        table.add_row(mass, f"{entry['falls']}/{entry['commands']}",
+                      f"{entry['falls_inside']}/{entry['commands_inside']}",
+                      f"{entry['min_speed_ratio_inside']:.2f}",
+                      f"{entry['min_yaw_ratio_inside']:.2f}")
+    Console().print(table)
+
+
+@app.command("eval", rich_help_panel="Simulate, train, evaluate")
+def eval_command(
+    policy: PolicyName = "admittance",
+    masses: Annotated[str, typer.Option(help="Payload masses (kg), comma separated.")] =
+        "2,4,8",
+    episodes: Annotated[int, typer.Option(help="Episodes per mass.")] = 8,
+    terrain: Terrain = "flat",
+    payload: Payload = "short",
+    profile: Profile = "ramp-hold-ramp",
+    episode_seconds: EpisodeSeconds = 20.0,
+    history: History = 8,
+    seed: Seed = 0,
+    out: Annotated[Path | None, typer.Option(help="Write metrics.json and metrics.md here.")] =
+        None,
+    config: ConfigFile = None,
+    json_out: Json = False,
+) -> None:
+    """Closed-loop Table II metrics per payload mass (same episode seeds for every policy)."""
+    from paint_data.eval.evaluate import evaluate, markdown_table
+
+    try:
+        mass_list = [float(m) for m in masses.split(",")]
+    except ValueError:
+        raise ConfigError(f"--masses must be numbers separated by commas, got {masses!r}") from None
+    base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
+                      profile=profile, episode_seconds=episode_seconds, history=history,
+                      seed=seed, num_envs=1, config_file=config)
+    from paint_data.policies import check_policy_name
+
+    check_policy_name(policy, base)
+    with progress_bar() as bar:
+        task = bar.add_task(f"{policy}", total=len(mass_list) * base.max_steps)
+        result = evaluate(policy, base, mass_list, episodes, seed, out,
+                          progress=lambda k, step, total: bar.update(
+                              task, completed=k * total + step))
+    if json_out:
+        print(json.dumps({"policy": result["policy"], "per_mass": result["per_mass"]}))
+        return
+    Console().print(markdown_table([result]))
+    if out:
+        Console().print(f"written: {out / 'metrics.json'}, {out / 'metrics.md'}")
+
+
+@app.command("train-teacher", rich_help_panel="Simulate, train, evaluate")
+def train_teacher_command(
+    out: Annotated[Path, typer.Option(help="Run directory.")],
+    iterations: Annotated[int, typer.Option(help="PPO iterations.")] = 1000,
+    envs: Annotated[int, typer.Option(help="Environments (a quarter on rough terrain).")] = 64,
+    seed: Seed = 0,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue from the newest "
+                                                         "checkpoint in --out.")] = False,
+    history: History = 8,
+    json_out: Json = False,
+) -> None:
+    """Train the privileged teacher with PPO (rsl_rl); export teacher.onnx."""
+    from paint_data.models.teacher import TeacherConfig, train_teacher
+
+    config = TeacherConfig(out=str(out), iterations=iterations, envs=envs, seed=seed,
+                           resume=resume, history=history)
+    command = " ".join(["paint-data", "train-teacher"] + sys.argv[2:])
+    summary = train_teacher(config, command=command)
+    if json_out:
+        print(json.dumps(summary))
+        return
+    Console().print(f"teacher: {summary['teacher']} ({summary['iterations']} iterations, "
+                    f"{summary['env_steps']:,} env steps, {summary['env_steps_per_s']:,.0f} "
+                    f"steps/s, {summary['total_seconds'] / 60:.1f} min)")
