@@ -50,12 +50,18 @@ class TeacherConfig:
         force_tracking_weight: training weight of the force-tracking term (Table I: 2e-2).
         torque_tracking_weight: training weight of the torque-tracking term (Table I: 1e-2).
         termination_penalty: training penalty per termination (Table I: 50).
+        arm_posture_weight: training weight of the arm posture penalty (Table I: -3e-3).
+        payload_height_weight: training weight of the payload height penalty (Table I: -3e-3).
 
     Why the training weights differ from Table I: with the printed weights a fall costs -50
     while perfect force tracking earns 4e-4 per step, so PPO's advantages are all about not
     falling and tracking drifts (measured: the force-tracking term fell from 3.6e-4 to 3.0e-4
     per step over 1,500 iterations). Training on 1.0 / 0.5 / 5 keeps the same terms and
     signs with tracking as the main signal; evaluation always reports the paper's metrics.
+    Posture and payload height keep their Table I weights by default. Measured trade-off: the
+    shipped teacher (these defaults) tilts the payload by 16-18 degrees; weighting posture
+    -0.5 and payload height -20 brought the tilt to 3-4 degrees but raised the 8 kg fall rate
+    to 0.12-0.19 (runs of 3,000 iterations, 16 evaluation episodes per mass).
     """
 
     out: str
@@ -76,6 +82,8 @@ class TeacherConfig:
     force_tracking_weight: float = 1.0
     torque_tracking_weight: float = 0.5
     termination_penalty: float = 5.0
+    arm_posture_weight: float = -3.0e-3
+    payload_height_weight: float = -3.0e-3
 
     def __post_init__(self) -> None:
         if self.iterations < 1:
@@ -92,7 +100,9 @@ class TeacherConfig:
         flat = self.envs - rough
         rewards = RewardConfig(force_tracking=self.force_tracking_weight,
                                torque_tracking=self.torque_tracking_weight,
-                               termination=-self.termination_penalty / 0.02)
+                               termination=-self.termination_penalty / 0.02,
+                               arm_posture=self.arm_posture_weight,
+                               payload_height=self.payload_height_weight)
         base = EnvConfig(history=self.history, episode_seconds=self.episode_seconds,
                          seed=self.seed, mass_range_kg=(0.0, 10.0), rewards=rewards)
         configs = []
@@ -267,3 +277,29 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
                "learning_curve": str(curve) if curve else None}
     (out / "train_summary.json").write_text(json.dumps(summary, indent=2))
     return summary
+
+
+def export_checkpoint(run_dir: str | Path, checkpoint: str | Path | None = None,
+                      path: str | Path | None = None, produced_by: str | None = None) -> Path:
+    """Export a checkpoint of the run in ``run_dir`` (default: the newest) as a policy file."""
+    import torch
+    from rsl_rl.runners import OnPolicyRunner
+
+    from paint_data.sim.env import TransportEnv
+    from paint_data.sim.vec_env import RslVecEnv
+
+    run_dir = Path(run_dir)
+    config = TeacherConfig(**{**json.loads((run_dir / "teacher_config.json").read_text()),
+                              "envs": 2, "resume": True})
+    if checkpoint is None:
+        found = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+        if not found:
+            raise ConfigError(f"no model_*.pt checkpoint in {run_dir}")
+        checkpoint = found[-1]
+    torch.set_num_threads(1)
+    envs = [TransportEnv(c) for c in config.env_configs()]
+    runner = OnPolicyRunner(RslVecEnv(envs), rsl_train_cfg(config), log_dir=None, device="cpu")
+    runner.load(str(checkpoint))
+    target = Path(path) if path else run_dir / f"teacher_{Path(checkpoint).stem}.onnx"
+    return export_teacher(runner, target, envs[0].config,
+                          produced_by or f"export_checkpoint({checkpoint})")

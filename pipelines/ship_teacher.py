@@ -1,0 +1,83 @@
+"""Ship a trained teacher: copy its policy file into artifacts/teacher/ with a model card.
+
+    python pipelines/ship_teacher.py --run runs/teacher_v2 --episodes 16
+
+The card records the training command (from the policy file's spec), the training summary
+(iterations, env steps, wall time, env steps/s) and the closed-loop comparison with the
+scripted baselines on the same episode seeds (pipelines/teacher_vs_admittance.py's table).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+from pathlib import Path
+
+from paint_data.eval.evaluate import evaluate, markdown_table
+from paint_data.policies.exported import file_sha256, read_spec
+from paint_data.sim.env import EnvConfig
+
+ARTIFACTS = Path(__file__).resolve().parent.parent / "artifacts" / "teacher"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--run", type=Path, required=True, help="train-teacher run directory")
+    parser.add_argument("--episodes", type=int, default=16, help="evaluation episodes per mass")
+    args = parser.parse_args()
+    summary = json.loads((args.run / "train_summary.json").read_text())
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    target = ARTIFACTS / "teacher.onnx"
+    shutil.copyfile(summary["teacher"], target)
+    spec = read_spec(target)
+    base = EnvConfig(episode_seconds=20.0)
+    shipped = os.path.relpath(target)
+    results = [evaluate(p, base, (2.0, 4.0, 8.0), args.episodes, seed=0)
+               for p in ("admittance", "damped-arm", f"teacher:{shipped}")]
+    curve = args.run / "learning_curve.png"
+    if curve.exists():
+        shutil.copyfile(curve, ARTIFACTS / "learning_curve.png")
+    (ARTIFACTS / "eval.json").write_text(json.dumps(results, indent=2))
+    card = f"""# Teacher policy (privileged PPO)
+
+`teacher.onnx` (sha256 `{file_sha256(target)}`): actor MLP (128, 128, 128), ELU, observation
+normalisation in the graph; inputs `policy` (o_trans, H = {spec.history}, {spec.inputs['policy']}
+values) and `wrench` (Fx, Fy, tau_z); outputs the Gaussian `action_mean`, `action_std` over the
+normalised 9-dim HL action. Load it with `--policy teacher:artifacts/teacher/teacher.onnx`.
+
+## Reproduce
+
+```bash
+{spec.produced_by}
+python pipelines/ship_teacher.py --run {args.run} --episodes {args.episodes}
+```
+
+Training: {summary['iterations']} PPO iterations, {summary['env_steps']:,} env steps,
+{summary['total_seconds'] / 60:.1f} min wall time on this 2-core machine
+({summary['env_steps_per_s']:,.0f} env steps/s including PPO updates; behaviour-cloning warm
+start {summary['bc_seconds']:.0f} s). Environments: 64 (a quarter on 5 cm rough terrain),
+payload 0-10 kg, ramp-hold-ramp intents, observation noise; training reward weights in
+`paint_data/models/teacher.py` (`TeacherConfig`).
+
+![learning curve](learning_curve.png)
+
+## Closed-loop evaluation
+
+`paint-data eval`, {args.episodes} episodes per mass, 20 s ramp-hold-ramp on flat ground, the
+same episode seeds for every policy (2 / 4 / 8 kg):
+
+{markdown_table(results)}
+Read with care: in this partner model the hold-phase EE force is mostly the partner's push
+itself (at steady velocity the grasp balances it), and intent alignment cos(F, v_ee) drops
+whenever the base yaws because the EE sits 1 m ahead of the base; both are discussed in the
+project's issue notes. Known limitation of this teacher: it tilts the payload (see the tilt
+row) and loads the wrist more (EE torque) in exchange for its tracking.
+"""
+    (ARTIFACTS / "MODEL_CARD.md").write_text(card)
+    print(card)
+
+
+if __name__ == "__main__":
+    main()
