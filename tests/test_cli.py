@@ -118,3 +118,14 @@ def test_collect_then_inspect_from_the_command_line(tmp_path):
     (out / "meta" / "info.json").write_text("{not json")
     broken = run("inspect", str(out))
     assert broken.returncode == 2 and "info.json is not valid JSON" in broken.stderr
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["eval", "--masses", "2,x"], ["--masses", "'2,x'"]),
+    (["envelope", "--masses", "-1"], ["--masses", "'-1'"]),
+    (["bench", "env", "--envs", "0"], ["--envs", "'0'"]),
+    (["eval", "--policy", "teacher:/no/such.onnx"], ["/no/such.onnx", "does not exist"]),
+    (["train-teacher", "--out", "x", "--iterations", "0"], ["--iterations", "0"]),
+])
+def test_list_and_policy_options_are_validated(args, needles):
+    _one_error_line(run(*args), *needles)

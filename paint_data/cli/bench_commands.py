@@ -8,11 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from paint_data.cli.common import (
-    Json,
-    bench_app,
-)
-from paint_data.errors import ConfigError
+from paint_data.cli.common import Json, bench_app, parse_list
 
 
 @bench_app.command("write")
@@ -72,12 +68,7 @@ def bench_env_command(
     """Env control steps/s (physics + LL + admittance) vs bare mj_step, on one core."""
     from paint_data.bench import bench_env
 
-    try:
-        sizes = tuple(int(n) for n in envs.split(","))
-    except ValueError:
-        raise ConfigError(f"--envs must be integers separated by commas, got {envs!r}") from None
-    if min(sizes) < 1:
-        raise ConfigError(f"--envs must be >= 1, got {envs!r}")
+    sizes = tuple(parse_list(envs, "--envs", kind=int, minimum=1))
     result = bench_env(sizes, seconds)
     if json_out:
         print(json.dumps(result))

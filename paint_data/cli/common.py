@@ -74,3 +74,16 @@ def progress_bar() -> Progress:
     return Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                     TextColumn("{task.completed}/{task.total} steps"), TimeRemainingColumn(),
                     console=console, transient=True)
+
+
+def parse_list(text: str, option: str, kind=float, minimum: float | None = None) -> list:
+    """Comma-separated numbers of an option; ConfigError naming the option if malformed."""
+    try:
+        values = [kind(v) for v in text.split(",")]
+    except ValueError:
+        raise ConfigError(f"{option} must be {'integers' if kind is int else 'numbers'} "
+                          f"separated by commas, got {text!r}") from None
+    if minimum is not None and any(v < minimum for v in values):
+        raise ConfigError(f"{option} values must be >= {minimum:g}, got {text!r}")
+    return values
+

@@ -26,6 +26,7 @@ from paint_data.cli.common import (
     app,
     console,
     env_config,
+    parse_list,
     progress_bar,
 )
 from paint_data.errors import ConfigError
@@ -103,12 +104,7 @@ def envelope(
     from paint_data.sim.envelope import envelope_summary, measure_envelope
     from paint_data.sim.terrain import TerrainConfig
 
-    try:
-        mass_list = [float(m) for m in masses.split(",")]
-    except ValueError:
-        raise ConfigError(f"--masses must be numbers separated by commas, got {masses!r}") from None
-    if any(m < 0 for m in mass_list):
-        raise ConfigError(f"payload masses must be >= 0 kg, got {masses!r}")
+    mass_list = parse_list(masses, "--masses", minimum=0.0)
     from paint_data.sim.envelope import DEFAULT_GRID
 
     count = len(DEFAULT_GRID["vx"]) * len(DEFAULT_GRID["vy"]) * len(DEFAULT_GRID["wz"])
@@ -154,10 +150,7 @@ def eval_command(
     """Closed-loop Table II metrics per payload mass (same episode seeds for every policy)."""
     from paint_data.eval.evaluate import evaluate, markdown_table
 
-    try:
-        mass_list = [float(m) for m in masses.split(",")]
-    except ValueError:
-        raise ConfigError(f"--masses must be numbers separated by commas, got {masses!r}") from None
+    mass_list = parse_list(masses, "--masses", minimum=0.0)
     base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
                       profile=profile, episode_seconds=episode_seconds, history=history,
                       seed=seed, num_envs=1, config_file=config)
