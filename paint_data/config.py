@@ -17,7 +17,7 @@ import yaml
 
 from paint_data.errors import ConfigError
 
-__all__ = ["from_dict", "load_config", "dump_config"]
+__all__ = ["from_dict", "load_config", "load_mapping", "dump_config"]
 
 
 def _convert(value: Any, annotation: Any, where: str) -> Any:
@@ -78,6 +78,12 @@ def from_dict[T](cls: type[T], data: dict, where: str = "") -> T:
         prefix = f"{where}." if where else ""
         raise ConfigError(f"unknown config key {prefix + unknown[0]!r}; valid keys: "
                           f"{', '.join(sorted(names))}")
+    required = [f.name for f in dataclasses.fields(cls) if f.init and f.default is
+                dataclasses.MISSING and f.default_factory is dataclasses.MISSING]
+    missing = [name for name in required if name not in data]
+    if missing:
+        prefix = f"{where}." if where else ""
+        raise ConfigError(f"missing config key {prefix + missing[0]!r}")
     kwargs = {key: _convert(value, hints[key], f"{where}.{key}" if where else key)
               for key, value in data.items()}
     return cls(**kwargs)
@@ -85,6 +91,11 @@ def from_dict[T](cls: type[T], data: dict, where: str = "") -> T:
 
 def load_config[T](cls: type[T], path: str | Path) -> T:
     """Read YAML file ``path`` into dataclass ``cls``."""
+    return from_dict(cls, load_mapping(path))
+
+
+def load_mapping(path: str | Path) -> dict:
+    """The mapping in YAML file ``path``; ConfigError naming the file if it is not one."""
     path = Path(path)
     try:
         data = yaml.safe_load(path.read_text()) or {}
@@ -97,7 +108,7 @@ def load_config[T](cls: type[T], path: str | Path) -> T:
     if not isinstance(data, dict):
         raise ConfigError(
             f"config file {path} must hold a mapping of keys, got {type(data).__name__}")
-    return from_dict(cls, data)
+    return data
 
 
 def dump_config(config: Any) -> dict:

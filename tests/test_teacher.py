@@ -87,3 +87,21 @@ def test_eval_reports_table_two_metrics_per_mass(tmp_path):
     again = evaluate("admittance", EnvConfig(episode_seconds=2.0), masses=(2.0, 4.0),
                      episodes=2)
     assert again["per_mass"] == result["per_mass"]  # same seeds, same numbers
+
+
+def test_train_teacher_cli_reads_a_yaml_config(tmp_path):
+    import subprocess
+    import sys
+
+    config = tmp_path / "teacher.yaml"
+    config.write_text("arm_posture_weight: -0.15\nbc_steps: 5\nbc_epochs: 1\n"
+                      "episode_seconds: 1.0\nsteps_per_env: 8\n")
+    out = tmp_path / "run"
+    result = subprocess.run([sys.executable, "-c", "from paint_data.cli import main; main()",
+                             "train-teacher", "--out", str(out), "--config", str(config),
+                             "--iterations", "1", "--envs", "2", "--json"],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]
+    saved = json.loads((out / "teacher_config.json").read_text())
+    assert saved["arm_posture_weight"] == -0.15 and saved["iterations"] == 1
+    assert saved["envs"] == 2 and saved["learning_rate"] == 3e-4  # defaults fill the rest

@@ -173,19 +173,29 @@ def eval_command(
 @app.command("train-teacher", rich_help_panel="Simulate, train, evaluate")
 def train_teacher_command(
     out: Annotated[Path, typer.Option(help="Run directory.")],
-    iterations: Annotated[int, typer.Option(help="PPO iterations.")] = 1000,
-    envs: Annotated[int, typer.Option(help="Environments (a quarter on rough terrain).")] = 64,
-    seed: Seed = 0,
+    iterations: Annotated[int | None, typer.Option(
+        help="PPO iterations [default: 1000].")] = None,
+    envs: Annotated[int | None, typer.Option(
+        help="Environments, a quarter on rough terrain [default: 64].")] = None,
+    seed: Annotated[int | None, typer.Option(help="Seed [default: 0].")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue from the newest "
                                                          "checkpoint in --out.")] = False,
-    history: History = 8,
+    history: Annotated[int | None, typer.Option(help="H of o_trans [default: 8].")] = None,
+    config: Annotated[Path | None, typer.Option(
+        "--config", help="YAML file of TeacherConfig fields; options override it.")] = None,
     json_out: Json = False,
 ) -> None:
     """Train the privileged teacher with PPO (rsl_rl); export teacher.onnx."""
+    from dataclasses import asdict
+
+    from paint_data.config import from_dict, load_mapping
     from paint_data.models.teacher import TeacherConfig, train_teacher
 
-    config = TeacherConfig(out=str(out), iterations=iterations, envs=envs, seed=seed,
-                           resume=resume, history=history)
+    fields = {**asdict(TeacherConfig(out=str(out))), **load_mapping(config)} if config else {}
+    given = {"iterations": iterations, "envs": envs, "seed": seed, "history": history}
+    fields.update({k: v for k, v in given.items() if v is not None})
+    fields.update(out=str(out), resume=resume)
+    config = from_dict(TeacherConfig, fields)
     command = " ".join(["paint-data", "train-teacher"] + sys.argv[2:])
     summary = train_teacher(config, command=command)
     if json_out:
