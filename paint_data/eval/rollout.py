@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from paint_data.policies.base import Policy
-from paint_data.sim.env import TERMINATION_REASONS, TransportEnv, _world_to_heading, _yaw
+from paint_data.sim.env import TERMINATION_REASONS, TransportEnv
+from paint_data.sim.math3d import world_to_heading, yaw_of
 
 __all__ = ["Trajectory", "rollout"]
 
@@ -96,7 +97,7 @@ def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
         rec["ee_force"].append(grasp[:, :3])
         rec["ee_torque"].append(grasp[:, 3:])
         grip_vel = env._sensordata[:, env._sensor["r0/grip_linvel"]]
-        rec["ee_velocity"].append(_world_to_heading(grip_vel, _yaw(base_quat)))
+        rec["ee_velocity"].append(world_to_heading(grip_vel, yaw_of(base_quat)))
         pq = qpos[:, env._payload_q + 3:env._payload_q + 7]
         up_z = np.clip(1.0 - 2.0 * (pq[:, 1] ** 2 + pq[:, 2] ** 2), -1.0, 1.0)
         rec["payload_tilt_deg"].append(np.degrees(np.arccos(up_z)))

@@ -39,7 +39,14 @@ from paint_data.assets import ensure_assets
 from paint_data.errors import ConfigError
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.locomotion import CommandEnvelope, Locomotion
-from paint_data.sim.math3d import cross, quat_rotate_inverse
+from paint_data.sim.math3d import (
+    cross,
+    quat_mul,
+    quat_rotate_inverse,
+    world_to_heading,
+    wrap_angle,
+    yaw_of,
+)
 from paint_data.sim.partner import PartnerConfig, partner_xfrc
 from paint_data.sim.profiles import ProfileConfig, WrenchPlan, sample_plans, wrench_at
 from paint_data.sim.rewards import RewardConfig, RewardInputs, compute_rewards
@@ -345,7 +352,7 @@ class TransportEnv:
 
         qpos, qvel = self._qpos, self._qvel
         base_quat = qpos[:, self._base_q + 3:self._base_q + 7]
-        yaw = _yaw(base_quat)
+        yaw = yaw_of(base_quat)
         handle = self._site_xpos[:, self._site["payload/partner"]]
         ground = self.scene.terrain.height_at(handle[:, :2])
         self._xfrc[:, self._payload_body] = partner_xfrc(
@@ -422,13 +429,13 @@ class TransportEnv:
         """EE and payload (position, velocity) relative to the base, heading frame, (n, 3) each."""
         qpos = self._qpos[ids]
         base_pos = qpos[:, self._base_q:self._base_q + 3]
-        yaw = _yaw(qpos[:, self._base_q + 3:self._base_q + 7])
+        yaw = yaw_of(qpos[:, self._base_q + 3:self._base_q + 7])
         base_vel = self._qvel[ids][:, self._base_qd:self._base_qd + 3]
         sites, sensors = self._site_xpos[ids], self._sensordata[ids]
-        ee_pos = _world_to_heading(sites[:, self._site["r0/grip"]] - base_pos, yaw)
-        pl_pos = _world_to_heading(sites[:, self._site["payload/com"]] - base_pos, yaw)
-        ee_vel = _world_to_heading(sensors[:, self._sensor["r0/grip_linvel"]] - base_vel, yaw)
-        pl_vel = _world_to_heading(sensors[:, self._sensor["payload/linvel"]] - base_vel, yaw)
+        ee_pos = world_to_heading(sites[:, self._site["r0/grip"]] - base_pos, yaw)
+        pl_pos = world_to_heading(sites[:, self._site["payload/com"]] - base_pos, yaw)
+        ee_vel = world_to_heading(sensors[:, self._sensor["r0/grip_linvel"]] - base_vel, yaw)
+        pl_vel = world_to_heading(sensors[:, self._sensor["payload/linvel"]] - base_vel, yaw)
         return (ee_pos, ee_vel), (pl_pos, pl_vel)
 
     def _base_twist(self) -> np.ndarray:
@@ -438,7 +445,7 @@ class TransportEnv:
 
     def _compute_base_twist(self) -> np.ndarray:
         quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
-        vel = _world_to_heading(self._qvel[:, self._base_qd:self._base_qd + 3], _yaw(quat))
+        vel = world_to_heading(self._qvel[:, self._base_qd:self._base_qd + 3], yaw_of(quat))
         omega_body = self._qvel[:, self._base_qd + 3:self._base_qd + 6]
         rot = self._xmat[:, self.model.body("r0/body").id].reshape(-1, 3, 3)
         yaw_rate = np.einsum("nj,nj->n", rot[:, 2, :], omega_body)  # world z of R @ omega
@@ -508,8 +515,8 @@ class TransportEnv:
         (ee_pos, ee_vel), (pl_pos, pl_vel) = self._relative_kinematics()
         ee_acc, pl_acc = st.acc[:, 0], st.acc[:, 1]
         grip_rot = self._site_xmat[:, self._site["r0/grip"]].reshape(n, 3, 3)
-        base_yaw = _yaw(self._qpos[:, self._base_q + 3:self._base_q + 7])
-        ee_yaw = _wrap(np.arctan2(grip_rot[:, 1, 0], grip_rot[:, 0, 0]) - base_yaw)
+        base_yaw = yaw_of(self._qpos[:, self._base_q + 3:self._base_q + 7])
+        ee_yaw = wrap_angle(np.arctan2(grip_rot[:, 1, 0], grip_rot[:, 0, 0]) - base_yaw)
         critic = np.concatenate([
             st.history.reshape(n, -1), true_wrench, self._base_twist(), ee_pos, ee_vel, ee_acc,
             pl_pos, pl_vel, pl_acc, ee_yaw[:, None], st.mass_kg[:, None],
@@ -537,21 +544,6 @@ def episode_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint64)[0] >> 1)
 
 
-def _yaw(quat_wxyz: np.ndarray) -> np.ndarray:
-    w, x, y, z = quat_wxyz.T
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
-def _wrap(angle: np.ndarray) -> np.ndarray:
-    return (angle + np.pi) % (2 * np.pi) - np.pi
-
-
-def _world_to_heading(vec: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.stack([c * vec[:, 0] + s * vec[:, 1], -s * vec[:, 0] + c * vec[:, 1], vec[:, 2]],
-                    axis=1)
-
-
 def _push(history: np.ndarray, frame: np.ndarray) -> None:
     history[:, :-1] = history[:, 1:]
     history[:, -1] = frame
@@ -566,19 +558,9 @@ def _rotated_qpos(init_qpos: np.ndarray, yaw: np.ndarray, free_adrs) -> np.ndarr
         x, y = init_qpos[adr], init_qpos[adr + 1]
         qpos[:, adr], qpos[:, adr + 1] = c * x - s * y, s * x + c * y
         out = np.empty((yaw.size, 4))
-        mujoco_quat_mul_batch(out, turn, np.broadcast_to(init_qpos[adr + 3:adr + 7], (yaw.size, 4)))
+        quat_mul(out, turn, np.broadcast_to(init_qpos[adr + 3:adr + 7], (yaw.size, 4)))
         qpos[:, adr + 3:adr + 7] = out
     return qpos
-
-
-def mujoco_quat_mul_batch(out: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
-    """Hamilton product of (n, 4) wxyz quaternions, written into ``out``."""
-    aw, ax, ay, az = a.T
-    bw, bx, by, bz = b.T
-    out[:, 0] = aw * bw - ax * bx - ay * by - az * bz
-    out[:, 1] = aw * bx + ax * bw + ay * bz - az * by
-    out[:, 2] = aw * by - ax * bz + ay * bw + az * bx
-    out[:, 3] = aw * bz + ax * by - ay * bx + az * bw
 
 
 def _tile_plan(plan: WrenchPlan, n: int) -> WrenchPlan:

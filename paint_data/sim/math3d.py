@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cross", "quat_rotate_inverse"]
+__all__ = ["cross", "quat_rotate_inverse", "quat_mul", "world_to_heading", "wrap_angle", "yaw_of"]
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -20,3 +20,31 @@ def quat_rotate_inverse(quat_wxyz: np.ndarray, vec: np.ndarray) -> np.ndarray:
     xyz = quat_wxyz[..., 1:]
     t = 2.0 * cross(xyz, vec)
     return vec - w * t + cross(xyz, t)
+
+
+def yaw_of(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Heading (rad) of (..., 4) wxyz quaternions."""
+    w, x, y, z = quat_wxyz.T
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def wrap_angle(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-pi, pi)."""
+    return (angle + np.pi) % (2 * np.pi) - np.pi
+
+
+def world_to_heading(vec: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """Rotate (n, 3) world vectors into the heading frame of yaw (n,) rad."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.stack([c * vec[:, 0] + s * vec[:, 1], -s * vec[:, 0] + c * vec[:, 1], vec[:, 2]],
+                    axis=1)
+
+
+def quat_mul(out: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+    """Hamilton product of (n, 4) wxyz quaternions, written into ``out``."""
+    aw, ax, ay, az = a.T
+    bw, bx, by, bz = b.T
+    out[:, 0] = aw * bw - ax * bx - ay * by - az * bz
+    out[:, 1] = aw * bx + ax * bw + ay * bz - az * by
+    out[:, 2] = aw * by - ax * bz + ay * bw + az * bx
+    out[:, 3] = aw * bz + ax * by - ay * bx + az * bw
