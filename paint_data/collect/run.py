@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from paint_data.config import dump_config, from_dict
+from paint_data.datasets.schema import DEFAULT_COLUMNS
 from paint_data.datasets.schema import features as dataset_features
 from paint_data.datasets.writer import DatasetWriter, Episode
 from paint_data.errors import ConfigError
@@ -142,13 +143,10 @@ def run_task(task: dict) -> list[Episode]:
         teacher = policy
     n = env.n
     indices = np.arange(task["first"], task["first"] + task["count"])
-    env.reset(seed=task["seed"])
-    env.reset_envs(np.arange(n), np.array([episode_seed(task["seed"], i) for i in indices]))
+    obs = env.reset(seed=task["seed"], first_episode=task["first"])
     policy.reset(np.arange(n))
-    obs = env.observe()
     specs = dataset_features(teacher=teacher is not None)
-    recorded = _RECORDED + (("teacher.action_mean", "teacher.action_std") if teacher else ())
-    dims = {k: v["shape"][0] for k, v in specs.items() if k in recorded}
+    dims = {k: v["shape"][0] for k, v in specs.items() if k not in DEFAULT_COLUMNS}
     recorder = EpisodeRecorder(n, env.config.max_steps, dims,
                                {"next.done": "bool"})
     active = np.ones(n, bool)
@@ -168,7 +166,7 @@ def run_task(task: dict) -> list[Episode]:
     mass = env.state.mass_kg
     for slot, index in enumerate(indices):
         frames = recorder.pop(slot)
-        meta = {"seed": episode_seed(task["seed"], int(index)),
+        meta = {"seed": int(env.state.episode_seed[slot]),
                 "payload_mass_kg": float(mass[slot]),
                 "payload_preset": env.config.payload.preset,
                 "terrain": env.config.terrain.kind, "profile": env.config.profile.name,
@@ -178,13 +176,6 @@ def run_task(task: dict) -> list[Episode]:
             if "mcap" in task["formats"] else None
         episodes.append(Episode(frames, meta, blob))
     return episodes
-
-
-_RECORDED = ("observation.state", "action", "action.normalized",
-             "observation.privileged.wrench", "observation.privileged.payload_mass",
-             "observation.base.twist", "observation.base.pose", "observation.ee.pose",
-             "observation.ee.wrench", "observation.payload.pose", "next.reward",
-             "next.reward_terms", "next.done")
 
 
 # ---------------------------------------------------------------- parent side

@@ -148,7 +148,7 @@ def _behaviour_clone(runner, vec_env, config: TeacherConfig) -> float:
     policies = [make_policy("admittance", env) for env in vec_env.envs]
     for _ in range(config.bc_steps):
         obs = vec_env.get_observations()
-        target = np.concatenate([p.act(o) for p, o in zip(policies, vec_env._obs)])
+        target = np.concatenate([p.act(o) for p, o in zip(policies, vec_env.batch_observations)])
         observations.append(obs.clone())
         targets.append(torch.from_numpy(target.astype(np.float32)))
         noisy = np.clip(target + rng.normal(0.0, 0.1, target.shape), -1, 1)
@@ -172,28 +172,25 @@ def _behaviour_clone(runner, vec_env, config: TeacherConfig) -> float:
     return float(loss)
 
 
-class _ExportedActor:
-    """Builds the torch module a policy file is exported from (normaliser, MLP, std)."""
+def _actor_module(actor):
+    """The torch module a policy file is exported from: normaliser, MLP, constant std."""
+    import torch
 
-    @staticmethod
-    def build(actor):
-        import torch
+    class ActorModule(torch.nn.Module):
+        def __init__(self):
+            super().__init__()
+            self.normalizer = copy.deepcopy(actor.obs_normalizer).eval()
+            self.mlp = copy.deepcopy(actor.mlp).eval()
+            dist = actor.distribution
+            std = (dist.log_std_param.detach().exp() if dist.std_type == "log"
+                   else dist.std_param.detach())
+            self.register_buffer("std", std.clone())
 
-        class ActorModule(torch.nn.Module):
-            def __init__(self):
-                super().__init__()
-                self.normalizer = copy.deepcopy(actor.obs_normalizer).eval()
-                self.mlp = copy.deepcopy(actor.mlp).eval()
-                dist = actor.distribution
-                std = (dist.log_std_param.detach().exp() if dist.std_type == "log"
-                       else dist.std_param.detach())
-                self.register_buffer("std", std.clone())
+        def forward(self, policy, wrench):
+            mean = self.mlp(self.normalizer(torch.cat([policy, wrench], dim=-1)))
+            return mean, self.std.expand_as(mean)
 
-            def forward(self, policy, wrench):
-                mean = self.mlp(self.normalizer(torch.cat([policy, wrench], dim=-1)))
-                return mean, self.std.expand_as(mean)
-
-        return ActorModule()
+    return ActorModule()
 
 
 def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by: str,
@@ -203,7 +200,7 @@ def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by:
 
     spec = PolicySpec.for_env(env_config, "teacher", produced_by=produced_by,
                               metrics=metrics or {})
-    return export_policy(_ExportedActor.build(runner.alg.actor), path, spec)
+    return export_policy(_actor_module(runner.alg.actor), path, spec)
 
 
 def plot_learning_curve(log_dir: Path, path: Path) -> Path | None:

@@ -33,15 +33,10 @@ def check_policy_name(name: str, env_config=None) -> None:
     if parts is None:
         raise ConfigError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}, "
                           "teacher:PATH or student:PATH")
-    from paint_data.policies.exported import read_spec
+    from paint_data.policies.exported import checked_spec
 
     kind, path = parts
-    spec = read_spec(path)
-    if spec.kind != kind:
-        raise ConfigError(f"{path} is a {spec.kind} policy, not a {kind}")
-    if env_config is not None and (problems := spec.mismatches(env_config)):
-        raise ConfigError(f"policy file {path} does not match the environment: "
-                          + "; ".join(problems))
+    checked_spec(path, kind, env_config)
 
 
 def make_policy(name: str, env) -> Policy:

@@ -23,7 +23,8 @@ import numpy as np
 
 from paint_data.errors import ConfigError
 
-__all__ = ["PolicySpec", "ExportedPolicy", "export_policy", "read_spec", "file_sha256"]
+__all__ = ["PolicySpec", "ExportedPolicy", "export_policy", "read_spec", "checked_spec",
+           "file_sha256"]
 
 SPEC_KEY = "paint_data.policy_spec"
 KINDS = ("teacher", "student")
@@ -109,6 +110,18 @@ def read_spec(path: str | Path) -> PolicySpec:
     return PolicySpec(**data)
 
 
+def checked_spec(path: str | Path, kind: str | None = None, config=None) -> PolicySpec:
+    """``read_spec``, then ConfigError if the file is not of ``kind`` or does not match the
+    ``EnvConfig`` ``config`` (either check skipped when None)."""
+    spec = read_spec(path)
+    if kind is not None and spec.kind != kind:
+        raise ConfigError(f"{path} is a {spec.kind} policy, not a {kind}")
+    if config is not None and (problems := spec.mismatches(config)):
+        raise ConfigError(f"policy file {path} does not match the environment: "
+                          + "; ".join(problems))
+    return spec
+
+
 def export_policy(module, path: str | Path, spec: PolicySpec) -> Path:
     """Export torch ``module`` (forward(*inputs) -> (mean, std)) with ``spec`` to ``path``."""
     import io
@@ -154,13 +167,7 @@ class ExportedPolicy:
         import onnxruntime as ort
 
         self.path = Path(path)
-        self.spec = read_spec(self.path)
-        if kind is not None and self.spec.kind != kind:
-            raise ConfigError(f"{self.path} is a {self.spec.kind} policy, not a {kind}")
-        problems = self.spec.mismatches(env.config)
-        if problems:
-            raise ConfigError(f"policy file {self.path} does not match the environment: "
-                              + "; ".join(problems))
+        self.spec = checked_spec(self.path, kind, env.config)
         options = ort.SessionOptions()
         options.intra_op_num_threads = 1
         options.inter_op_num_threads = 1

@@ -58,10 +58,6 @@ __all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS", "e
 TERMINATION_REASONS = ("none", "fall", "payload_drop", "unstable", "timeout")
 FRAME_DIM = 18  # arm q, qd, previous arm command
 CRITIC_EXTRA_DIM = 3 + 3 + 9 + 9 + 3
-# The joint torque and joint DoF penalties cover the 6 arm joints, the joints the HL commands:
-# over all 18 joints the walking legs' velocities alone (sum qd^2 ~ 200 (rad/s)^2) would cost
-# twice the largest force-tracking reward and teach the HL to stand still.
-PENALISED_JOINTS = spot.ARM_JOINTS
 BAD_STATE_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
                       int(mujoco.mjtWarning.mjWARN_BADQACC)]
 
@@ -170,8 +166,6 @@ class EnvState:
     noisy_history: np.ndarray  # (n, H, 18) the same with observation noise
     action: np.ndarray  # (n, 9) last normalised HL action
     arm_command: np.ndarray  # (n, 6) last arm joint targets (rad)
-    base_command: np.ndarray  # (n, 3) last base command after clipping
-    wrench: np.ndarray  # (n, 3) wrench applied during the last step
     prev_vel: np.ndarray  # (n, 2, 3) last EE and payload velocities, heading frame
     acc: np.ndarray  # (n, 2, 3) EE and payload accelerations over the last step
     prev_qvel: np.ndarray  # (n, 6) arm joint velocities, for joint accelerations
@@ -211,9 +205,9 @@ class TransportEnv:
         self._joint_q = sc.qpos_indices(0, spot.ACTUATED_JOINTS)
         self._joint_qd = sc.dof_indices(0, spot.ACTUATED_JOINTS)
         self._arm_q, self._arm_qd = self._joint_q[12:18], self._joint_qd[12:18]
-        self._penalised_qd = self._joint_qd[12:18]
         self._actuators = sc.actuator_indices(0, spot.ACTUATED_JOINTS)
-        self._penalised_actuators = self._actuators[12:18]
+        self._arm_actuators = self._actuators[12:18]
+        self._base_body = model.body(f"r0/{spot.BASE_BODY}").id
         base = model.joint("r0/base")
         self._base_q, self._base_qd = base.qposadr[0], base.dofadr[0]
         payload_joint = model.joint("payload")
@@ -227,13 +221,15 @@ class TransportEnv:
                         for name in ("payload/linvel", "payload/partner_linvel", "r0/grip_linvel")}
         self._unit_inertia = model.body_inertia[self._payload_body] / model.body_mass[
             self._payload_body]
-        lo, hi = model.actuator_ctrlrange[self._actuators[12:18]].T
+        lo, hi = model.actuator_ctrlrange[self._arm_actuators].T
         self._arm_limits = (lo, hi)
         self._handle_height0 = sc.init_qpos[self._payload_q + 2]  # grasp plane height at start
         self.state: EnvState | None = None
-        self.last_info: dict = {}
         self._bad_counts = np.zeros(n, dtype=np.int64)
+        # Derived quantities of the current state, refreshed after each step and reset.
         self._twist = np.zeros((n, 3))
+        self._kinematics = ((np.zeros((n, 3)),) * 2,) * 2
+        self._payload_height = np.zeros(n)
 
     # ------------------------------------------------------------------ actions
     def decode_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -251,23 +247,23 @@ class TransportEnv:
         return np.clip(a, -1.0, 1.0)
 
     # ------------------------------------------------------------------ reset
-    def reset(self, seed: int | None = None) -> dict[str, np.ndarray]:
-        """Reset every environment; environment i starts episode i of ``seed``
-        (seeded by :func:`episode_seed`, the same episode ``collect`` records as number i)."""
+    def reset(self, seed: int | None = None, first_episode: int = 0) -> dict[str, np.ndarray]:
+        """Reset every environment; environment i starts episode ``first_episode + i`` of
+        ``seed`` (seeded by :func:`episode_seed`: the episode ``collect`` records under that
+        number)."""
         seed = self.config.seed if seed is None else seed
-        rngs = [np.random.default_rng(episode_seed(seed, i)) for i in range(self.n)]
         n, h = self.n, self.config.history
+        seeds = [episode_seed(seed, first_episode + i) for i in range(n)]
         # A template plan only fixes array shapes; reset_envs draws the real ones.
         plan = sample_plans(self.config.profile, self.config.episode_seconds,
                             [np.random.default_rng(0)])
         self.state = EnvState(
-            rngs=rngs, step=np.zeros(n, int),
-            episode_seed=np.array([episode_seed(seed, i) for i in range(n)]),
+            rngs=[np.random.default_rng(s) for s in seeds], step=np.zeros(n, int),
+            episode_seed=np.array(seeds),
             mass_kg=np.zeros(n), plan=_tile_plan(plan, n),
             noise=np.zeros((n, self.config.max_steps + 1, 21)),
             history=np.zeros((n, h, FRAME_DIM)), noisy_history=np.zeros((n, h, FRAME_DIM)),
             action=np.zeros((n, 9)), arm_command=np.tile(spot.ARM_DEFAULT, (n, 1)),
-            base_command=np.zeros((n, 3)), wrench=np.zeros((n, 3)),
             prev_vel=np.zeros((n, 2, 3)), acc=np.zeros((n, 2, 3)), prev_qvel=np.zeros((n, 6)),
             target_z=np.zeros(n))
         self.reset_envs(np.arange(n))
@@ -314,14 +310,12 @@ class TransportEnv:
 
         st.action[ids] = 0.0
         st.arm_command[ids] = spot.ARM_DEFAULT
-        st.base_command[ids] = 0.0
-        st.wrench[ids] = 0.0
         st.prev_qvel[ids] = 0.0
-        ee, payload = self._relative_kinematics(ids)
-        st.prev_vel[ids, 0], st.prev_vel[ids, 1] = ee[1], payload[1]
+        self._refresh_derived()
+        (_, ee_vel), (_, payload_vel) = self._kinematics
+        st.prev_vel[ids, 0], st.prev_vel[ids, 1] = ee_vel[ids], payload_vel[ids]
         st.acc[ids] = 0.0
         st.target_z[ids] = self._handle_height0
-        self._twist = self._compute_base_twist()
         frame, noisy = self._proprio_frame(ids)
         st.history[ids] = frame[:, None, :]  # padded with the first frame, like lerobot
         st.noisy_history[ids] = noisy[:, None, :]
@@ -340,7 +334,7 @@ class TransportEnv:
             truncated: (n,) bool, reached ``episode_seconds``.
             info: ``reward_terms`` {name: (n,)}, ``termination_reason`` (n,) int codes into
                 TERMINATION_REASONS, ``wrench`` (n, 3) applied this step, ``base_command``,
-                ``arm_command``, ``episode_step`` and ``final_*`` copies taken before resets.
+                ``arm_command``, ``episode_step``, ``mass_kg``.
         """
         st, cfg = self.state, self.config
         if st is None:
@@ -382,8 +376,8 @@ class TransportEnv:
         unstable |= np.abs(qvel).max(axis=1) > 100.0
 
         st.step += 1 if active is None else active.astype(int)
-        self._twist = self._compute_base_twist()
-        (_, ee_vel), (_, payload_vel) = self._relative_kinematics()
+        self._refresh_derived()
+        (_, ee_vel), (_, payload_vel) = self._kinematics
         velocities = np.stack([ee_vel, payload_vel], axis=1)
         st.acc[:] = (velocities - st.prev_vel) / self.dt
         st.prev_vel[:] = velocities
@@ -395,8 +389,6 @@ class TransportEnv:
 
         st.action[:] = action
         st.arm_command[:] = arm_cmd
-        st.base_command[:] = base_cmd
-        st.wrench[:] = wrench
         frame, noisy = self._proprio_frame()
         _push(st.history, frame)
         _push(st.noisy_history, noisy)
@@ -406,9 +398,7 @@ class TransportEnv:
                 "episode_step": st.step.copy(), "mass_kg": st.mass_kg.copy()}
         done = np.flatnonzero(terminated | truncated)
         if cfg.auto_reset and done.size:
-            info["final_observation"] = self.observe()
             self.reset_envs(done)
-        self.last_info = info
         return self.observe(), reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
@@ -425,13 +415,19 @@ class TransportEnv:
         noisy[:, 6:12] += nc.arm_qd_std_rad_s * eps[:, 6:12]
         return frame, noisy
 
-    def _relative_kinematics(self, ids=slice(None)):
+    def _refresh_derived(self) -> None:
+        """Recompute the cached twist, kinematics and payload height of every environment."""
+        self._twist = self._compute_base_twist()
+        self._kinematics = self._relative_kinematics()
+        self._payload_height = self._compute_payload_height()
+
+    def _relative_kinematics(self):
         """EE and payload (position, velocity) relative to the base, heading frame, (n, 3) each."""
-        qpos = self._qpos[ids]
+        qpos = self._qpos
         base_pos = qpos[:, self._base_q:self._base_q + 3]
         yaw = yaw_of(qpos[:, self._base_q + 3:self._base_q + 7])
-        base_vel = self._qvel[ids][:, self._base_qd:self._base_qd + 3]
-        sites, sensors = self._site_xpos[ids], self._sensordata[ids]
+        base_vel = self._qvel[:, self._base_qd:self._base_qd + 3]
+        sites, sensors = self._site_xpos, self._sensordata
         ee_pos = world_to_heading(sites[:, self._site["r0/grip"]] - base_pos, yaw)
         pl_pos = world_to_heading(sites[:, self._site["payload/com"]] - base_pos, yaw)
         ee_vel = world_to_heading(sensors[:, self._sensor["r0/grip_linvel"]] - base_vel, yaw)
@@ -447,12 +443,16 @@ class TransportEnv:
         quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
         vel = world_to_heading(self._qvel[:, self._base_qd:self._base_qd + 3], yaw_of(quat))
         omega_body = self._qvel[:, self._base_qd + 3:self._base_qd + 6]
-        rot = self._xmat[:, self.model.body("r0/body").id].reshape(-1, 3, 3)
+        rot = self._xmat[:, self._base_body].reshape(-1, 3, 3)
         yaw_rate = np.einsum("nj,nj->n", rot[:, 2, :], omega_body)  # world z of R @ omega
         return np.concatenate([vel[:, :2], yaw_rate[:, None]], axis=1)
 
     def payload_height_in_base(self) -> np.ndarray:
-        """(n,) payload centre height above the base origin along the base z axis (m)."""
+        """(n,) payload centre height above the base origin along the base z axis (m), as of
+        the last step or reset."""
+        return self._payload_height
+
+    def _compute_payload_height(self) -> np.ndarray:
         quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
         rel = self._site_xpos[:, self._site["payload/com"]] - self._qpos[:, self._base_q:
                                                                           self._base_q + 3]
@@ -484,14 +484,14 @@ class TransportEnv:
                    | (payload_up < np.cos(np.deg2rad(cfg.drop_tilt_deg))))
         reasons = np.select([unstable, fell, dropped], [3, 1, 2], default=0)
 
-        twist = self._base_twist()
-        arm_qvel = qvel[:, self._penalised_qd]
+        twist = self._base_twist().copy()  # copies: the NaN guard below writes into them
+        arm_qvel = qvel[:, self._arm_qd]  # joint penalties cover the arm (rewards.py)
         joint_acc = (arm_qvel - st.prev_qvel) / self.dt
         st.prev_qvel[:] = arm_qvel
         inputs = RewardInputs(
             wrench=wrench, base_lin_vel=twist[:, :2], base_yaw_rate=twist[:, 2],
-            payload_height=self.payload_height_in_base(),
-            joint_torque=self._act_force[:, self._penalised_actuators], joint_vel=arm_qvel,
+            payload_height=self.payload_height_in_base().copy(),
+            joint_torque=self._act_force[:, self._arm_actuators], joint_vel=arm_qvel,
             joint_acc=joint_acc, action=action, prev_action=prev_action,
             terminated=reasons != 0, arm_q=qpos[:, self._arm_q], arm_default=spot.ARM_DEFAULT)
         if unstable.any():  # keep NaNs out of rewards and observations of dead episodes
@@ -512,7 +512,7 @@ class TransportEnv:
         eps = st.noise[np.arange(n), step, 18:21]
         noisy_wrench = true_wrench + eps * np.array([nc.force_std_n, nc.force_std_n,
                                                      nc.torque_std_nm])
-        (ee_pos, ee_vel), (pl_pos, pl_vel) = self._relative_kinematics()
+        (ee_pos, ee_vel), (pl_pos, pl_vel) = self._kinematics
         ee_acc, pl_acc = st.acc[:, 0], st.acc[:, 1]
         grip_rot = self._site_xmat[:, self._site["r0/grip"]].reshape(n, 3, 3)
         base_yaw = yaw_of(self._qpos[:, self._base_q + 3:self._base_q + 7])

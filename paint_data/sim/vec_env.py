@@ -34,11 +34,12 @@ class RslVecEnv(VecEnv):
         self.device = "cpu"
         self.cfg = {"envs": [dump_config(env.config) for env in envs]}
         self._splits = np.cumsum([0] + [env.n for env in envs])
-        self._obs = [env.reset() for env in envs]
+        # The latest numpy observation groups of each batch (scripted policies read these).
+        self.batch_observations = [env.reset() for env in envs]
 
     def _tensordict(self) -> TensorDict:
-        groups = {key: torch.from_numpy(np.concatenate([o[key] for o in self._obs]))
-                  for key in self._obs[0]}
+        groups = {key: torch.from_numpy(np.concatenate([o[key] for o in self.batch_observations]))
+                  for key in self.batch_observations[0]}
         return TensorDict(groups, batch_size=[self.num_envs])
 
     def get_observations(self) -> TensorDict:
@@ -50,7 +51,7 @@ class RslVecEnv(VecEnv):
         for k, env in enumerate(self.envs):
             part = actions[self._splits[k]:self._splits[k + 1]]
             obs, reward, terminated, truncated, info = env.step(part)
-            self._obs[k] = obs
+            self.batch_observations[k] = obs
             rewards.append(reward)
             dones.append(terminated | truncated)
             timeouts.append(truncated)
