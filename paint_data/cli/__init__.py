@@ -10,7 +10,12 @@ import sys
 import typer
 from typer._click import exceptions as click_exceptions  # typer vendors click
 
-from paint_data.cli import bench_commands, data_commands, sim_commands  # noqa: F401 (register)
+from paint_data.cli import (  # noqa: F401 (register the commands)
+    bench_commands,
+    data_commands,
+    estimator_commands,
+    sim_commands,
+)
 from paint_data.cli.common import app, console
 from paint_data.errors import PaintDataError
 

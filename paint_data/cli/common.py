@@ -32,6 +32,9 @@ Seed = Annotated[int, typer.Option(help="Seed; the same seed repeats a run exact
 ConfigFile = Annotated[Path | None, typer.Option(
     "--config", help="YAML file of EnvConfig fields; command-line options override it.")]
 Json = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
+EstimatorFile = Annotated[Path | None, typer.Option(
+    "--estimator", help="Intent estimator file (.onnx from train-estimator): the policy sees "
+                        "its estimate instead of the true wrench.")]
 PolicyName = Annotated[str, typer.Option("--policy", help="Acting policy: zero, admittance, "
                                                         "damped-arm, teacher:PATH or "
                                                         "student:PATH.")]

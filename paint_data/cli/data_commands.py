@@ -13,6 +13,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from paint_data.cli.common import (
     ConfigFile,
     EpisodeSeconds,
+    EstimatorFile,
     History,
     Json,
     Mass,
@@ -46,6 +47,7 @@ def collect(
         help="Episodes simulated side by side per task.")] = 64,
     label_teacher: Annotated[str | None, typer.Option(
         help="Teacher policy file whose action distribution is stored per frame.")] = None,
+    estimator: EstimatorFile = None,
     terrain: Terrain = "flat",
     payload: Payload = "short",
     mass: Mass = None,
@@ -66,7 +68,8 @@ def collect(
     cfg = CollectConfig(out=str(out), policy=policy, episodes=episodes, env=env, seed=seed,
                         workers=workers, backend=backend, ray_address=ray_address,
                         resume=resume, formats=tuple(f for f in formats.split(",") if f),
-                        batch_size=batch_size, label_teacher=label_teacher)
+                        batch_size=batch_size, label_teacher=label_teacher,
+                        estimator=None if estimator is None else str(estimator))
     progress = Progress(TextColumn("[bold]collect"), BarColumn(),
                         TextColumn("{task.completed}/{task.total} episodes"),
                         TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),

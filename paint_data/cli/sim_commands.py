@@ -14,6 +14,7 @@ from rich.table import Table
 from paint_data.cli.common import (
     ConfigFile,
     EpisodeSeconds,
+    EstimatorFile,
     History,
     Json,
     Mass,
@@ -144,10 +145,15 @@ def eval_command(
     seed: Seed = 0,
     out: Annotated[Path | None, typer.Option(help="Write metrics.json and metrics.md here.")] =
         None,
+    estimator: EstimatorFile = None,
     config: ConfigFile = None,
     json_out: Json = False,
 ) -> None:
-    """Closed-loop Table II metrics per payload mass (same episode seeds for every policy)."""
+    """Closed-loop Table II metrics per payload mass (same episode seeds for every policy).
+
+    With --estimator the policy acts on the estimated intent and the online force / torque
+    estimation errors are reported as well.
+    """
     from paint_data.eval.evaluate import evaluate, markdown_table
 
     mass_list = parse_list(masses, "--masses", minimum=0.0)
@@ -157,11 +163,17 @@ def eval_command(
     from paint_data.policies import check_policy_name
 
     check_policy_name(policy, base)
+    if estimator is not None:
+        from paint_data.models.estimator_file import read_estimator_spec
+
+        if (spec := read_estimator_spec(estimator)).history > base.history:
+            raise ConfigError(f"estimator {estimator} reads H={spec.history} frames; pass "
+                              f"--history {spec.history} or more")
     with progress_bar() as bar:
         task = bar.add_task(f"{policy}", total=len(mass_list) * base.max_steps)
         result = evaluate(policy, base, mass_list, episodes, seed, out,
                           progress=lambda k, step, total: bar.update(
-                              task, completed=k * total + step))
+                              task, completed=k * total + step), estimator=estimator)
     if json_out:
         print(json.dumps({"policy": result["policy"], "per_mass": result["per_mass"]}))
         return

@@ -51,6 +51,9 @@ class CollectConfig:
         batch_size: episodes per task, simulated side by side in one worker.
         label_teacher: a teacher policy file whose action distribution is stored for every
             frame while ``policy`` acts (DAgger labelling), or None.
+        estimator: an intent estimator file run in the loop: the policy sees its estimate
+            instead of the true wrench, and frames record ``observation.estimated.wrench``
+            (teacher labels still use the true wrench); or None.
     """
 
     out: str
@@ -65,6 +68,7 @@ class CollectConfig:
     formats: tuple[str, ...] = FORMATS
     batch_size: int = 64
     label_teacher: str | None = None
+    estimator: str | None = None
 
     def __post_init__(self) -> None:
         if self.episodes < 1:
@@ -86,6 +90,13 @@ class CollectConfig:
         check_policy_name(self.policy, self.env)
         if self.label_teacher is not None:
             check_policy_name(f"teacher:{self.label_teacher}", self.env)
+        if self.estimator is not None:
+            from paint_data.models.estimator_file import read_estimator_spec
+
+            spec = read_estimator_spec(self.estimator)
+            if spec.history > self.env.history:
+                raise ConfigError(f"estimator {self.estimator} reads H={spec.history} frames; "
+                                  f"collect with --history {spec.history} or more")
 
     @property
     def records_teacher(self) -> bool:
@@ -101,10 +112,14 @@ class CollectConfig:
         if ":" in self.policy:
             path = self.policy.partition(":")[2]
             files["policy"] = {"path": path, "sha256": file_sha256(path)}
+        if self.estimator:
+            files["estimator"] = {"path": self.estimator,
+                                  "sha256": file_sha256(self.estimator)}
         if self.label_teacher:
             files["label_teacher"] = {"path": self.label_teacher,
                                       "sha256": file_sha256(self.label_teacher)}
         return {"policy": self.policy, "label_teacher": self.label_teacher,
+                "estimator": self.estimator,
                 "policy_files": files, "seed": self.seed, "env": env,
                 "formats": list(self.formats), "episodes": self.episodes,
                 "workers": self.workers, "backend": self.backend,
@@ -133,19 +148,22 @@ def run_task(task: dict) -> list[Episode]:
     from paint_data.collect.recorder import EpisodeRecorder, frame_after_step, frame_before_step
     from paint_data.datasets.mcap_log import encode_episode_mcap
     from paint_data.policies import make_policy
+    from paint_data.policies.estimated import with_estimator
 
     env = _env_for(task["env"], task["count"])
-    policy = make_policy(task["policy"], env)
+    acting = make_policy(task["policy"], env)
     teacher = None
     if task.get("label_teacher"):
         teacher = make_policy(f"teacher:{task['label_teacher']}", env)
     elif task["policy"].startswith("teacher:"):
-        teacher = policy
+        teacher = acting  # labels read the true wrench even when an estimator drives it
+    policy = with_estimator(acting, task.get("estimator"), env)
+    estimating = task.get("estimator") is not None
     n = env.n
     indices = np.arange(task["first"], task["first"] + task["count"])
     obs = env.reset(seed=task["seed"], first_episode=task["first"])
     policy.reset(np.arange(n))
-    specs = dataset_features(teacher=teacher is not None)
+    specs = dataset_features(teacher=teacher is not None, estimator=estimating)
     dims = {k: v["shape"][0] for k, v in specs.items() if k not in DEFAULT_COLUMNS}
     recorder = EpisodeRecorder(n, env.config.max_steps, dims,
                                {"next.done": "bool"})
@@ -157,6 +175,8 @@ def run_task(task: dict) -> list[Episode]:
             before["teacher.action_mean"], before["teacher.action_std"] = \
                 teacher.distribution(obs)
         action = policy.act(obs)
+        if estimating:
+            before["observation.estimated.wrench"] = policy.last_estimate
         obs, reward, terminated, truncated, info = env.step(action, active=active)
         done = (terminated | truncated) & active
         recorder.record({**before, **frame_after_step(action, reward, done, info)}, active)
@@ -183,7 +203,8 @@ def _tasks(config: CollectConfig, start: int) -> list[dict]:
     env = dump_config(replace(config.env, num_envs=1, auto_reset=False))
     return [{"env": env, "policy": config.policy, "seed": config.seed, "first": first,
              "count": min(config.batch_size, config.episodes - first),
-             "formats": list(config.formats), "label_teacher": config.label_teacher}
+             "formats": list(config.formats), "label_teacher": config.label_teacher,
+             "estimator": config.estimator}
             for first in range(start, config.episodes, config.batch_size)]
 
 
@@ -219,7 +240,8 @@ def collect(config: CollectConfig, progress=None) -> dict:
     called after each commit."""
     out = Path(config.out)
     run = config.run_record()
-    specs = dataset_features(teacher=config.records_teacher)
+    specs = dataset_features(teacher=config.records_teacher,
+                             estimator=config.estimator is not None)
     if config.resume:
         writer = DatasetWriter.open(out, run)
     else:

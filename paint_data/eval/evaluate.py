@@ -11,16 +11,18 @@ from dataclasses import replace
 from pathlib import Path
 
 from paint_data.errors import ConfigError
-from paint_data.eval.metrics import METRIC_NAMES, episode_metrics
+from paint_data.eval.metrics import ESTIMATION_METRIC_NAMES, METRIC_NAMES, episode_metrics
 from paint_data.eval.rollout import rollout
 from paint_data.policies import make_policy
+from paint_data.policies.estimated import with_estimator
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.scene import PayloadConfig
 
 __all__ = ["evaluate", "markdown_table", "mass_key"]
 
 UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
-         "ee_torque": "N·m", "intent_alignment": "", "fall_rate": "", "payload_tilt_deg": "deg"}
+         "ee_torque": "N·m", "intent_alignment": "", "fall_rate": "", "payload_tilt_deg": "deg",
+         "force_est_error": "N", "torque_est_error": "N·m"}
 
 
 def mass_key(mass: float) -> str:
@@ -29,8 +31,12 @@ def mass_key(mass: float) -> str:
 
 
 def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int = 8,
-             seed: int = 0, out: str | Path | None = None, progress=None) -> dict:
+             seed: int = 0, out: str | Path | None = None, progress=None,
+             estimator: str | Path | None = None) -> dict:
     """Run ``episodes`` episodes per mass with ``policy``; return (and write) the metrics.
+
+    With ``estimator`` (an estimator file) the policy sees the estimated wrench instead of the
+    true one and the online estimation errors are reported too.
 
     Returns ``{"policy": ..., "per_mass": {"2": {metric: value, ...}, ...}, "config": ...}``.
     With ``out``, writes ``metrics.json`` and ``metrics.md`` there.
@@ -45,12 +51,14 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
                          payload=PayloadConfig(preset=base.payload.preset, mass_kg=mass),
                          seed=seed)
         env = TransportEnv(config)
-        actor = make_policy(policy, env)
+        actor = with_estimator(make_policy(policy, env), estimator, env)
         traj = rollout(env, actor, seed=seed,
                        progress=None if progress is None else
                        (lambda step, total, k=k: progress(k, step, total)))
         per_mass[mass_key(mass)] = episode_metrics(traj, env.dt)
-    result = {"policy": policy, "per_mass": per_mass, "episodes": episodes, "seed": seed,
+    name = policy if estimator is None else f"{policy}+estimator:{Path(estimator).name}"
+    result = {"policy": name, "per_mass": per_mass, "episodes": episodes, "seed": seed,
+              "estimator": None if estimator is None else str(estimator),
               "terrain": base.terrain.kind, "profile": base.profile.name,
               "episode_seconds": base.episode_seconds}
     if out is not None:
@@ -67,7 +75,9 @@ def markdown_table(results: list[dict]) -> str:
     header = "| metric (" + " / ".join(f"{m} kg" for m in masses) + ") | " + " | ".join(
         f"`{r['policy']}`" for r in results) + " |"
     lines = [header, "|---" * (len(results) + 1) + "|"]
-    for name in METRIC_NAMES:
+    names = [*METRIC_NAMES] + [n for n in ESTIMATION_METRIC_NAMES
+                               if all(n in r["per_mass"][masses[0]] for r in results)]
+    for name in names:
         unit = f" ({UNITS[name]})" if UNITS[name] else ""
         cells = [" / ".join(f"{r['per_mass'][m][name]:.3f}" for m in masses) for r in results]
         lines.append(f"| {name}{unit} | " + " | ".join(cells) + " |")

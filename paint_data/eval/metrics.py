@@ -9,6 +9,8 @@ All averages run over the steps an episode was alive; SI units throughout.
     intent_alignment     mean cos(F_xy, v_ee,xy) where ||F_xy|| >= 5 N
     fall_rate            share of episodes that fell, dropped the payload or went unstable
     payload_tilt_deg     mean payload tilt from level                    (deg)
+    force_est_error      mean |F_hat - F| over x and y (when an estimator ran)   (N)
+    torque_est_error     mean |tau_hat - tau| (when an estimator ran)            (N·m)
 
 The hold phase is every step whose intent wrench has been constant for at least
 ``settle_s`` (for ``ramp-hold-ramp``: the plateau after its first second).
@@ -24,6 +26,7 @@ __all__ = ["episode_metrics", "hold_mask", "METRIC_NAMES"]
 
 METRIC_NAMES = ("lin_tracking_error", "ang_tracking_error", "ee_force", "ee_torque",
                 "intent_alignment", "fall_rate", "payload_tilt_deg")
+ESTIMATION_METRIC_NAMES = ("force_est_error", "torque_est_error")
 FAILURES = ("fall", "payload_drop", "unstable")
 
 
@@ -63,7 +66,7 @@ def episode_metrics(traj: Trajectory, dt: float = 0.02, force_gain: float = 40.0
     cos = np.sum(force_xy * v_ee, axis=-1) / np.maximum(norms, 1e-9)
     aligned = alive & (np.linalg.norm(force_xy, axis=-1) >= min_force_n)
     failed = np.array([traj.reason[i] in FAILURES for i in select])
-    return {
+    metrics = {
         "lin_tracking_error": _masked_mean(lin, alive),
         "ang_tracking_error": _masked_mean(ang, alive),
         "ee_force": _masked_mean(ee_force, hold),
@@ -72,3 +75,8 @@ def episode_metrics(traj: Trajectory, dt: float = 0.02, force_gain: float = 40.0
         "fall_rate": float(failed.mean()) if failed.size else float("nan"),
         "payload_tilt_deg": _masked_mean(traj.payload_tilt_deg[:, select], alive),
     }
+    if traj.estimated_wrench is not None:
+        error = np.abs(traj.estimated_wrench[:, select] - wrench)
+        metrics["force_est_error"] = _masked_mean(error[..., :2].mean(axis=-1), alive)
+        metrics["torque_est_error"] = _masked_mean(error[..., 2], alive)
+    return metrics

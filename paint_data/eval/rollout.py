@@ -39,6 +39,8 @@ class Trajectory:
         mass_kg: (n,) payload masses.
         reason: (n,) termination reason names.
         episode_steps: (n,) steps each episode ran.
+        estimated_wrench: (T, n, 3) the policy's estimated intent, when it runs an estimator
+            (a ``last_estimate`` attribute, see ``policies.estimated``), else None.
     """
 
     time_s: np.ndarray
@@ -58,6 +60,7 @@ class Trajectory:
     mass_kg: np.ndarray
     reason: list
     episode_steps: np.ndarray
+    estimated_wrench: np.ndarray | None = None
 
 
 def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
@@ -82,8 +85,12 @@ def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
     alive = np.ones(env.n, bool)
     reason = np.zeros(env.n, int)
     steps = np.zeros(env.n, int)
+    estimates = [] if hasattr(policy, "last_estimate") else None
     for step in range(total):
-        obs, reward, terminated, truncated, info = env.step(policy.act(obs))
+        action = policy.act(obs)
+        if estimates is not None:
+            estimates.append(np.array(policy.last_estimate, dtype=np.float64))
+        obs, reward, terminated, truncated, info = env.step(action)
         rec["alive"].append(alive.copy())
         qpos = env._qpos
         base_quat = qpos[:, env._base_q + 3:env._base_q + 7]
@@ -116,4 +123,5 @@ def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
     return Trajectory(
         time_s=np.arange(arrays["alive"].shape[0]) * env.dt, reward_terms={
             k: np.asarray(v) for k, v in terms.items()}, mass_kg=env.state.mass_kg.copy(),
-        reason=[TERMINATION_REASONS[r] for r in reason], episode_steps=steps, **arrays)
+        reason=[TERMINATION_REASONS[r] for r in reason], episode_steps=steps,
+        estimated_wrench=None if estimates is None else np.asarray(estimates), **arrays)

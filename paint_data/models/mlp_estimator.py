@@ -1,0 +1,190 @@
+"""The paper's intent estimator: an MLP from the o_trans history to the planar wrench.
+
+Input o_trans(H) (H frames of arm q, qd and previous arm command, 18 values each), output
+beta_est = (Fx, Fy (N), tau_z (N·m)); hidden layers (128, 128, 128) with ELU as the paper's
+actor; loss Eq. 8, the squared error of force and torque in physical units. Inputs are
+standardised with training-set statistics and outputs scaled back inside the network
+(:class:`WrenchNet`), so the exported file is self-contained.
+
+    estimator = MLPEstimator(history=8).fit(x_train, y_train, x_val, y_val)
+    wrench = estimator.predict({"observation.state": x_test})
+    estimator.export("estimator.onnx", produced_by="...")
+
+``x`` arrays are (n, H, 18) and may be lazy views (anything indexable by an integer array,
+e.g. :class:`~paint_data.models.estimator_data.WindowView`): minibatches are gathered from
+them one at a time.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+import torch
+from torch import nn
+
+from paint_data.errors import ConfigError
+from paint_data.models.estimator_file import EstimatorSpec, export_estimator
+
+__all__ = ["MLPEstimator", "WrenchNet", "input_statistics"]
+
+STATE_KEY = "observation.state"
+
+
+class WrenchNet(nn.Module):
+    """Standardise the flattened window, apply ``body``, scale the output to N and N·m."""
+
+    def __init__(self, body: nn.Module, in_mean, in_std, out_mean, out_std):
+        super().__init__()
+        self.body = body
+        for name, value in (("in_mean", in_mean), ("in_std", in_std),
+                            ("out_mean", out_mean), ("out_std", out_std)):
+            self.register_buffer(name, torch.as_tensor(np.asarray(value), dtype=torch.float32))
+
+    def forward(self, o_trans: torch.Tensor) -> torch.Tensor:
+        return self.body((o_trans - self.in_mean) / self.in_std) * self.out_std + self.out_mean
+
+
+def mlp(in_dim: int, hidden: tuple[int, ...], out_dim: int = 3) -> nn.Sequential:
+    layers, width = [], in_dim
+    for size in hidden:
+        layers += [nn.Linear(width, size), nn.ELU()]
+        width = size
+    layers.append(nn.Linear(width, out_dim))
+    return nn.Sequential(*layers)
+
+
+def input_statistics(x, y: np.ndarray, max_samples: int = 50_000, seed: int = 0):
+    """Mean and std (floored at 1e-3 of the largest input std) of the flattened inputs and of
+    the targets, from up to ``max_samples`` random training windows."""
+    rng = np.random.default_rng(seed)
+    pick = np.sort(rng.choice(len(x), min(len(x), max_samples), replace=False))
+    sample = np.asarray(x[pick]).reshape(len(pick), -1)
+    in_mean, in_std = sample.mean(0), sample.std(0)
+    in_std = np.maximum(in_std, 1e-3 * in_std.max() + 1e-8)
+    targets = np.asarray(y, dtype=np.float64)
+    return in_mean, in_std, targets.mean(0), np.maximum(targets.std(0), 1e-6)
+
+
+def _flat(x, index: np.ndarray) -> torch.Tensor:
+    batch = np.asarray(x[index], dtype=np.float32)
+    return torch.from_numpy(batch.reshape(len(index), -1))
+
+
+class MLPEstimator:
+    """MLP intent estimator with scikit-learn style ``fit`` / ``predict``.
+
+    Args:
+        history: H, frames per input window.
+        hidden: hidden layer widths.
+        epochs: most passes over the training windows.
+        batch_size: windows per gradient step.
+        learning_rate: Adam step size (cosine-decayed to 5 % over ``epochs``).
+        weight_decay: AdamW weight decay.
+        patience: stop after this many epochs without a better validation loss.
+        seed: initial weights and minibatch order.
+        threads: torch CPU threads (None leaves torch's default).
+
+    Attributes (after ``fit``):
+        net_: the trained :class:`WrenchNet` (best validation epoch).
+        history_: per-epoch ``train_loss``, ``val_loss`` (Eq. 8, N² + (N·m)²), seconds.
+        best_epoch_: the epoch whose weights were kept.
+        windows_per_s_: training windows gathered and fitted per second.
+    """
+
+    kind = "mlp"
+    input_keys = (STATE_KEY,)
+
+    def __init__(self, history: int = 8, hidden: tuple[int, ...] = (128, 128, 128),
+                 epochs: int = 60, batch_size: int = 512, learning_rate: float = 1e-3,
+                 weight_decay: float = 0.0, patience: int = 8, seed: int = 0,
+                 threads: int | None = None):
+        if history < 1:
+            raise ConfigError(f"history H must be >= 1, got {history}")
+        if epochs < 1 or batch_size < 1:
+            raise ConfigError(f"epochs and batch size must be >= 1, got {epochs}, {batch_size}")
+        self.history, self.hidden, self.epochs = history, tuple(hidden), epochs
+        self.batch_size, self.learning_rate = batch_size, learning_rate
+        self.weight_decay, self.patience, self.seed, self.threads = (
+            weight_decay, patience, seed, threads)
+
+    def fit(self, x, y: np.ndarray, x_val=None, y_val: np.ndarray | None = None,
+            progress: Callable[[int, dict], None] | None = None) -> MLPEstimator:
+        """Train on (n, H, 18) windows ``x`` and (n, 3) wrenches ``y``; early-stop on the
+        validation windows when given. ``progress(epoch, record)`` is called per epoch."""
+        if x.shape[1:] != (self.history, 18):
+            raise ConfigError(f"expected (n, {self.history}, 18) windows, got {x.shape}")
+        if self.threads:
+            torch.set_num_threads(self.threads)
+        torch.manual_seed(self.seed)
+        rng = np.random.default_rng(self.seed)
+        y = np.asarray(y, dtype=np.float32)
+        stats = input_statistics(x, y, seed=self.seed)
+        net = WrenchNet(mlp(self.history * 18, self.hidden), *stats)
+        optimiser = torch.optim.AdamW(net.parameters(), lr=self.learning_rate,
+                                      weight_decay=self.weight_decay)
+        schedule = torch.optim.lr_scheduler.CosineAnnealingLR(
+            optimiser, T_max=self.epochs, eta_min=0.05 * self.learning_rate)
+        target = torch.from_numpy(y)
+        self.history_, best, best_state, waited = [], np.inf, None, 0
+        windows, fit_seconds = 0, 0.0
+        for epoch in range(self.epochs):
+            start = time.perf_counter()
+            net.train()
+            order = rng.permutation(len(x))
+            total = 0.0
+            for begin in range(0, len(order), self.batch_size):
+                index = np.sort(order[begin:begin + self.batch_size])
+                pred = net(_flat(x, index))
+                loss = ((pred - target[index]) ** 2).sum(dim=1).mean()  # Eq. 8
+                optimiser.zero_grad(set_to_none=True)
+                loss.backward()
+                optimiser.step()
+                total += float(loss.detach()) * len(index)
+            schedule.step()
+            seconds = time.perf_counter() - start
+            windows += len(order)
+            fit_seconds += seconds
+            record = {"epoch": epoch + 1, "train_loss": total / len(order), "seconds": seconds}
+            if x_val is not None:
+                record["val_loss"] = float(np.mean(np.sum(
+                    (self._predict_array(net, x_val) - np.asarray(y_val)) ** 2, axis=1)))
+            self.history_.append(record)
+            if progress is not None:
+                progress(epoch + 1, record)
+            score = record.get("val_loss", record["train_loss"])
+            if score < best:
+                best, waited, self.best_epoch_ = score, 0, epoch + 1
+                best_state = {k: v.clone() for k, v in net.state_dict().items()}
+            else:
+                waited += 1
+                if waited >= self.patience:
+                    break
+        net.load_state_dict(best_state)
+        self.net_ = net.eval()
+        self.windows_per_s_ = windows / max(fit_seconds, 1e-9)
+        return self
+
+    @staticmethod
+    def _predict_array(net: WrenchNet, x, batch_size: int = 8192) -> np.ndarray:
+        net.eval()
+        out = []
+        with torch.no_grad():
+            for begin in range(0, len(x), batch_size):
+                index = np.arange(begin, min(begin + batch_size, len(x)))
+                out.append(net(_flat(x, index)).numpy())
+        return np.concatenate(out).astype(np.float64) if out else np.zeros((0, 3))
+
+    def predict(self, windows) -> np.ndarray:
+        """(n, 3) Fx, Fy (N), tau_z (N·m) for ``{"observation.state": (n, H, 18)}`` (or the
+        array itself)."""
+        if not hasattr(self, "net_"):
+            raise ConfigError("the estimator is not trained: call fit() first")
+        x = windows[STATE_KEY] if isinstance(windows, dict) else windows
+        return self._predict_array(self.net_, x)
+
+    def export(self, path, **spec_fields):
+        """Write the trained network as an estimator file (see ``estimator_file``)."""
+        return export_estimator(self.net_, path,
+                                EstimatorSpec(kind=self.kind, history=self.history, **spec_fields))

@@ -1,0 +1,77 @@
+"""Linear baseline: ridge regression (scikit-learn) from the same o_trans windows.
+
+Inputs are standardised with training statistics, targets regressed jointly; the fitted map is
+folded into a :class:`~paint_data.models.mlp_estimator.WrenchNet` with a linear body so the
+exported file loads exactly like the MLP's.
+
+    estimator = RidgeEstimator(history=8, alpha=1.0).fit(x_train, y_train)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from sklearn.linear_model import Ridge
+
+from paint_data.errors import ConfigError
+from paint_data.models.estimator_file import EstimatorSpec, export_estimator
+from paint_data.models.mlp_estimator import WrenchNet, input_statistics
+
+__all__ = ["RidgeEstimator"]
+
+STATE_KEY = "observation.state"
+
+
+class RidgeEstimator:
+    """Ridge regression intent estimator.
+
+    Args:
+        history: H, frames per input window.
+        alpha: L2 penalty on the standardised inputs.
+
+    Attributes (after ``fit``):
+        model_: the fitted ``sklearn.linear_model.Ridge``; ``net_``: the same map as a
+        ``WrenchNet`` (for export).
+    """
+
+    kind = "ridge"
+    input_keys = (STATE_KEY,)
+
+    def __init__(self, history: int = 8, alpha: float = 1.0):
+        if history < 1:
+            raise ConfigError(f"history H must be >= 1, got {history}")
+        if alpha < 0:
+            raise ConfigError(f"ridge alpha must be >= 0, got {alpha}")
+        self.history, self.alpha = history, alpha
+
+    def fit(self, x, y: np.ndarray, x_val=None, y_val=None, progress=None) -> RidgeEstimator:
+        """Fit on (n, H, 18) windows and (n, 3) wrenches (validation data is not used)."""
+        if x.shape[1:] != (self.history, 18):
+            raise ConfigError(f"expected (n, {self.history}, 18) windows, got {x.shape}")
+        y = np.asarray(y, dtype=np.float64)
+        in_mean, in_std, out_mean, out_std = input_statistics(x, y)
+        flat = (np.asarray(x, dtype=np.float64).reshape(len(x), -1) - in_mean) / in_std
+        self.model_ = Ridge(alpha=self.alpha).fit(flat, (y - out_mean) / out_std)
+        body = torch.nn.Linear(flat.shape[1], 3)
+        with torch.no_grad():
+            body.weight.copy_(torch.as_tensor(self.model_.coef_, dtype=torch.float32))
+            body.bias.copy_(torch.as_tensor(self.model_.intercept_, dtype=torch.float32))
+        self.net_ = WrenchNet(body, in_mean, in_std, out_mean, out_std).eval()
+        return self
+
+    def predict(self, windows) -> np.ndarray:
+        """(n, 3) Fx, Fy (N), tau_z (N·m) for ``{"observation.state": (n, H, 18)}``."""
+        if not hasattr(self, "net_"):
+            raise ConfigError("the estimator is not trained: call fit() first")
+        x = windows[STATE_KEY] if isinstance(windows, dict) else windows
+        out = []
+        with torch.no_grad():
+            for begin in range(0, len(x), 65536):
+                index = np.arange(begin, min(begin + 65536, len(x)))
+                batch = np.asarray(x[index], dtype=np.float32).reshape(len(index), -1)
+                out.append(self.net_(torch.from_numpy(batch)).numpy())
+        return np.concatenate(out).astype(np.float64) if out else np.zeros((0, 3))
+
+    def export(self, path, **spec_fields):
+        return export_estimator(self.net_, path,
+                                EstimatorSpec(kind=self.kind, history=self.history, **spec_fields))

@@ -1,0 +1,212 @@
+"""Train and evaluate an intent estimator on a dataset: what ``paint-data train-estimator`` runs.
+
+    result = train_estimator(EstimatorTrainConfig(dataset="data/datasets/teacher_rhr",
+                                                  history=8, out="runs/estimator_h8"))
+    result["test"]["force_mae_n"]
+
+Writes to ``out``: ``estimator.onnx`` (learned kinds), ``metrics.json`` (test, validation and
+optional generalisation-set errors, overall / per mass bin / per phase, the training curve and
+speed), ``summary.md`` and, for the MLP, ``loss.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from paint_data.errors import ConfigError
+from paint_data.eval.estimation import MASS_BIN_HALF_WIDTH_KG, estimation_report
+from paint_data.models.estimator_data import BASE_POSE_KEY, EstimatorData
+
+__all__ = ["EstimatorTrainConfig", "train_estimator", "make_estimator", "KINDS",
+           "PAPER_PAINT8"]
+
+KINDS = ("mlp", "ridge", "analytic")
+# Table II, PAINT-8: force / torque estimation MAE (N, N·m) at 2 / 4 / 8 kg.
+PAPER_PAINT8 = {"2": (2.764, 0.566), "4": (3.471, 1.022), "8": (6.658, 2.591)}
+# and PAINT-4 / PAINT-1 (the history ablation).
+PAPER_PAINT4 = {"2": (3.041, 0.781), "4": (4.008, 0.923), "8": (7.956, 2.881)}
+PAPER_PAINT1 = {"2": (4.367, 0.972), "4": (5.117, 1.159), "8": (8.041, 3.387)}
+
+
+@dataclass
+class EstimatorTrainConfig:
+    """One estimator training run.
+
+    Attributes:
+        dataset: training dataset directory.
+        history: H, frames of o_trans per window.
+        out: output directory.
+        kind: ``mlp`` (the paper's estimator), ``ridge`` or ``analytic`` (Eq. 3-4).
+        epochs: most MLP epochs (early stopping on validation usually ends sooner).
+        batch_size: MLP windows per gradient step.
+        learning_rate: MLP Adam step size.
+        patience: MLP epochs without validation improvement before stopping.
+        seed: split and training seed.
+        val_fraction: share of episodes held out for validation (early stopping).
+        test_fraction: share of episodes held out for the test set.
+        test_dataset: a second dataset evaluated in full (e.g. another profile), or None.
+        ridge_alpha: ridge L2 penalty.
+        link_mass_scale: analytic model's arm link mass factor (1.0 exact).
+        threads: torch CPU threads (None: torch's default).
+    """
+
+    dataset: str
+    history: int = 8
+    out: str = "runs/estimator"
+    kind: str = "mlp"
+    epochs: int = 60
+    batch_size: int = 512
+    learning_rate: float = 1e-3
+    patience: int = 8
+    seed: int = 0
+    val_fraction: float = 0.1
+    test_fraction: float = 0.1
+    test_dataset: str | None = None
+    ridge_alpha: float = 1.0
+    link_mass_scale: float = 1.0
+    threads: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ConfigError(f"unknown estimator kind {self.kind!r}; choose one of "
+                              f"{', '.join(KINDS)}")
+        if self.history < 1:
+            raise ConfigError(f"--history must be >= 1, got {self.history}")
+        if self.epochs < 1:
+            raise ConfigError(f"--epochs must be >= 1, got {self.epochs}")
+
+
+def make_estimator(config: EstimatorTrainConfig):
+    """The unfitted estimator a config describes."""
+    if config.kind == "mlp":
+        from paint_data.models.mlp_estimator import MLPEstimator
+
+        return MLPEstimator(history=config.history, epochs=config.epochs,
+                            batch_size=config.batch_size, learning_rate=config.learning_rate,
+                            patience=config.patience, seed=config.seed, threads=config.threads)
+    if config.kind == "ridge":
+        from paint_data.models.ridge_estimator import RidgeEstimator
+
+        return RidgeEstimator(history=config.history, alpha=config.ridge_alpha)
+    from paint_data.models.analytic_estimator import AnalyticEstimator
+
+    return AnalyticEstimator(history=config.history, link_mass_scale=config.link_mass_scale)
+
+
+def _evaluate(estimator, data: EstimatorData, frames: np.ndarray) -> dict:
+    pred = estimator.predict(data.inputs(frames, estimator.input_keys))
+    phases = {name: mask[frames] for name, mask in data.phases.items()}
+    return estimation_report(pred, data.wrench[frames], data.mass_kg[frames], phases)
+
+
+def train_estimator(config: EstimatorTrainConfig,
+                    progress: Callable[[int, dict], None] | None = None,
+                    command: str | None = None) -> dict:
+    """Fit the estimator on the training episodes, evaluate it, write the run directory."""
+    out = Path(config.out)
+    extra = (BASE_POSE_KEY,) if config.kind == "analytic" else ()
+    data = EstimatorData(config.dataset, config.history, extra_keys=extra)
+    splits = data.split(config.val_fraction, config.test_fraction, config.seed)
+    estimator = make_estimator(config)
+    keys = estimator.input_keys
+    started = time.perf_counter()
+    train_x = data.inputs(splits["train"], keys)
+    if config.kind == "analytic":
+        estimator.fit(train_x)
+    else:
+        estimator.fit(train_x[keys[0]], data.wrench[splits["train"]],
+                      data.windows(splits["val"]), data.wrench[splits["val"]],
+                      progress=progress)
+    fit_seconds = time.perf_counter() - started
+    command = command or " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
+
+    result = {"history": config.history, "kind": config.kind, "config": asdict(config),
+              "produced_by": command,
+              "dataset": {"path": str(data.root), "episodes": int(len(data.episodes)),
+                          "frames": len(data),
+                          "split_episodes": {k: int(len(np.unique(data.episode_index[v])))
+                                             for k, v in splits.items()}},
+              "mass_bin_half_width_kg": MASS_BIN_HALF_WIDTH_KG,
+              "test": _evaluate(estimator, data, splits["test"]),
+              "val": _evaluate(estimator, data, splits["val"]),
+              "fit_seconds": fit_seconds}
+    if config.test_dataset:
+        other = EstimatorData(config.test_dataset, config.history, extra_keys=extra)
+        result["generalisation"] = {"dataset": str(other.root),
+                                    **_evaluate(estimator, other, np.arange(len(other)))}
+    if config.kind == "mlp":
+        curve = estimator.history_
+        result["training"] = {
+            "epochs_run": len(curve), "best_epoch": estimator.best_epoch_,
+            "seconds_per_epoch": float(np.mean([r["seconds"] for r in curve])),
+            "windows_per_s": estimator.windows_per_s_, "curve": curve}
+    out.mkdir(parents=True, exist_ok=True)
+    if config.kind in ("mlp", "ridge"):
+        estimator.export(out / "estimator.onnx", produced_by=command,
+                         dataset=result["dataset"], metrics={"test": result["test"]})
+        result["model"] = str(out / "estimator.onnx")
+    if config.kind == "mlp":
+        _plot_curve(estimator.history_, out / "loss.png")
+    (out / "metrics.json").write_text(json.dumps(result, indent=2))
+    (out / "summary.md").write_text(summary_markdown(result))
+    return result
+
+
+def summary_markdown(result: dict) -> str:
+    """The run's test errors per mass and phase as Markdown, with the paper's PAINT-8 beside."""
+    test = result["test"]
+    lines = [f"# Intent estimator: {result['kind']}, H = {result['history']}", "",
+             f"Dataset `{result['dataset']['path']}`: {result['dataset']['episodes']} episodes, "
+             f"{result['dataset']['frames']} frames; split by episode "
+             f"{result['dataset']['split_episodes']}.", "",
+             f"Produced by: `{result['produced_by']}`", "",
+             "| slice | frames | force MAE (N) | torque MAE (N·m) | paper PAINT-8 force / torque |",
+             "|---|---|---|---|---|",
+             f"| test, all | {test['frames']} | {test['force_mae_n']:.2f} | "
+             f"{test['torque_mae_nm']:.2f} | |"]
+    for centre, row in test["per_mass"].items():
+        paper = PAPER_PAINT8.get(centre)
+        lines.append(f"| {centre} ± {result['mass_bin_half_width_kg']:g} kg | {row['frames']} | "
+                     f"{row['force_mae_n']:.2f} | {row['torque_mae_nm']:.2f} | "
+                     f"{paper[0]:.2f} / {paper[1]:.2f} |")
+    for name, row in test.get("per_phase", {}).items():
+        lines.append(f"| {name} phase | {row['frames']} | {row['force_mae_n']:.2f} | "
+                     f"{row['torque_mae_nm']:.2f} | |")
+    if "generalisation" in result:
+        g = result["generalisation"]
+        lines.append(f"| `{Path(g['dataset']).name}` (all) | {g['frames']} | "
+                     f"{g['force_mae_n']:.2f} | {g['torque_mae_nm']:.2f} | |")
+    if "training" in result:
+        t = result["training"]
+        lines += ["", f"Training: {t['epochs_run']} epochs (best {t['best_epoch']}), "
+                      f"{t['seconds_per_epoch']:.1f} s per epoch, {t['windows_per_s']:,.0f} "
+                      "windows/s."]
+    return "\n".join(lines) + "\n"
+
+
+def _plot_curve(curve: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    epochs = [r["epoch"] for r in curve]
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    ax.plot(epochs, [r["train_loss"] for r in curve], label="train")
+    if "val_loss" in curve[0]:
+        ax.plot(epochs, [r["val_loss"] for r in curve], label="validation")
+    ax.set_yscale("log")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("Eq. 8 loss (N² + (N·m)²)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
