@@ -248,3 +248,27 @@ def test_eval_with_estimator_reports_online_estimation_errors(small_estimator):
     assert "+estimator:" in json.loads(result.stdout)["policy"]
     too_long = run("eval", "--estimator", str(small_estimator), "--history", "1")
     _one_error_line(too_long, "H=2", "--history 2")
+
+
+def test_saliency_jacobian_is_exact_for_a_linear_estimator_and_the_command_writes_figures(
+        small_estimator, tmp_path):
+    from paint_data.eval.saliency import jacobian
+
+    estimator = load_estimator(small_estimator)
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(3, 36)) * 0.3
+    jac = jacobian(estimator, x)
+    base = estimator.predict_flat(x[:1])
+    unit = np.array([estimator.predict_flat(x[:1] + np.eye(36)[i:i + 1])[0] - base[0]
+                     for i in range(36)]).T  # (3, 36): a linear map's columns
+    np.testing.assert_allclose(jac[0], unit, rtol=2e-2, atol=2e-2 * np.abs(unit).max())
+    out = tmp_path / "sal"
+    result = run("saliency", "--estimator", str(small_estimator), "--out", str(out),
+                 "--episodes", "2", "--episode-seconds", "4", "--json")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert set(summary["dominant"]) == {"fx", "fy", "tz"}
+    assert sorted(summary["dominant"]["fy"]["joints_by_position_saliency"]) == sorted(
+        ["sh0", "sh1", "el0", "el1", "wr0", "wr1"])
+    for name in ("saliency.png", "components.png", "saliency.md"):
+        assert (out / name).stat().st_size > 500

@@ -35,6 +35,9 @@ Json = Annotated[bool, typer.Option("--json", help="Print one JSON object on std
 EstimatorFile = Annotated[Path | None, typer.Option(
     "--estimator", help="Intent estimator file (.onnx from train-estimator): the policy sees "
                         "its estimate instead of the true wrench.")]
+EstimatorMode = Annotated[str, typer.Option(
+    "--estimator-mode", help="drive: the policy acts on the estimate; observe: it keeps the "
+                             "true wrench and the estimate is only recorded.")]
 PolicyName = Annotated[str, typer.Option("--policy", help="Acting policy: zero, admittance, "
                                                         "damped-arm, teacher:PATH or "
                                                         "student:PATH.")]

@@ -14,6 +14,7 @@ from paint_data.cli.common import (
     ConfigFile,
     EpisodeSeconds,
     EstimatorFile,
+    EstimatorMode,
     History,
     Json,
     Mass,
@@ -48,6 +49,7 @@ def collect(
     label_teacher: Annotated[str | None, typer.Option(
         help="Teacher policy file whose action distribution is stored per frame.")] = None,
     estimator: EstimatorFile = None,
+    estimator_mode: EstimatorMode = "drive",
     terrain: Terrain = "flat",
     payload: Payload = "short",
     mass: Mass = None,
@@ -69,7 +71,8 @@ def collect(
                         workers=workers, backend=backend, ray_address=ray_address,
                         resume=resume, formats=tuple(f for f in formats.split(",") if f),
                         batch_size=batch_size, label_teacher=label_teacher,
-                        estimator=None if estimator is None else str(estimator))
+                        estimator=None if estimator is None else str(estimator),
+                        estimator_mode=estimator_mode)
     progress = Progress(TextColumn("[bold]collect"), BarColumn(),
                         TextColumn("{task.completed}/{task.total} episodes"),
                         TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),

@@ -1,4 +1,4 @@
-"""Estimator commands: train-estimator."""
+"""Estimator commands: train-estimator, saliency."""
 
 from __future__ import annotations
 
@@ -12,12 +12,14 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
-from paint_data.cli.common import Json, app, console
+from paint_data.cli.common import EstimatorMode, Json, PolicyName, Seed, app, console
 
 
 @app.command("train-estimator", rich_help_panel="Simulate, train, evaluate")
 def train_estimator_command(
-    dataset: Annotated[Path, typer.Option(help="Training dataset (from `collect`).")],
+    dataset: Annotated[list[Path], typer.Option(
+        help="Training dataset (from `collect`); repeat to train on several as one (DAgger "
+             "rounds).")],
     out: Annotated[Path, typer.Option(help="Run directory: estimator.onnx, metrics.json, "
                                            "summary.md, loss.png.")],
     history: Annotated[int | None, typer.Option(
@@ -50,10 +52,12 @@ def train_estimator_command(
     given = {"history": history, "kind": kind, "epochs": epochs, "seed": seed,
              "link_mass_scale": link_mass_scale,
              "test_dataset": None if test_dataset is None else str(test_dataset)}
-    fields = {**asdict(EstimatorTrainConfig(dataset=str(dataset))), **load_mapping(config)} \
+    datasets = [str(d) for d in dataset]
+    datasets = datasets[0] if len(datasets) == 1 else datasets
+    fields = {**asdict(EstimatorTrainConfig(dataset=datasets)), **load_mapping(config)} \
         if config else {}
     fields.update({k: v for k, v in given.items() if v is not None})
-    fields.update(dataset=str(dataset), out=str(out))
+    fields.update(dataset=datasets, out=str(out))
     cfg = from_dict(EstimatorTrainConfig, fields)
     command = " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
     progress = Progress(TextColumn("[bold]train-estimator"), BarColumn(),
@@ -77,3 +81,47 @@ def train_estimator_command(
             "per_phase": test.get("per_phase", {})}}))
         return
     Console().print((Path(cfg.out) / "summary.md").read_text())
+
+
+@app.command("saliency", rich_help_panel="Simulate, train, evaluate")
+def saliency_command(
+    estimator: Annotated[Path, typer.Option(help="Estimator file (.onnx).")],
+    out: Annotated[Path, typer.Option(help="Output folder: saliency.png, components.png, "
+                                           "saliency.json, saliency.md.")],
+    policy: PolicyName = "admittance",
+    episodes: Annotated[int, typer.Option(help="Episodes averaged.")] = 8,
+    mass: Annotated[float, typer.Option(help="Payload mass (kg).")] = 4.0,
+    episode_seconds: Annotated[float, typer.Option(help="Episode length (s).")] = 12.0,
+    estimator_mode: EstimatorMode = "observe",
+    seed: Seed = 0,
+    json_out: Json = False,
+) -> None:
+    """Which arm joints the estimator reads for Fx, Fy and tau_z, and with what lag
+    (gradient saliency over a sequential-steps schedule)."""
+    from paint_data.errors import ConfigError
+    from paint_data.eval.saliency import markdown, plot_components, plot_saliency, saliency_run
+    from paint_data.models.estimator_file import load_estimator
+    from paint_data.policies import check_policy_name
+
+    if episodes < 1 or mass < 0 or episode_seconds < 3:
+        raise ConfigError("need --episodes >= 1, --mass >= 0 and --episode-seconds >= 3 "
+                          f"(got {episodes}, {mass}, {episode_seconds})")
+    if estimator_mode not in ("drive", "observe"):
+        raise ConfigError(f"unknown --estimator-mode {estimator_mode!r}; choose drive or observe")
+    model = load_estimator(estimator)
+    check_policy_name(policy)
+    with console.status("saliency: simulating and differentiating"):
+        result = saliency_run(model, policy=policy, episodes=episodes, mass_kg=mass,
+                              episode_seconds=episode_seconds, seed=seed,
+                              estimator_mode=estimator_mode)
+    out.mkdir(parents=True, exist_ok=True)
+    plot_saliency(result, out / "saliency.png")
+    plot_components(result, out / "components.png")
+    summary = {**result["summary"], "config": result["config"], "estimator": str(estimator)}
+    (out / "saliency.json").write_text(json.dumps(summary, indent=2))
+    (out / "saliency.md").write_text(markdown(result["summary"]))
+    if json_out:
+        print(json.dumps(summary))
+        return
+    Console().print(markdown(result["summary"]))
+    Console().print(f"written: {out / 'saliency.png'}, {out / 'components.png'}")

@@ -15,6 +15,7 @@ from paint_data.cli.common import (
     ConfigFile,
     EpisodeSeconds,
     EstimatorFile,
+    EstimatorMode,
     History,
     Json,
     Mass,
@@ -146,6 +147,7 @@ def eval_command(
     out: Annotated[Path | None, typer.Option(help="Write metrics.json and metrics.md here.")] =
         None,
     estimator: EstimatorFile = None,
+    estimator_mode: EstimatorMode = "drive",
     config: ConfigFile = None,
     json_out: Json = False,
 ) -> None:
@@ -173,7 +175,8 @@ def eval_command(
         task = bar.add_task(f"{policy}", total=len(mass_list) * base.max_steps)
         result = evaluate(policy, base, mass_list, episodes, seed, out,
                           progress=lambda k, step, total: bar.update(
-                              task, completed=k * total + step), estimator=estimator)
+                              task, completed=k * total + step), estimator=estimator,
+                          estimator_mode=estimator_mode)
     if json_out:
         print(json.dumps({"policy": result["policy"], "per_mass": result["per_mass"]}))
         return

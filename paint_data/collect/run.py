@@ -54,6 +54,8 @@ class CollectConfig:
         estimator: an intent estimator file run in the loop: the policy sees its estimate
             instead of the true wrench, and frames record ``observation.estimated.wrench``
             (teacher labels still use the true wrench); or None.
+        estimator_mode: ``drive`` (the policy acts on the estimate) or ``observe`` (it keeps
+            the true wrench; the estimate is only recorded).
     """
 
     out: str
@@ -69,6 +71,7 @@ class CollectConfig:
     batch_size: int = 64
     label_teacher: str | None = None
     estimator: str | None = None
+    estimator_mode: str = "drive"
 
     def __post_init__(self) -> None:
         if self.episodes < 1:
@@ -92,7 +95,11 @@ class CollectConfig:
             check_policy_name(f"teacher:{self.label_teacher}", self.env)
         if self.estimator is not None:
             from paint_data.models.estimator_file import read_estimator_spec
+            from paint_data.policies.estimated import ESTIMATOR_MODES
 
+            if self.estimator_mode not in ESTIMATOR_MODES:
+                raise ConfigError(f"unknown --estimator-mode {self.estimator_mode!r}; choose "
+                                  "drive or observe")
             spec = read_estimator_spec(self.estimator)
             if spec.history > self.env.history:
                 raise ConfigError(f"estimator {self.estimator} reads H={spec.history} frames; "
@@ -120,6 +127,7 @@ class CollectConfig:
                                       "sha256": file_sha256(self.label_teacher)}
         return {"policy": self.policy, "label_teacher": self.label_teacher,
                 "estimator": self.estimator,
+                "estimator_mode": self.estimator_mode if self.estimator else None,
                 "policy_files": files, "seed": self.seed, "env": env,
                 "formats": list(self.formats), "episodes": self.episodes,
                 "workers": self.workers, "backend": self.backend,
@@ -157,7 +165,8 @@ def run_task(task: dict) -> list[Episode]:
         teacher = make_policy(f"teacher:{task['label_teacher']}", env)
     elif task["policy"].startswith("teacher:"):
         teacher = acting  # labels read the true wrench even when an estimator drives it
-    policy = with_estimator(acting, task.get("estimator"), env)
+    policy = with_estimator(acting, task.get("estimator"), env,
+                            task.get("estimator_mode", "drive"))
     estimating = task.get("estimator") is not None
     n = env.n
     indices = np.arange(task["first"], task["first"] + task["count"])
@@ -204,7 +213,7 @@ def _tasks(config: CollectConfig, start: int) -> list[dict]:
     return [{"env": env, "policy": config.policy, "seed": config.seed, "first": first,
              "count": min(config.batch_size, config.episodes - first),
              "formats": list(config.formats), "label_teacher": config.label_teacher,
-             "estimator": config.estimator}
+             "estimator": config.estimator, "estimator_mode": config.estimator_mode}
             for first in range(start, config.episodes, config.batch_size)]
 
 

@@ -32,11 +32,12 @@ def mass_key(mass: float) -> str:
 
 def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int = 8,
              seed: int = 0, out: str | Path | None = None, progress=None,
-             estimator: str | Path | None = None) -> dict:
+             estimator: str | Path | None = None, estimator_mode: str = "drive") -> dict:
     """Run ``episodes`` episodes per mass with ``policy``; return (and write) the metrics.
 
     With ``estimator`` (an estimator file) the policy sees the estimated wrench instead of the
-    true one and the online estimation errors are reported too.
+    true one (``estimator_mode="drive"``; ``"observe"`` keeps the true wrench and only
+    records the estimate) and the online estimation errors are reported too.
 
     Returns ``{"policy": ..., "per_mass": {"2": {metric: value, ...}, ...}, "config": ...}``.
     With ``out``, writes ``metrics.json`` and ``metrics.md`` there.
@@ -51,14 +52,15 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
                          payload=PayloadConfig(preset=base.payload.preset, mass_kg=mass),
                          seed=seed)
         env = TransportEnv(config)
-        actor = with_estimator(make_policy(policy, env), estimator, env)
+        actor = with_estimator(make_policy(policy, env), estimator, env, estimator_mode)
         traj = rollout(env, actor, seed=seed,
                        progress=None if progress is None else
                        (lambda step, total, k=k: progress(k, step, total)))
         per_mass[mass_key(mass)] = episode_metrics(traj, env.dt)
-    name = policy if estimator is None else f"{policy}+estimator:{Path(estimator).name}"
+    name = policy if estimator is None else actor.name.replace(actor.policy.name, policy, 1)
     result = {"policy": name, "per_mass": per_mass, "episodes": episodes, "seed": seed,
               "estimator": None if estimator is None else str(estimator),
+              "estimator_mode": None if estimator is None else estimator_mode,
               "terrain": base.terrain.kind, "profile": base.profile.name,
               "episode_seconds": base.episode_seconds}
     if out is not None:

@@ -1,13 +1,15 @@
 """Estimator inputs and targets from a dataset: history windows, splits by episode, phases.
 
-    data = EstimatorData("data/datasets/teacher_rhr", history=8)
+    data = EstimatorData("data/datasets/teacher_rhr", history=8)     # or a list of datasets
     splits = data.split(val_fraction=0.1, test_fraction=0.1, seed=0)   # frame indices
     x = data.windows(splits["train"])        # lazy (n, H, 18) view, gathered per batch
     y = data.wrench[splits["train"]]          # (n, 3) true Fx, Fy (N), tau_z (N·m)
 
 Splits are by episode (never by frame), so no window of a test episode is ever seen in
 training. Windows are gathered from the memory-mapped loader (:class:`HistoryWindows`) on
-demand, batch by batch.
+demand, batch by batch. Several datasets (e.g. DAgger rounds collected with the estimator in
+the loop) are read as one: frames are numbered through them in order, and episode ids are
+made unique by dataset.
 """
 
 from __future__ import annotations
@@ -30,24 +32,36 @@ HOLD_SETTLE_S = 0.5
 
 
 class WindowView:
-    """A lazy (n, H, D) array of one feature's windows at chosen frames.
+    """A lazy (n, H, D) array of one feature's windows at chosen frames of several sources.
 
     Supports ``len``, ``shape`` and integer-array indexing (``view[idx]`` gathers those
     windows as float32), which is all estimators' ``fit`` / ``predict`` need.
+
+    Args:
+        sources: the datasets' window readers, frames numbered through them in order.
+        key: the feature.
+        frames: global frame numbers of the view's rows.
     """
 
-    def __init__(self, source: HistoryWindows, key: str, frames: np.ndarray):
-        self.source, self.key, self.frames = source, key, np.asarray(frames, dtype=np.int64)
-        width = source.columns[key].shape[1]
-        self.shape = (len(self.frames), source.history, width)
+    def __init__(self, sources: list[HistoryWindows], key: str, frames: np.ndarray):
+        self.sources, self.key = sources, key
+        self.frames = np.asarray(frames, dtype=np.int64)
+        self.offsets = np.cumsum([0] + [s.n_frames for s in sources])
+        width = sources[0].columns[key].shape[1]
+        self.shape = (len(self.frames), sources[0].history, width)
 
     def __len__(self) -> int:
         return len(self.frames)
 
     def __getitem__(self, index) -> np.ndarray:
-        frames = self.frames[index]
-        rows, _ = self.source.indices(np.atleast_1d(frames))
-        return np.asarray(self.source.columns[self.key][rows], dtype=np.float32)
+        frames = np.atleast_1d(self.frames[index])
+        out = np.empty((len(frames), *self.shape[1:]), dtype=np.float32)
+        which = np.searchsorted(self.offsets, frames, side="right") - 1
+        for k in np.unique(which):
+            rows = which == k
+            local, _ = self.sources[k].indices(frames[rows] - self.offsets[k])
+            out[rows] = self.sources[k].columns[self.key][local]
+        return out
 
     def __array__(self, dtype=None, copy=None):
         out = self[np.arange(len(self))]
@@ -74,7 +88,8 @@ class EstimatorData:
     """Everything estimator training and evaluation read from one dataset.
 
     Args:
-        root: dataset directory (LeRobot v3.0, written by ``paint-data collect``).
+        root: dataset directory (LeRobot v3.0, written by ``paint-data collect``), or a list
+            of them read as one.
         history: H, frames per window (>= 1, at most the shortest episode).
         extra_keys: further features to window (the analytic estimator's base pose).
 
@@ -83,22 +98,34 @@ class EstimatorData:
         ``phases``: {"hold", "ramp"} -> (N,) bool.
     """
 
-    def __init__(self, root: str | Path, history: int, extra_keys: tuple[str, ...] = ()):
-        root = Path(root)
-        if not (root / "meta" / "info.json").exists():
-            raise DatasetError(f"dataset {root} does not exist (no meta/info.json); collect one "
-                               "with `paint-data collect --out DIR`")
+    def __init__(self, root: str | Path | list, history: int,
+                 extra_keys: tuple[str, ...] = ()):
+        roots = [Path(r) for r in (root if isinstance(root, list | tuple) else [root])]
+        if not roots:
+            raise DatasetError("no dataset given")
+        for path in roots:
+            if not (path / "meta" / "info.json").exists():
+                raise DatasetError(f"dataset {path} does not exist (no meta/info.json); collect "
+                                   "one with `paint-data collect --out DIR`")
         keys = [STATE_KEY, WRENCH_KEY, MASS_KEY, *extra_keys]
-        self.source = HistoryWindows(root, history, keys)
-        self.root, self.history = root, history
-        self.wrench = np.asarray(self.source.column(WRENCH_KEY), dtype=np.float64)
-        self.mass_kg = np.asarray(self.source.column(MASS_KEY)[:, 0], dtype=np.float64)
-        self.episode_index = self.source.episode_index
-        self.dt = 1.0 / _fps(root)
+        self.sources = [HistoryWindows(path, history, keys) for path in roots]
+        self.roots, self.history = roots, history
+        self.root = roots[0] if len(roots) == 1 else Path("+".join(str(r) for r in roots))
+        self.wrench = np.concatenate([np.asarray(s.column(WRENCH_KEY), dtype=np.float64)
+                                      for s in self.sources])
+        self.mass_kg = np.concatenate([np.asarray(s.column(MASS_KEY)[:, 0], dtype=np.float64)
+                                       for s in self.sources])
+        stride = 1 + max(int(s.episode_index.max(initial=0)) for s in self.sources)
+        self.episode_index = np.concatenate([k * stride + s.episode_index
+                                             for k, s in enumerate(self.sources)])
+        rates = {_fps(path) for path in roots}
+        if len(rates) > 1:
+            raise DatasetError(f"datasets differ in frame rate: {sorted(rates)} fps")
+        self.dt = 1.0 / rates.pop()
         self.phases = phase_masks(self.wrench, self.episode_index, self.dt)
 
     def __len__(self) -> int:
-        return self.source.n_frames
+        return len(self.wrench)
 
     @property
     def episodes(self) -> np.ndarray:
@@ -122,7 +149,7 @@ class EstimatorData:
                 for name, eps in groups.items()}
 
     def windows(self, frames: np.ndarray, key: str = STATE_KEY) -> WindowView:
-        return WindowView(self.source, key, frames)
+        return WindowView(self.sources, key, frames)
 
     def inputs(self, frames: np.ndarray, keys: tuple[str, ...]) -> dict[str, WindowView]:
         """``{key: WindowView}`` for an estimator's ``input_keys``."""

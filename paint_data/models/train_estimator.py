@@ -41,7 +41,8 @@ class EstimatorTrainConfig:
     """One estimator training run.
 
     Attributes:
-        dataset: training dataset directory.
+        dataset: training dataset directory, or a list of them read as one (e.g. the
+            original collection plus rounds collected with the estimator in the loop).
         history: H, frames of o_trans per window.
         out: output directory.
         kind: ``mlp`` (the paper's estimator), ``ridge`` or ``analytic`` (Eq. 3-4).
@@ -58,7 +59,7 @@ class EstimatorTrainConfig:
         threads: torch CPU threads (None: torch's default).
     """
 
-    dataset: str
+    dataset: str | list[str]
     history: int = 8
     out: str = "runs/estimator"
     kind: str = "mlp"

@@ -1,11 +1,13 @@
 """An intent estimator in the loop: a policy that sees the estimated wrench, not the true one.
 
 ``EstimatedIntentPolicy`` runs an estimator file on the last H frames of the ``policy``
-observation (o_trans) every step and hands the wrapped policy the observation with its
-``wrench`` group replaced by the estimate. A privileged policy (the teacher, admittance) thereby
-becomes deployable — it reads proprioception only — and its closed-loop behaviour shows what
-the estimation error costs. The last estimate is kept in ``last_estimate`` for recording
-(``collect``) and the online estimation errors (``eval``).
+observation (o_trans) every step. With ``drive=True`` (the default) the wrapped policy gets the
+observation with its ``wrench`` group replaced by the estimate: a privileged policy (the
+teacher, admittance) thereby becomes deployable — it reads proprioception only — and its
+closed-loop behaviour shows what the estimation error costs. With ``drive=False`` the estimator
+only observes and the policy keeps the true wrench, which separates the estimator's own error
+from the feedback between its errors and the policy's actions. The last estimate is kept in
+``last_estimate`` for recording (``collect``) and the online estimation errors (``eval``).
 
     policy = EstimatedIntentPolicy(make_policy("teacher:teacher.onnx", env),
                                    load_estimator("estimator.onnx"), env)
@@ -20,7 +22,7 @@ import numpy as np
 from paint_data.errors import ConfigError
 from paint_data.sim.env import FRAME_DIM
 
-__all__ = ["EstimatedIntentPolicy", "with_estimator"]
+__all__ = ["EstimatedIntentPolicy", "with_estimator", "ESTIMATOR_MODES"]
 
 
 class EstimatedIntentPolicy:
@@ -30,19 +32,21 @@ class EstimatedIntentPolicy:
         policy: any policy (its ``wrench`` group, if it reads one, becomes the estimate).
         estimator: an estimator with ``history`` and ``predict_flat`` (an estimator file).
         env: the environment (its o_trans history must be at least the estimator's H).
+        drive: feed the estimate to the policy (True) or only record it (False).
 
     Attributes:
         last_estimate: (n, 3) Fx, Fy (N), tau_z (N·m) of the last ``act`` call.
     """
 
-    def __init__(self, policy, estimator, env):
+    def __init__(self, policy, estimator, env, drive: bool = True):
         if estimator.history > env.config.history:
             raise ConfigError(f"the estimator reads H={estimator.history} frames but the "
                               f"environment keeps H={env.config.history}; pass --history "
                               f"{estimator.history} or more")
-        self.policy, self.estimator = policy, estimator
-        self.name = f"{policy.name}+estimator:{Path(str(estimator.path)).name}"
-        self.uses_privileged = False
+        self.policy, self.estimator, self.drive = policy, estimator, drive
+        role = "estimator" if drive else "observing-estimator"
+        self.name = f"{policy.name}+{role}:{Path(str(estimator.path)).name}"
+        self.uses_privileged = policy.uses_privileged and not drive
         self.last_estimate = np.zeros((env.n, 3))
         self._width = estimator.history * FRAME_DIM
 
@@ -52,7 +56,7 @@ class EstimatedIntentPolicy:
     def _estimated_obs(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         estimate = self.estimator.predict_flat(obs["policy"][:, -self._width:])
         self.last_estimate = estimate
-        return {**obs, "wrench": estimate.astype(np.float32)}
+        return {**obs, "wrench": estimate.astype(np.float32)} if self.drive else obs
 
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         return self.policy.act(self._estimated_obs(obs))
@@ -61,10 +65,17 @@ class EstimatedIntentPolicy:
         return self.policy.distribution(self._estimated_obs(obs))
 
 
-def with_estimator(policy, estimator_path: str | Path | None, env):
-    """``policy`` unchanged when ``estimator_path`` is None, else wrapped with the file."""
+ESTIMATOR_MODES = ("drive", "observe")
+
+
+def with_estimator(policy, estimator_path: str | Path | None, env, mode: str = "drive"):
+    """``policy`` unchanged when ``estimator_path`` is None, else wrapped with the file;
+    ``mode`` is ``drive`` (the policy acts on the estimate) or ``observe``."""
     if estimator_path is None:
         return policy
+    if mode not in ESTIMATOR_MODES:
+        raise ConfigError(f"unknown estimator mode {mode!r}; choose drive or observe")
     from paint_data.models.estimator_file import load_estimator
 
-    return EstimatedIntentPolicy(policy, load_estimator(estimator_path), env)
+    return EstimatedIntentPolicy(policy, load_estimator(estimator_path), env,
+                                 drive=mode == "drive")
