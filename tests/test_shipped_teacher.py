@@ -27,3 +27,26 @@ def test_shipped_teacher_loads_acts_and_is_documented():
         action = policy.act(obs)
         assert action.shape == (2, 9) and np.all(np.abs(action) <= 1)
         obs, *_ = env.step(action)
+
+
+ESTIMATOR = SHIPPED.parent / "estimator"
+
+
+@pytest.mark.skipif(not (ESTIMATOR / "estimator.onnx").exists(), reason="no estimator shipped")
+def test_shipped_estimator_tracks_the_true_wrench_with_the_teacher_in_the_loop():
+    """Closed loop, the teacher acting on the estimate: the estimate stays within a few N."""
+    from paint_data.eval.metrics import episode_metrics
+    from paint_data.eval.rollout import rollout
+    from paint_data.models.estimator_file import read_estimator_spec
+    from paint_data.policies.estimated import with_estimator
+
+    path = ESTIMATOR / "estimator.onnx"
+    spec = read_estimator_spec(path)
+    card = (ESTIMATOR / "MODEL_CARD.md").read_text()
+    assert spec.kind == "mlp" and spec.history == 8 and file_sha256(path) in card
+    config = EnvConfig(num_envs=4, episode_seconds=6.0, auto_reset=False, mass_range_kg=None)
+    env = TransportEnv(config)
+    policy = with_estimator(make_policy(f"teacher:{SHIPPED / 'teacher.onnx'}", env), path, env)
+    metrics = episode_metrics(rollout(env, policy, seed=3), env.dt)
+    assert metrics["force_est_error"] < 3.0 and metrics["torque_est_error"] < 1.0, metrics
+    assert metrics["fall_rate"] == 0.0

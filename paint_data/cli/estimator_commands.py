@@ -1,4 +1,4 @@
-"""Estimator commands: train-estimator, saliency."""
+"""Estimator and student commands: train-estimator, saliency, train-student."""
 
 from __future__ import annotations
 
@@ -125,3 +125,57 @@ def saliency_command(
         return
     Console().print(markdown(result["summary"]))
     Console().print(f"written: {out / 'saliency.png'}, {out / 'components.png'}")
+
+
+@app.command("train-student", rich_help_panel="Simulate, train, evaluate")
+def train_student_command(
+    dataset: Annotated[list[Path], typer.Option(
+        help="Dataset(s) with teacher labels (a teacher acted, or --label-teacher).")],
+    out: Annotated[Path, typer.Option(help="Run directory: student.onnx, metrics.json, "
+                                           "curve.png, DAgger rounds.")],
+    history: Annotated[int, typer.Option(help="H of o_trans the student reads.")] = 8,
+    estimator: Annotated[Path | None, typer.Option(
+        help="Frozen estimator file; default trains one jointly (Eq. 8).")] = None,
+    objective: Annotated[str, typer.Option(
+        help="kl (PAINT) or mse (BC distillation of the teacher's mean).")] = "kl",
+    no_estimator: Annotated[bool, typer.Option(
+        "--no-estimator", help="No beta_est input (the BC baseline).")] = False,
+    teacher: Annotated[Path | None, typer.Option(
+        help="Teacher policy file labelling the DAgger rounds.")] = None,
+    dagger_rounds: Annotated[int, typer.Option(help="DAgger rounds after offline KL.")] = 0,
+    dagger_episodes: Annotated[int, typer.Option(help="Episodes collected per round.")] = 128,
+    epochs: Annotated[int, typer.Option(help="Most offline epochs.")] = 40,
+    eval_episodes: Annotated[int, typer.Option(
+        help="Closed-loop episodes per mass after each phase (0: skip).")] = 8,
+    seed: Seed = 0,
+    json_out: Json = False,
+) -> None:
+    """Distil the deployable student pi_S(o_trans, beta_est) from the teacher's Gaussian
+    (closed-form KL), then improve it with DAgger rounds; each phase evaluated closed loop."""
+    from paint_data.models.student import StudentConfig, train_student
+
+    datasets = [str(d) for d in dataset]
+    cfg = StudentConfig(dataset=datasets, out=str(out), history=history,
+                        estimator=None if estimator is None else str(estimator),
+                        objective=objective, use_estimator=not no_estimator,
+                        teacher=None if teacher is None else str(teacher),
+                        dagger_rounds=dagger_rounds, dagger_episodes=dagger_episodes,
+                        epochs=epochs, eval_episodes=eval_episodes, seed=seed)
+    command = " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
+    with console.status("train-student") as status:
+        def update(phase: str, epoch: int, record: dict) -> None:
+            status.update(f"train-student: {phase} epoch {epoch}, validation loss "
+                          f"{record['val_loss']:.4f}")
+
+        result = train_student(cfg, command=command, progress=update)
+    if json_out:
+        print(json.dumps({"student": result["student"], "phases": result["phases"]}))
+        return
+    for phase in result["phases"]:
+        loop = phase["closed_loop"]
+        text = "" if loop is None else "  " + "  ".join(
+            f"{m} kg: lin {v['lin_tracking_error']:.3f} m/s, align {v['intent_alignment']:.2f}"
+            for m, v in loop.items())
+        Console().print(f"{phase['phase']}: {phase['frames']} frames, "
+                        f"{phase['seconds']:.0f} s{text}")
+    Console().print(f"student: {result['student']}")

@@ -24,7 +24,7 @@ import numpy as np
 from paint_data.errors import ConfigError
 
 __all__ = ["EstimatorSpec", "export_estimator", "load_estimator", "read_estimator_spec",
-           "OnnxEstimator"]
+           "OnnxEstimator", "torch_estimator"]
 
 SPEC_KEY = "paint_data.estimator_spec"
 STATE_KEY = "observation.state"
@@ -139,3 +139,27 @@ class OnnxEstimator:
 
 def load_estimator(path: str | Path) -> OnnxEstimator:
     return OnnxEstimator(path)
+
+
+def torch_estimator(path: str | Path):
+    """The estimator file as a torch ``WrenchNet`` (same weights, differentiable), e.g. to
+    embed a frozen estimator in a student policy."""
+    import onnx
+    import torch
+    from onnx import numpy_helper
+
+    from paint_data.models.mlp_estimator import WrenchNet, mlp
+
+    spec = read_estimator_spec(path)
+    weights = {i.name: numpy_helper.to_array(i) for i in onnx.load(str(path)).graph.initializer}
+    if "body.weight" in weights:
+        body = torch.nn.Linear(*weights["body.weight"].shape[::-1])
+    else:
+        layers = sorted(int(k.split(".")[1]) for k in weights
+                        if k.startswith("body.") and k.endswith(".weight"))
+        hidden = tuple(weights[f"body.{i}.weight"].shape[0] for i in layers[:-1])
+        body = mlp(spec.history * spec.frame_dim, hidden)
+    net = WrenchNet(body, weights["in_mean"], weights["in_std"], weights["out_mean"],
+                    weights["out_std"])
+    net.load_state_dict({k: torch.tensor(np.array(v)) for k, v in weights.items()}, strict=True)
+    return net.eval()

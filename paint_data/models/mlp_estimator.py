@@ -40,7 +40,7 @@ class WrenchNet(nn.Module):
         self.body = body
         for name, value in (("in_mean", in_mean), ("in_std", in_std),
                             ("out_mean", out_mean), ("out_std", out_std)):
-            self.register_buffer(name, torch.as_tensor(np.asarray(value), dtype=torch.float32))
+            self.register_buffer(name, torch.tensor(np.array(value, dtype=np.float32)))
 
     def forward(self, o_trans: torch.Tensor) -> torch.Tensor:
         return self.body((o_trans - self.in_mean) / self.in_std) * self.out_std + self.out_mean

@@ -1,0 +1,91 @@
+"""Student distillation: closed-form KL, tiny trainings on real collected data, policy files."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from paint_data.collect.run import CollectConfig, collect
+from paint_data.errors import PaintDataError
+from paint_data.models.student import StudentConfig, gaussian_kl, train_student
+from paint_data.policies import make_policy
+from paint_data.sim.env import EnvConfig, TransportEnv
+
+TEACHER = Path(__file__).resolve().parents[1] / "artifacts" / "teacher" / "teacher.onnx"
+EXE = [sys.executable, "-c", "from paint_data.cli import main; main()"]
+SHORT = EnvConfig(episode_seconds=1.0)
+
+
+def test_gaussian_kl_matches_torch_distributions():
+    rng = np.random.default_rng(0)
+    ms, mt = (torch.tensor(rng.normal(size=(5, 9))) for _ in range(2))
+    ss, st = (torch.tensor(rng.uniform(0.1, 1.0, size=(5, 9))) for _ in range(2))
+    expected = torch.distributions.kl_divergence(torch.distributions.Normal(ms, ss),
+                                                 torch.distributions.Normal(mt, st)).sum(-1)
+    torch.testing.assert_close(gaussian_kl(ms, ss, mt, st), expected)
+    assert float(gaussian_kl(mt, st, mt, st).abs().max()) < 1e-12
+
+
+@pytest.fixture(scope="module")
+def teacher_data(tmp_path_factory):
+    path = tmp_path_factory.mktemp("student") / "teacher_data"
+    collect(CollectConfig(out=str(path), policy=f"teacher:{TEACHER}", episodes=12,
+                          batch_size=12, env=SHORT, formats=("lerobot",)))
+    return path
+
+
+def test_kl_student_with_joint_estimator_learns_and_dagger_adds_a_labelled_round(
+        teacher_data, tmp_path):
+    config = StudentConfig(dataset=str(teacher_data), out=str(tmp_path / "s"), epochs=25,
+                           patience=25, round_epochs=3, batch_size=256, dagger_rounds=1,
+                           dagger_episodes=2, workers=1, teacher=str(TEACHER),
+                           eval_episodes=1, eval_masses=(2.0,), env=SHORT, threads=1)
+    result = train_student(config, command="test")
+    offline = [r for r in result["curve"] if r["phase"] == "offline"]
+    assert offline[-1]["train_loss"] < 0.5 * offline[0]["train_loss"]
+    assert offline[-1]["val_estimator_loss"] < offline[0]["val_estimator_loss"]
+    assert result["estimator"] == "joint"
+    assert [p["phase"] for p in result["phases"]] == ["offline", "dagger_1"]
+    assert result["phases"][1]["frames"] > result["phases"][0]["frames"]
+    loop = result["phases"][1]["closed_loop"]["2"]
+    assert np.isfinite(loop["lin_tracking_error"])
+    round_info = json.loads((tmp_path / "s" / "dagger" / "round_1" / "meta" / "info.json")
+                            .read_text())
+    assert "teacher.action_mean" in round_info["features"]  # the teacher labelled it
+    # The file acts like the trained module: a student policy file for the environment.
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=1.0))
+    policy = make_policy(f"student:{result['student']}", env)
+    assert not policy.uses_privileged
+    action = policy.act(env.reset(seed=0))
+    assert action.shape == (2, 9) and np.isfinite(action).all()
+    assert (tmp_path / "s" / "curve.png").stat().st_size > 1000
+
+
+def test_bc_baseline_without_estimator(teacher_data, tmp_path):
+    config = StudentConfig(dataset=str(teacher_data), out=str(tmp_path / "bc"), epochs=10,
+                           objective="mse", use_estimator=False, eval_episodes=0, env=SHORT,
+                           threads=1, batch_size=256)
+    result = train_student(config, command="test")
+    curve = result["curve"]
+    assert curve[-1]["train_loss"] < curve[0]["train_loss"]
+    assert result["estimator"] == "none"
+
+
+def test_student_bad_inputs(tmp_path):
+    admittance = tmp_path / "adm"
+    collect(CollectConfig(out=str(admittance), policy="admittance", episodes=2, batch_size=2,
+                          env=SHORT, formats=("lerobot",)))
+    with pytest.raises(PaintDataError, match="teacher.action_mean"):
+        train_student(StudentConfig(dataset=str(admittance), out=str(tmp_path / "x"),
+                                    eval_episodes=0), command="t")
+    with pytest.raises(PaintDataError, match="--teacher"):
+        StudentConfig(dataset=str(admittance), dagger_rounds=1)
+    result = subprocess.run(EXE + ["train-student", "--dataset", str(admittance), "--out",
+                                   str(tmp_path / "y"), "--objective", "ppo"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "'ppo'" in result.stderr
+    assert "Traceback" not in result.stderr
