@@ -52,9 +52,20 @@ def test_exported_teacher_reproduces_the_module(files):
     assert read_spec(files["teacher"]).produced_by == "test"
 
 
+def test_a_file_reads_the_last_h_frames_of_a_longer_history(files):
+    short, long = (TransportEnv(EnvConfig(num_envs=2, history=h)) for h in (4, 8))
+    obs_short, obs_long = short.reset(seed=0), long.reset(seed=0)
+    for _ in range(5):
+        a_short = make_policy(f"teacher:{files['teacher']}", short).act(obs_short)
+        a_long = make_policy(f"teacher:{files['teacher']}", long).act(obs_long)
+        np.testing.assert_allclose(a_short, a_long, atol=1e-6)
+        obs_short, *_ = short.step(a_short)
+        obs_long, *_ = long.step(a_long)
+
+
 def test_a_mismatched_policy_file_is_refused(files, assets):
-    env = TransportEnv(EnvConfig(num_envs=1, history=8))
-    with pytest.raises(ConfigError, match="history H=4, the environment has H=8"):
+    env = TransportEnv(EnvConfig(num_envs=1, history=2))
+    with pytest.raises(ConfigError, match="history H=4, the environment keeps only H=2"):
         make_policy(f"teacher:{files['teacher']}", env)
     env4 = TransportEnv(EnvConfig(num_envs=1, history=4))
     with pytest.raises(ConfigError, match="is a student policy, not a teacher"):
@@ -80,6 +91,6 @@ def test_collect_with_a_student_acting_and_the_teacher_labelling(files, tmp_path
 
     item = LeRobotDataset("paint/dagger", root=out)[10]
     np.testing.assert_allclose(item["teacher.action_mean"].numpy(), mean[10], atol=0)
-    with pytest.raises(ConfigError, match="history H=4, the environment has H=8"):
+    with pytest.raises(ConfigError, match="history H=4, the environment keeps only H=3"):
         CollectConfig(out=str(tmp_path / "bad"), policy=f"teacher:{files['teacher']}",
-                      env=EnvConfig(history=8))
+                      env=EnvConfig(history=3))

@@ -196,6 +196,13 @@ def train_teacher_command(
     resume: Annotated[bool, typer.Option("--resume", help="Continue from the newest "
                                                          "checkpoint in --out.")] = False,
     history: Annotated[int | None, typer.Option(help="H of o_trans [default: 8].")] = None,
+    pure_rl: Annotated[bool, typer.Option(
+        "--pure-rl", help="Train the Pure RL baseline instead: PPO on o_trans alone (no "
+                          "wrench); exports pure_rl.onnx, a student-kind policy file.")] = False,
+    estimator: Annotated[Path | None, typer.Option(
+        "--estimator", help="Train the Force-Estimator baseline: the actor reads this "
+                            "estimator's output instead of the true wrench; exports "
+                            "force_estimator.onnx (estimator inside).")] = None,
     config: Annotated[Path | None, typer.Option(
         "--config", help="YAML file of TeacherConfig fields; options override it.")] = None,
     json_out: Json = False,
@@ -210,12 +217,32 @@ def train_teacher_command(
     given = {"iterations": iterations, "envs": envs, "seed": seed, "history": history}
     fields.update({k: v for k, v in given.items() if v is not None})
     fields.update(out=str(out), resume=resume)
+    if pure_rl:
+        fields["privileged"] = False
+    if estimator is not None:
+        fields["estimator"] = str(estimator)
     config = from_dict(TeacherConfig, fields)
     command = " ".join(["paint-data", "train-teacher"] + sys.argv[2:])
     summary = train_teacher(config, command=command)
     if json_out:
         print(json.dumps(summary))
         return
-    Console().print(f"teacher: {summary['teacher']} ({summary['iterations']} iterations, "
+    Console().print(f"policy: {summary['teacher']} ({summary['iterations']} iterations, "
                     f"{summary['env_steps']:,} env steps, {summary['env_steps_per_s']:,.0f} "
                     f"steps/s, {summary['total_seconds'] / 60:.1f} min)")
+
+
+@app.command("report", rich_help_panel="Simulate, train, evaluate")
+def report_command(
+    runs: Annotated[list[Path], typer.Argument(help="Run directories (eval --out, "
+                                                    "train-estimator, train-student, "
+                                                    "train-teacher, saliency, pipelines).")],
+    out: Annotated[Path, typer.Option(help="HTML file to write.")] = Path("report.html"),
+    title: Annotated[str, typer.Option(help="Report title.")] = "paint-data report",
+) -> None:
+    """One self-contained HTML report (tables, traces, per-mass bars, saliency, provenance)
+    that opens without a server."""
+    from paint_data.eval.report import build_report
+
+    path = build_report(runs, out, title)
+    console.print(f"written: {path} ({path.stat().st_size / 1e6:.1f} MB)")

@@ -40,7 +40,8 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
     records the estimate) and the online estimation errors are reported too.
 
     Returns ``{"policy": ..., "per_mass": {"2": {metric: value, ...}, ...}, "config": ...}``.
-    With ``out``, writes ``metrics.json`` and ``metrics.md`` there.
+    With ``out``, writes ``metrics.json``, ``metrics.md`` and ``episode_<mass>kg.png`` (episode
+    0 of each mass: paths, tracking, true and estimated wrench) there.
     """
     if episodes < 1:
         raise ConfigError(f"--episodes must be >= 1, got {episodes}")
@@ -57,6 +58,11 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
                        progress=None if progress is None else
                        (lambda step, total, k=k: progress(k, step, total)))
         per_mass[mass_key(mass)] = episode_metrics(traj, env.dt)
+        if out is not None:
+            from paint_data.eval.plots import plot_episode
+
+            plot_episode(traj, Path(out) / f"episode_{mass_key(mass)}kg.png",
+                         title=f"{policy}: episode 0, {mass:g} kg, ended by {traj.reason[0]}")
     name = policy if estimator is None else actor.name.replace(actor.policy.name, policy, 1)
     result = {"policy": name, "per_mass": per_mass, "episodes": episodes, "seed": seed,
               "estimator": None if estimator is None else str(estimator),

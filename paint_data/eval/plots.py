@@ -58,8 +58,16 @@ def plot_episode(traj: Trajectory, path: str | Path, episode: int = 0, title: st
     ax.plot(t, wrench[:, 1], color="tab:green", label="Fy (N)")
     ax2 = ax.twinx()
     ax2.plot(t, wrench[:, 2], "--", color="tab:purple", label="tau_z (N·m)")
+    title_wrench = "true partner wrench, heading frame"
+    if traj.estimated_wrench is not None:
+        estimate = pick(traj.estimated_wrench)
+        ax.plot(t, estimate[:, 0], color="tab:red", alpha=0.5, lw=0.8, label="Fx estimated")
+        ax.plot(t, estimate[:, 1], color="tab:green", alpha=0.5, lw=0.8, label="Fy estimated")
+        ax2.plot(t, estimate[:, 2], color="tab:purple", alpha=0.5, lw=0.8,
+                 label="tau_z estimated")
+        title_wrench = "partner wrench: true and estimated, heading frame"
     ax2.set_ylabel("N·m")
-    ax.set(xlabel="time (s)", ylabel="N", title="true partner wrench, heading frame")
+    ax.set(xlabel="time (s)", ylabel="N", title=title_wrench)
     lines = ax.get_lines() + ax2.get_lines()
     ax.legend(lines, [line.get_label() for line in lines], loc="best", fontsize=8)
 

@@ -76,8 +76,8 @@ class StudentConfig:
         eval_masses: masses (kg) of those evaluations.
         seed: split, training, collection and evaluation seed.
         threads: torch CPU threads (None: torch's default).
-        env: the environment DAgger rounds and evaluations run in (``history`` is set from
-            the student's).
+        env: the environment DAgger rounds and evaluations run in (its ``history`` is raised
+            to the student's H if shorter).
     """
 
     dataset: str | list[str]
@@ -128,7 +128,9 @@ class StudentConfig:
 
     @property
     def env_config(self) -> EnvConfig:
-        return replace(self.env, history=self.history)
+        """The environment of DAgger rounds and evaluations: it keeps at least the student's
+        H frames (policy files read the last H frames they need)."""
+        return replace(self.env, history=max(self.history, self.env.history))
 
 
 class StudentActor(nn.Module):
@@ -318,8 +320,8 @@ def _export(model: StudentActor, path: Path, config: StudentConfig, command: str
             metrics: dict) -> Path:
     from paint_data.policies.exported import PolicySpec, export_policy
 
-    spec = PolicySpec.for_env(config.env_config, "student", produced_by=command,
-                              metrics=metrics)
+    spec = PolicySpec.for_env(replace(config.env_config, history=config.history), "student",
+                              produced_by=command, metrics=metrics)
     return export_policy(model.eval(), path, spec)
 
 
@@ -335,7 +337,8 @@ def _evaluate(path: Path, config: StudentConfig) -> dict | None:
 def train_student(config: StudentConfig, command: str | None = None,
                   progress: Callable[[str, int, dict], None] | None = None) -> dict:
     """Offline distillation, then DAgger rounds; writes ``student.onnx`` (the last phase's),
-    ``student_offline.onnx``, ``metrics.json`` and ``curve.png`` to ``config.out``."""
+    ``student_offline.onnx``, ``estimator.onnx`` (the estimator inside the student, when it
+    has one), ``metrics.json`` and ``curve.png`` to ``config.out``."""
     from paint_data.collect.run import CollectConfig, collect
 
     command = command or " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
@@ -374,6 +377,12 @@ def train_student(config: StudentConfig, command: str | None = None,
                        "closed_loop": _evaluate(path, config)})
     final = _export(model, out / "student.onnx", config, command,
                     {"closed_loop": phases[-1]["closed_loop"]})
+    if model.estimator is not None:  # the student's own estimator, for online error reports
+        from paint_data.models.estimator_file import EstimatorSpec, export_estimator
+
+        export_estimator(model.estimator, out / "estimator.onnx",
+                         EstimatorSpec(kind="mlp", history=model.estimator_history,
+                                       produced_by=command))
     result = {"student": str(final), "config": dump_config(config),
               "produced_by": command, "phases": phases, "curve": curve,
               "estimator": "frozen" if config.estimator else (

@@ -52,6 +52,14 @@ class TeacherConfig:
         termination_penalty: training penalty per termination (Table I: 50).
         arm_posture_weight: training weight of the arm posture penalty (Table I: -3e-3).
         payload_height_weight: training weight of the payload height penalty (Table I: -3e-3).
+        privileged: the actor reads the true wrench (the teacher). False trains the paper's
+            Pure RL baseline instead: the same PPO on o_trans alone, no wrench, no teacher, no
+            behaviour-cloning warm start; it is exported as a proprioceptive ``student`` kind
+            policy file ``pure_rl.onnx``.
+        estimator: an intent estimator file: the paper's Force-Estimator baseline, PPO whose
+            actor reads o_trans and this estimator's output instead of the true wrench (no
+            teacher, no KL); exported with the estimator inside as a ``student`` kind file
+            ``force_estimator.onnx``.
 
     Why the training weights differ from Table I: with the printed weights a fall costs -50
     while perfect force tracking earns 4e-4 per step, so PPO's advantages are all about not
@@ -84,6 +92,20 @@ class TeacherConfig:
     termination_penalty: float = 5.0
     arm_posture_weight: float = -3.0e-3
     payload_height_weight: float = -3.0e-3
+    privileged: bool = True
+    estimator: str | None = None
+
+    @property
+    def policy_file(self) -> str:
+        if self.estimator:
+            return "force_estimator.onnx"
+        return "teacher.onnx" if self.privileged else "pure_rl.onnx"
+
+    @property
+    def actor_groups(self) -> list[str]:
+        if self.estimator:
+            return ["policy", "estimated_wrench"]
+        return ["policy", "wrench"] if self.privileged else ["policy"]
 
     def __post_init__(self) -> None:
         if self.iterations < 1:
@@ -120,7 +142,7 @@ def rsl_train_cfg(config: TeacherConfig) -> dict:
     return {
         "num_steps_per_env": config.steps_per_env,
         "save_interval": config.save_interval,
-        "obs_groups": {"actor": ["policy", "wrench"], "critic": ["critic"]},
+        "obs_groups": {"actor": config.actor_groups, "critic": ["critic"]},
         "logger": "tensorboard",
         "multi_gpu": None,
         "check_for_nan": True,
@@ -172,9 +194,17 @@ def _behaviour_clone(runner, vec_env, config: TeacherConfig) -> float:
     return float(loss)
 
 
-def _actor_module(actor):
-    """The torch module a policy file is exported from: normaliser, MLP, constant std."""
+def _actor_module(actor, estimator_path: str | None = None):
+    """The torch module a policy file is exported from: normaliser, MLP, constant std (and
+    the estimator whose output replaces the wrench input, when given)."""
     import torch
+
+    estimator = None
+    if estimator_path:
+        from paint_data.models.estimator_file import read_estimator_spec, torch_estimator
+
+        estimator = torch_estimator(estimator_path)
+        width = read_estimator_spec(estimator_path).history * 18
 
     class ActorModule(torch.nn.Module):
         def __init__(self):
@@ -185,22 +215,28 @@ def _actor_module(actor):
             std = (dist.log_std_param.detach().exp() if dist.std_type == "log"
                    else dist.std_param.detach())
             self.register_buffer("std", std.clone())
+            self.estimator = estimator
 
-        def forward(self, policy, wrench):
-            mean = self.mlp(self.normalizer(torch.cat([policy, wrench], dim=-1)))
+        def forward(self, policy, wrench=None):
+            if self.estimator is not None:
+                wrench = self.estimator(policy[:, -width:])
+            inputs = policy if wrench is None else torch.cat([policy, wrench], dim=-1)
+            mean = self.mlp(self.normalizer(inputs))
             return mean, self.std.expand_as(mean)
 
     return ActorModule()
 
 
 def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by: str,
-                   metrics: dict | None = None) -> Path:
-    """Write the runner's actor as a teacher policy file."""
+                   metrics: dict | None = None, privileged: bool = True,
+                   estimator: str | None = None) -> Path:
+    """Write the runner's actor as a teacher policy file (a ``student`` kind file, reading
+    o_trans only, when not ``privileged`` or when an ``estimator`` file replaces the wrench)."""
     from paint_data.policies.exported import PolicySpec, export_policy
 
-    spec = PolicySpec.for_env(env_config, "teacher", produced_by=produced_by,
-                              metrics=metrics or {})
-    return export_policy(_actor_module(runner.alg.actor), path, spec)
+    kind = "teacher" if privileged and not estimator else "student"
+    spec = PolicySpec.for_env(env_config, kind, produced_by=produced_by, metrics=metrics or {})
+    return export_policy(_actor_module(runner.alg.actor, estimator), path, spec)
 
 
 def plot_learning_curve(log_dir: Path, path: Path) -> Path | None:
@@ -232,6 +268,18 @@ def plot_learning_curve(log_dir: Path, path: Path) -> Path | None:
     return path
 
 
+def _estimator(config: TeacherConfig):
+    if not config.estimator:
+        return None
+    from paint_data.models.estimator_file import load_estimator
+
+    estimator = load_estimator(config.estimator)
+    if estimator.history > config.history:
+        raise ConfigError(f"estimator {config.estimator} reads H={estimator.history} frames, "
+                          f"more than --history {config.history}")
+    return estimator
+
+
 def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> dict:
     """Train (or resume) a teacher; returns a summary with timings and file paths."""
     import torch
@@ -252,20 +300,21 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     (out / "teacher_config.json").write_text(json.dumps(asdict(config), indent=2))
     env_configs = config.env_configs()
     started = time.perf_counter()
-    vec_env = RslVecEnv([TransportEnv(c) for c in env_configs])
+    vec_env = RslVecEnv([TransportEnv(c) for c in env_configs], _estimator(config))
     runner = OnPolicyRunner(vec_env, rsl_train_cfg(config), log_dir=str(out), device="cpu")
     bc_loss = None
     if config.resume:
         runner.load(str(checkpoints[-1]))
-    elif config.bc_steps > 0:
+    elif config.bc_steps > 0 and config.privileged:
         bc_loss = _behaviour_clone(runner, vec_env, config)
     bc_seconds = time.perf_counter() - started
     learn_started = time.perf_counter()
     runner.learn(config.iterations)
     learn_seconds = time.perf_counter() - learn_started
     env_steps = config.iterations * config.steps_per_env * vec_env.num_envs
-    teacher = export_teacher(runner, out / "teacher.onnx", env_configs[0], command or
-                             f"train_teacher({asdict(config)})")
+    teacher = export_teacher(runner, out / config.policy_file, env_configs[0], command or
+                             f"train_teacher({asdict(config)})", privileged=config.privileged,
+                             estimator=config.estimator)
     curve = plot_learning_curve(out, out / "learning_curve.png")
     summary = {"out": str(out), "iterations": config.iterations, "env_steps": env_steps,
                "bc_loss": bc_loss, "bc_seconds": bc_seconds, "learn_seconds": learn_seconds,
@@ -295,8 +344,11 @@ def export_checkpoint(run_dir: str | Path, checkpoint: str | Path | None = None,
         checkpoint = found[-1]
     torch.set_num_threads(1)
     envs = [TransportEnv(c) for c in config.env_configs()]
-    runner = OnPolicyRunner(RslVecEnv(envs), rsl_train_cfg(config), log_dir=None, device="cpu")
+    runner = OnPolicyRunner(RslVecEnv(envs, _estimator(config)), rsl_train_cfg(config),
+                            log_dir=None, device="cpu")
     runner.load(str(checkpoint))
-    target = Path(path) if path else run_dir / f"teacher_{Path(checkpoint).stem}.onnx"
+    stem = Path(config.policy_file).stem
+    target = Path(path) if path else run_dir / f"{stem}_{Path(checkpoint).stem}.onnx"
     return export_teacher(runner, target, envs[0].config,
-                          produced_by or f"export_checkpoint({checkpoint})")
+                          produced_by or f"export_checkpoint({checkpoint})",
+                          privileged=config.privileged, estimator=config.estimator)

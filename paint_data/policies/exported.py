@@ -36,7 +36,8 @@ class PolicySpec:
 
     Attributes:
         kind: ``teacher`` (reads the privileged wrench) or ``student`` (proprioception only).
-        history: H, frames of o_trans in the ``policy`` input.
+        history: H, frames of o_trans in the ``policy`` input; the file runs in any
+            environment keeping at least H frames and reads the last H.
         inputs: observation groups the graph takes, in order, with their widths.
         action_dim: 9 (base command 3 + arm targets 6), normalised to [-1, 1].
         envelope: the LL envelope (vx forward, vx backward, vy, wz, combined) actions scale to.
@@ -67,14 +68,14 @@ class PolicySpec:
     def mismatches(self, config) -> list[str]:
         """Differences between this spec and an ``EnvConfig`` (empty when usable)."""
         problems = []
-        if self.history != config.history:
-            problems.append(f"history H={self.history}, the environment has "
-                            f"H={config.history} (pass --history {self.history})")
-        widths = {"policy": config.history * 18, "wrench": 3}
+        if self.history > config.history:
+            problems.append(f"history H={self.history}, the environment keeps only "
+                            f"H={config.history} (pass --history {self.history} or more)")
+        widths = {"policy": self.history * 18, "wrench": 3}
         for group, width in self.inputs.items():
             if group not in widths:
                 problems.append(f"input {group!r} is not an observation group")
-            elif widths[group] != width and self.history == config.history:
+            elif widths[group] != width:
                 problems.append(f"input {group!r} has width {width}, expected {widths[group]}")
         if tuple(self.envelope) != tuple(config.envelope):
             problems.append(f"command envelope {tuple(self.envelope)}, the environment uses "
@@ -182,8 +183,8 @@ class ExportedPolicy:
 
     def distribution(self, obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """(n, 9) mean and std of the action Gaussian (normalised action units)."""
-        feeds = {name: np.ascontiguousarray(obs[name], dtype=np.float32)
-                 for name in self.spec.inputs}
+        feeds = {name: np.ascontiguousarray(obs[name][:, -width:], dtype=np.float32)
+                 for name, width in self.spec.inputs.items()}
         mean, std = self._session.run(["action_mean", "action_std"], feeds)
         return mean.astype(np.float64), std.astype(np.float64)
 

@@ -4,7 +4,9 @@ Several batches (for example 48 environments on flat ground and 16 on rough terr
 stepped one after the other and their observation groups concatenated, so a teacher trains
 on a mixture of terrains. Observation groups: ``policy`` (o_trans), ``wrench`` (privileged
 intent), ``critic`` (privileged state); ``extras["log"]`` carries each reward term as
-``/reward/<name>`` (mean per step) for TensorBoard.
+``/reward/<name>`` (mean per step) for TensorBoard. With an intent estimator, the group
+``estimated_wrench`` holds its output on the last H frames of ``policy`` (the Force-Estimator
+baseline trains its actor on it).
 """
 
 from __future__ import annotations
@@ -21,9 +23,10 @@ __all__ = ["RslVecEnv"]
 
 
 class RslVecEnv(VecEnv):
-    """``rsl_rl.env.VecEnv`` over the concatenation of ``envs`` (auto-resetting batches)."""
+    """``rsl_rl.env.VecEnv`` over the concatenation of ``envs`` (auto-resetting batches);
+    ``estimator`` (an estimator file's loader, optional) adds ``estimated_wrench``."""
 
-    def __init__(self, envs: list[TransportEnv]):
+    def __init__(self, envs: list[TransportEnv], estimator=None):
         if not envs or any(not env.config.auto_reset for env in envs):
             raise ValueError("RslVecEnv needs at least one auto-resetting TransportEnv")
         self.envs = envs
@@ -34,8 +37,16 @@ class RslVecEnv(VecEnv):
         self.device = "cpu"
         self.cfg = {"envs": [dump_config(env.config) for env in envs]}
         self._splits = np.cumsum([0] + [env.n for env in envs])
+        self.estimator = estimator
         # The latest numpy observation groups of each batch (scripted policies read these).
-        self.batch_observations = [env.reset() for env in envs]
+        self.batch_observations = [self._with_estimate(env.reset()) for env in envs]
+
+    def _with_estimate(self, obs: dict) -> dict:
+        if self.estimator is not None:
+            width = self.estimator.history * 18
+            obs["estimated_wrench"] = self.estimator.predict_flat(
+                obs["policy"][:, -width:]).astype(np.float32)
+        return obs
 
     def _tensordict(self) -> TensorDict:
         groups = {key: torch.from_numpy(np.concatenate([o[key] for o in self.batch_observations]))
@@ -51,7 +62,7 @@ class RslVecEnv(VecEnv):
         for k, env in enumerate(self.envs):
             part = actions[self._splits[k]:self._splits[k + 1]]
             obs, reward, terminated, truncated, info = env.step(part)
-            self.batch_observations[k] = obs
+            self.batch_observations[k] = self._with_estimate(obs)
             rewards.append(reward)
             dones.append(terminated | truncated)
             timeouts.append(truncated)
