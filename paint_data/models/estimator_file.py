@@ -13,15 +13,13 @@ holds the :class:`EstimatorSpec` as JSON.
 
 from __future__ import annotations
 
-import io
-import json
-import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from paint_data.errors import ConfigError
+from paint_data.onnx_files import export_with_spec, read_spec_entry
 
 __all__ = ["EstimatorSpec", "export_estimator", "load_estimator", "read_estimator_spec",
            "OnnxEstimator", "torch_estimator"]
@@ -54,43 +52,18 @@ class EstimatorSpec:
 
 def export_estimator(module, path: str | Path, spec: EstimatorSpec) -> Path:
     """Export torch ``module`` (forward(o_trans (n, H*18)) -> (n, 3)) with ``spec``."""
-    import onnx
     import torch
 
-    path = Path(path)
-    example = torch.zeros(1, spec.history * spec.frame_dim)
-    buffer = io.BytesIO()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        torch.onnx.export(module.eval(), (example,), buffer, input_names=["o_trans"],
-                          output_names=["wrench"],
-                          dynamic_axes={"o_trans": {0: "batch"}, "wrench": {0: "batch"}},
-                          dynamo=False)
-    model = onnx.load_from_string(buffer.getvalue())
-    entry = model.metadata_props.add()
-    entry.key, entry.value = SPEC_KEY, json.dumps(asdict(spec))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    onnx.save(model, str(path))
-    return path
+    example = (torch.zeros(1, spec.history * spec.frame_dim),)
+    return export_with_spec(module, path, example, ["o_trans"], ["wrench"], SPEC_KEY,
+                            asdict(spec))
 
 
 def read_estimator_spec(path: str | Path) -> EstimatorSpec:
     """The spec stored in estimator file ``path``; ConfigError if it is not one."""
-    import onnx
-
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"estimator file {path} does not exist; train one with "
-                          "`paint-data train-estimator`")
-    try:
-        model = onnx.load(str(path), load_external_data=False)
-    except Exception as error:  # noqa: BLE001 - onnx raises several types for bad files
-        raise ConfigError(f"{path} is not an ONNX estimator file ({type(error).__name__})") \
-            from None
-    entries = {p.key: p.value for p in model.metadata_props}
-    if SPEC_KEY not in entries:
-        raise ConfigError(f"{path} has no {SPEC_KEY} metadata: not a paint-data estimator file")
-    return EstimatorSpec(**json.loads(entries[SPEC_KEY]))
+    return EstimatorSpec(**read_spec_entry(
+        path, SPEC_KEY, "estimator file",
+        "; train one with `paint-data train-estimator`"))
 
 
 class OnnxEstimator:

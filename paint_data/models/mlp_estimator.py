@@ -25,6 +25,7 @@ import torch
 from torch import nn
 
 from paint_data.errors import ConfigError
+from paint_data.models.early_stopping import EarlyStopping
 from paint_data.models.estimator_file import EstimatorSpec, export_estimator
 
 __all__ = ["MLPEstimator", "WrenchNet", "input_statistics"]
@@ -127,7 +128,7 @@ class MLPEstimator:
         schedule = torch.optim.lr_scheduler.CosineAnnealingLR(
             optimiser, T_max=self.epochs, eta_min=0.05 * self.learning_rate)
         target = torch.from_numpy(y)
-        self.history_, best, best_state, waited = [], np.inf, None, 0
+        self.history_, stopper = [], EarlyStopping(self.patience)
         windows, fit_seconds = 0, 0.0
         for epoch in range(self.epochs):
             start = time.perf_counter()
@@ -153,15 +154,10 @@ class MLPEstimator:
             self.history_.append(record)
             if progress is not None:
                 progress(epoch + 1, record)
-            score = record.get("val_loss", record["train_loss"])
-            if score < best:
-                best, waited, self.best_epoch_ = score, 0, epoch + 1
-                best_state = {k: v.clone() for k, v in net.state_dict().items()}
-            else:
-                waited += 1
-                if waited >= self.patience:
-                    break
-        net.load_state_dict(best_state)
+            if stopper.update(record.get("val_loss", record["train_loss"]), net, epoch + 1):
+                break
+        stopper.restore(net)
+        self.best_epoch_ = stopper.best_epoch
         self.net_ = net.eval()
         self.windows_per_s_ = windows / max(fit_seconds, 1e-9)
         return self

@@ -39,6 +39,7 @@ from torch import nn
 from paint_data.config import dump_config
 from paint_data.datasets.writer import DatasetError
 from paint_data.errors import ConfigError
+from paint_data.models.early_stopping import EarlyStopping
 from paint_data.models.estimator_data import EstimatorData
 from paint_data.models.mlp_estimator import WrenchNet, input_statistics, mlp
 from paint_data.sim.env import FRAME_DIM, EnvConfig
@@ -232,7 +233,7 @@ def _fit(model: StudentActor, frames: _Frames, config: StudentConfig, epochs: in
     train, val = frames.splits["train"], frames.splits["val"]
     val_pick = np.sort(rng.choice(val, min(len(val), 20_000), replace=False))
     val_batch = _batch(frames, val_pick)
-    curve, best, best_state, waited = [], math.inf, None, 0
+    curve, stopper = [], EarlyStopping(config.patience)
     for epoch in range(epochs):
         started = time.perf_counter()
         model.train()
@@ -255,14 +256,9 @@ def _fit(model: StudentActor, frames: _Frames, config: StudentConfig, epochs: in
         curve.append(record)
         if progress is not None:
             progress(phase, epoch + 1, record)
-        if record["val_loss"] < best:
-            best, waited = record["val_loss"], 0
-            best_state = {k: v.clone() for k, v in model.state_dict().items()}
-        else:
-            waited += 1
-            if waited >= config.patience:
-                break
-    model.load_state_dict(best_state)
+        if stopper.update(record["val_loss"], model, epoch + 1):
+            break
+    stopper.restore(model)
     return curve
 
 

@@ -15,13 +15,13 @@ the spec against the environment and refuses a file that does not match.
 from __future__ import annotations
 
 import hashlib
-import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from paint_data.errors import ConfigError
+from paint_data.onnx_files import export_with_spec, read_spec_entry
 
 __all__ = ["PolicySpec", "ExportedPolicy", "export_policy", "read_spec", "checked_spec",
            "file_sha256"]
@@ -94,19 +94,7 @@ def file_sha256(path: str | Path) -> str:
 
 def read_spec(path: str | Path) -> PolicySpec:
     """The spec stored in policy file ``path``; ConfigError if it is not a policy file."""
-    import onnx
-
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"policy file {path} does not exist")
-    try:
-        model = onnx.load(str(path), load_external_data=False)
-    except Exception as error:  # noqa: BLE001 - onnx raises several types for bad files
-        raise ConfigError(f"{path} is not an ONNX policy file ({type(error).__name__})") from None
-    entries = {p.key: p.value for p in model.metadata_props}
-    if SPEC_KEY not in entries:
-        raise ConfigError(f"{path} has no {SPEC_KEY} metadata: not a paint-data policy file")
-    data = json.loads(entries[SPEC_KEY])
+    data = read_spec_entry(path, SPEC_KEY, "policy file")
     data["envelope"] = tuple(data["envelope"])
     return PolicySpec(**data)
 
@@ -125,31 +113,14 @@ def checked_spec(path: str | Path, kind: str | None = None, config=None) -> Poli
 
 def export_policy(module, path: str | Path, spec: PolicySpec) -> Path:
     """Export torch ``module`` (forward(*inputs) -> (mean, std)) with ``spec`` to ``path``."""
-    import io
-    import warnings
-
-    import onnx
     import torch
 
     if spec.kind not in KINDS:
         raise ConfigError(f"policy kind must be one of {KINDS}, got {spec.kind!r}")
-    path = Path(path)
     names = list(spec.inputs)
     example = tuple(torch.zeros(1, spec.inputs[n]) for n in names)
-    axes = {n: {0: "batch"} for n in names + ["action_mean", "action_std"]}
-    buffer = io.BytesIO()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        module = module.eval()
-        torch.onnx.export(module, example, buffer, input_names=names,
-                          output_names=["action_mean", "action_std"], dynamic_axes=axes,
-                          dynamo=False)
-    model = onnx.load_from_string(buffer.getvalue())
-    entry = model.metadata_props.add()
-    entry.key, entry.value = SPEC_KEY, json.dumps(asdict(spec))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    onnx.save(model, str(path))
-    return path
+    return export_with_spec(module, path, example, names, ["action_mean", "action_std"],
+                            SPEC_KEY, asdict(spec))
 
 
 class ExportedPolicy:
