@@ -191,7 +191,7 @@ def _behaviour_clone(runner, vec_env, config: TeacherConfig) -> float:
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
-    return float(loss)
+    return float(loss.detach())
 
 
 def _actor_module(actor, estimator_path: str | None = None):
