@@ -147,12 +147,22 @@ def train_student_command(
     epochs: Annotated[int, typer.Option(help="Most offline epochs.")] = 40,
     eval_episodes: Annotated[int, typer.Option(
         help="Closed-loop episodes per mass after each phase (0: skip).")] = 8,
+    rl_finetune: Annotated[bool, typer.Option(
+        "--rl-finetune", help="Then continue with PPO on reward - lambda_KL * KL to the "
+                              "teacher (Eq. 9); needs --teacher.")] = False,
+    rl_iterations: Annotated[int, typer.Option(help="PPO iterations of --rl-finetune.")] = 300,
+    kl_weight: Annotated[float, typer.Option(help="lambda_KL of --rl-finetune.")] = 0.02,
     seed: Seed = 0,
     json_out: Json = False,
 ) -> None:
     """Distil the deployable student pi_S(o_trans, beta_est) from the teacher's Gaussian
-    (closed-form KL), then improve it with DAgger rounds; each phase evaluated closed loop."""
+    (closed-form KL), then improve it with DAgger rounds (and optionally RL fine-tuning);
+    each phase evaluated closed loop."""
+    from paint_data.errors import ConfigError
     from paint_data.models.student import StudentConfig, train_student
+
+    if rl_finetune and (teacher is None or no_estimator):
+        raise ConfigError("--rl-finetune needs --teacher PATH and a student with an estimator")
 
     datasets = [str(d) for d in dataset]
     cfg = StudentConfig(dataset=datasets, out=str(out), history=history,
@@ -168,8 +178,18 @@ def train_student_command(
                           f"{record['val_loss']:.4f}")
 
         result = train_student(cfg, command=command, progress=update)
+    if rl_finetune:
+        from paint_data.models.finetune import FinetuneConfig
+        from paint_data.models.finetune import rl_finetune as run_finetune
+
+        with console.status(f"train-student: RL fine-tuning, {rl_iterations} PPO iterations"):
+            result["rl_finetune"] = run_finetune(FinetuneConfig(
+                student=str(out), teacher=str(teacher), out=str(out / "rl_finetune"),
+                iterations=rl_iterations, kl_weight=kl_weight, seed=seed,
+                eval_episodes=eval_episodes), command=command)
     if json_out:
-        print(json.dumps({"student": result["student"], "phases": result["phases"]}))
+        print(json.dumps({"student": result["student"], "phases": result["phases"],
+                          "rl_finetune": result.get("rl_finetune")}))
         return
     for phase in result["phases"]:
         loop = phase["closed_loop"]
@@ -179,3 +199,5 @@ def train_student_command(
         Console().print(f"{phase['phase']}: {phase['frames']} frames, "
                         f"{phase['seconds']:.0f} s{text}")
     Console().print(f"student: {result['student']}")
+    if "rl_finetune" in result:
+        Console().print(f"RL fine-tuned: {result['rl_finetune']['student_rl']}")

@@ -333,8 +333,9 @@ def _evaluate(path: Path, config: StudentConfig) -> dict | None:
 def train_student(config: StudentConfig, command: str | None = None,
                   progress: Callable[[str, int, dict], None] | None = None) -> dict:
     """Offline distillation, then DAgger rounds; writes ``student.onnx`` (the last phase's),
-    ``student_offline.onnx``, ``estimator.onnx`` (the estimator inside the student, when it
-    has one), ``metrics.json`` and ``curve.png`` to ``config.out``."""
+    ``student_offline.onnx``, ``student.pt`` (torch weights, for RL fine-tuning),
+    ``estimator.onnx`` (the estimator inside the student, when it has one), ``metrics.json``
+    and ``curve.png`` to ``config.out``."""
     from paint_data.collect.run import CollectConfig, collect
 
     command = command or " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
@@ -373,6 +374,8 @@ def train_student(config: StudentConfig, command: str | None = None,
                        "closed_loop": _evaluate(path, config)})
     final = _export(model, out / "student.onnx", config, command,
                     {"closed_loop": phases[-1]["closed_loop"]})
+    torch.save({"state_dict": model.state_dict(), "history": config.history,
+                "estimator_history": model.estimator_history}, out / "student.pt")
     if model.estimator is not None:  # the student's own estimator, for online error reports
         from paint_data.models.estimator_file import EstimatorSpec, export_estimator
 

@@ -1,0 +1,161 @@
+"""RL fine-tuning of a distilled student with the paper's joint objective (Eq. 9).
+
+    max  E[ sum_t r_t ] - lambda_KL * E[ sum_t KL(pi_S(. | o_t) || pi_T(. | o_t)) ]
+
+The KL term enters PPO as a per-step penalty on the reward: at every control step the
+student's current Gaussian (the PPO actor) and the teacher's (its policy file, on the same
+observations plus the true wrench) are compared in closed form, and lambda_KL times their KL
+is subtracted from that step's reward. The actor is rsl_rl's MLP initialised from the
+distilled student (same layers; the student's input normalisation copied into rsl_rl's
+normaliser and frozen); it reads o_trans and the student's own estimator output, which stays
+frozen. The result is exported like the student: one policy file with the estimator inside.
+
+    result = rl_finetune(FinetuneConfig(student="runs/student", teacher="teacher.onnx",
+                                        out="runs/student/rl_finetune", iterations=300))
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from paint_data.errors import ConfigError
+
+__all__ = ["FinetuneConfig", "rl_finetune", "KLPenalty"]
+
+
+@dataclass
+class FinetuneConfig:
+    """An RL fine-tuning run.
+
+    Attributes:
+        student: the student run directory (``student.pt`` and ``estimator.onnx`` from
+            ``train-student``).
+        teacher: the teacher policy file of the KL term.
+        out: run directory (rsl_rl logs and checkpoints, ``student_rl.onnx``).
+        iterations: PPO iterations.
+        envs: environments (a quarter on rough terrain, as for the teacher).
+        kl_weight: lambda_KL, reward units per step per nat of KL.
+        learning_rate: PPO learning rate (small: the actor starts from a good policy).
+        seed: environment and torch seed.
+        eval_episodes: closed-loop evaluation episodes per mass afterwards (0: none).
+    """
+
+    student: str
+    teacher: str
+    out: str
+    iterations: int = 300
+    envs: int = 64
+    kl_weight: float = 0.02
+    learning_rate: float = 1e-4
+    seed: int = 0
+    eval_episodes: int = 8
+
+    def __post_init__(self) -> None:
+        if self.iterations < 1 or self.envs < 1:
+            raise ConfigError("RL fine-tuning needs iterations >= 1 and envs >= 1")
+        if self.kl_weight < 0:
+            raise ConfigError(f"kl_weight must be >= 0, got {self.kl_weight}")
+        for name in ("student.pt", "estimator.onnx"):
+            if not (Path(self.student) / name).exists():
+                raise ConfigError(f"{Path(self.student) / name} does not exist: fine-tuning "
+                                  "needs a student trained with an estimator (train-student)")
+
+
+class KLPenalty:
+    """Per-step lambda_KL * KL(pi_S || pi_T) for the batches of an ``RslVecEnv``."""
+
+    def __init__(self, actor, teachers: list, weight: float, estimator_width: int):
+        self.actor, self.teachers, self.weight = actor, teachers, weight
+        self.estimator_width = estimator_width
+        self.last_mean_kl = 0.0
+
+    def __call__(self, batch_observations: list[dict]) -> np.ndarray:
+        kls = []
+        for teacher, obs in zip(self.teachers, batch_observations):
+            mean_t, std_t = teacher.distribution(obs)
+            x = torch.from_numpy(np.concatenate([obs["policy"], obs["estimated_wrench"]], 1))
+            with torch.no_grad():
+                mean_s = self.actor.mlp(self.actor.obs_normalizer(x)).numpy()
+                std_s = np.exp(self.actor.distribution.log_std_param.detach().numpy())
+            kl = (np.log(std_t / std_s) + (std_s ** 2 + (mean_s - mean_t) ** 2)
+                  / (2 * std_t ** 2) - 0.5).sum(axis=1)
+            kls.append(kl)
+        kl = np.concatenate(kls)
+        self.last_mean_kl = float(kl.mean())
+        return self.weight * kl
+
+
+def _initialise_actor(actor, saved: dict) -> None:
+    state = saved["state_dict"]
+    linear = [m for m in actor.mlp if isinstance(m, torch.nn.Linear)]
+    ours = sorted({int(k.split(".")[1]) for k in state if k.startswith("actor.")})
+    if len(linear) != len(ours):
+        raise ConfigError("the student's actor layers do not match rsl_rl's MLP")
+    with torch.no_grad():
+        for layer, index in zip(linear, ours):
+            layer.weight.copy_(state[f"actor.{index}.weight"])
+            layer.bias.copy_(state[f"actor.{index}.bias"])
+        mean = torch.cat([state["obs_mean"], torch.zeros(3)])
+        std = torch.cat([state["obs_std"], state["wrench_scale"]])
+        norm = actor.obs_normalizer
+        norm._mean.copy_(mean.unsqueeze(0))
+        norm._std.copy_(std.unsqueeze(0))
+        norm._var.copy_((std ** 2).unsqueeze(0))
+        norm.eps, norm.until = 0.0, 0  # frozen: exactly the student's normalisation
+        actor.distribution.log_std_param.copy_(state["log_std"])
+
+
+def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
+    """Fine-tune the student with PPO on reward - lambda_KL * KL; return a summary."""
+    from rsl_rl.runners import OnPolicyRunner
+
+    from paint_data.models.estimator_file import load_estimator
+    from paint_data.models.teacher import TeacherConfig, export_teacher, rsl_train_cfg
+    from paint_data.policies.exported import ExportedPolicy
+    from paint_data.sim.env import TransportEnv
+    from paint_data.sim.vec_env import RslVecEnv
+
+    torch.manual_seed(config.seed)
+    torch.set_num_threads(1)
+    out = Path(config.out)
+    out.mkdir(parents=True, exist_ok=True)
+    saved = torch.load(Path(config.student) / "student.pt", weights_only=True)
+    estimator_path = str(Path(config.student) / "estimator.onnx")
+    estimator = load_estimator(estimator_path)
+    teacher_cfg = TeacherConfig(out=str(out), iterations=config.iterations, envs=config.envs,
+                                history=max(saved["history"], 8), seed=config.seed,
+                                bc_steps=0, learning_rate=config.learning_rate,
+                                estimator=estimator_path)
+    env_configs = teacher_cfg.env_configs()
+    envs = [TransportEnv(c) for c in env_configs]
+    teachers = [ExportedPolicy(config.teacher, env, kind="teacher") for env in envs]
+    vec_env = RslVecEnv(envs, estimator)
+    runner = OnPolicyRunner(vec_env, rsl_train_cfg(teacher_cfg), log_dir=str(out),
+                            device="cpu")
+    actor = runner.alg.actor
+    _initialise_actor(actor, saved)
+    penalty = KLPenalty(actor, teachers, config.kl_weight, estimator.history * 18)
+    vec_env.reward_penalty = penalty
+    started = time.perf_counter()
+    runner.learn(config.iterations)
+    seconds = time.perf_counter() - started
+    spec_env = replace(env_configs[0], history=saved["history"])
+    path = export_teacher(runner, out / "student_rl.onnx", spec_env,
+                          command or f"rl_finetune({asdict(config)})", estimator=estimator_path)
+    summary = {"student_rl": str(path), "iterations": config.iterations, "seconds": seconds,
+               "kl_weight": config.kl_weight, "final_mean_kl": penalty.last_mean_kl}
+    if config.eval_episodes:
+        from paint_data.eval.evaluate import evaluate
+        from paint_data.sim.env import EnvConfig
+
+        summary["closed_loop"] = evaluate(
+            f"student:{path}", EnvConfig(history=teacher_cfg.history), [2.0, 4.0, 8.0],
+            config.eval_episodes, config.seed)["per_mass"]
+    (out / "finetune_summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
