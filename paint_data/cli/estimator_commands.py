@@ -42,8 +42,10 @@ def train_estimator_command(
         None,
     json_out: Json = False,
 ) -> None:
-    """Train an intent estimator on o_trans histories (split by episode) and report its
-    force / torque errors per payload mass and phase."""
+    """Train an intent estimator on o_trans histories; report its errors per mass and phase.
+
+    Train / validation / test are split by episode; --kind ridge and analytic are the baselines.
+    """
     from dataclasses import asdict
 
     from paint_data.config import from_dict, load_mapping
@@ -96,8 +98,10 @@ def saliency_command(
     seed: Seed = 0,
     json_out: Json = False,
 ) -> None:
-    """Which arm joints the estimator reads for Fx, Fy and tau_z, and with what lag
-    (gradient saliency over a sequential-steps schedule)."""
+    """Which arm joints the estimator reads for Fx, Fy and tau_z, and with what lag.
+
+    Gradient saliency over a sequential-steps schedule.
+    """
     from paint_data.errors import ConfigError
     from paint_data.eval.saliency import markdown, plot_components, plot_saliency, saliency_run
     from paint_data.models.estimator_file import load_estimator
@@ -155,9 +159,11 @@ def train_student_command(
     seed: Seed = 0,
     json_out: Json = False,
 ) -> None:
-    """Distil the deployable student pi_S(o_trans, beta_est) from the teacher's Gaussian
-    (closed-form KL), then improve it with DAgger rounds (and optionally RL fine-tuning);
-    each phase evaluated closed loop."""
+    """Distil the deployable student pi_S(o_trans, beta_est) from the teacher (KL, DAgger).
+
+    Offline closed-form KL to the teacher's stored Gaussian, then DAgger rounds and optionally
+    RL fine-tuning; each phase is evaluated closed loop.
+    """
     from paint_data.errors import ConfigError
     from paint_data.models.student import StudentConfig, train_student
 

@@ -240,8 +240,10 @@ def report_command(
     out: Annotated[Path, typer.Option(help="HTML file to write.")] = Path("report.html"),
     title: Annotated[str, typer.Option(help="Report title.")] = "paint-data report",
 ) -> None:
-    """One self-contained HTML report (tables, traces, per-mass bars, saliency, provenance)
-    that opens without a server."""
+    """One self-contained HTML report of run directories; opens without a server.
+
+    Tables, traces, per-mass bars, saliency figures and provenance.
+    """
     from paint_data.eval.report import build_report
 
     path = build_report(runs, out, title)
