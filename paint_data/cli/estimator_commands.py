@@ -152,10 +152,10 @@ def train_student_command(
     eval_episodes: Annotated[int, typer.Option(
         help="Closed-loop episodes per mass after each phase (0: skip).")] = 8,
     rl_finetune: Annotated[bool, typer.Option(
-        "--rl-finetune", help="Then continue with PPO on reward - lambda_KL * KL to the "
-                              "teacher (Eq. 9); needs --teacher.")] = False,
+        "--rl-finetune", help="Then continue with PPO plus lambda_KL * KL to the teacher "
+                              "in the loss (Eq. 9); needs --teacher.")] = False,
     rl_iterations: Annotated[int, typer.Option(help="PPO iterations of --rl-finetune.")] = 300,
-    kl_weight: Annotated[float, typer.Option(help="lambda_KL of --rl-finetune.")] = 0.02,
+    kl_weight: Annotated[float, typer.Option(help="lambda_KL of --rl-finetune.")] = 1.0,
     seed: Seed = 0,
     json_out: Json = False,
 ) -> None:

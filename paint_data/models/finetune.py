@@ -2,10 +2,12 @@
 
     max  E[ sum_t r_t ] - lambda_KL * E[ sum_t KL(pi_S(. | o_t) || pi_T(. | o_t)) ]
 
-The KL term enters PPO as a per-step penalty on the reward: at every control step the
-student's current Gaussian (the PPO actor) and the teacher's (its policy file, on the same
-observations plus the true wrench) are compared in closed form, and lambda_KL times their KL
-is subtracted from that step's reward. The actor is rsl_rl's MLP initialised from the
+The KL term is added to PPO's loss on every minibatch: the student's current Gaussian (the
+PPO actor, differentiable) and the teacher's (its policy file, on the same stored
+observations plus the true wrench) are compared in closed form, and lambda_KL times their mean
+KL joins the surrogate and value losses. (rsl_rl's PPO has one hook for an extra actor loss,
+its symmetry extension; :class:`TeacherKLLoss` fills it, so rsl_rl logs the term as
+``symmetry``.) The actor is rsl_rl's MLP initialised from the
 distilled student (same layers; the student's input normalisation copied into rsl_rl's
 normaliser and frozen); it reads o_trans and the student's own estimator output, which stays
 frozen. The result is exported like the student: one policy file with the estimator inside.
@@ -26,7 +28,7 @@ import torch
 
 from paint_data.errors import ConfigError
 
-__all__ = ["FinetuneConfig", "rl_finetune", "KLPenalty"]
+__all__ = ["FinetuneConfig", "rl_finetune", "TeacherKLLoss"]
 
 
 @dataclass
@@ -40,8 +42,10 @@ class FinetuneConfig:
         out: run directory (rsl_rl logs and checkpoints, ``student_rl.onnx``).
         iterations: PPO iterations.
         envs: environments (a quarter on rough terrain, as for the teacher).
-        kl_weight: lambda_KL, reward units per step per nat of KL.
-        learning_rate: PPO learning rate (small: the actor starts from a good policy).
+        kl_weight: lambda_KL, the weight of the mean KL (nats) beside PPO's surrogate loss.
+        learning_rate: PPO learning rate, fixed (small: the actor starts from a good policy).
+        critic_warmup_iterations: first iterations train only the (fresh) critic, so the
+            actor is not moved by advantages from an untrained value function.
         seed: environment and torch seed.
         eval_episodes: closed-loop evaluation episodes per mass afterwards (0: none).
     """
@@ -51,8 +55,9 @@ class FinetuneConfig:
     out: str
     iterations: int = 300
     envs: int = 64
-    kl_weight: float = 0.02
-    learning_rate: float = 1e-4
+    kl_weight: float = 1.0
+    learning_rate: float = 3e-5
+    critic_warmup_iterations: int = 100
     seed: int = 0
     eval_episodes: int = 8
 
@@ -67,28 +72,29 @@ class FinetuneConfig:
                                   "needs a student trained with an estimator (train-student)")
 
 
-class KLPenalty:
-    """Per-step lambda_KL * KL(pi_S || pi_T) for the batches of an ``RslVecEnv``."""
+class TeacherKLLoss:
+    """lambda_KL * mean KL(pi_S || pi_T) over a PPO minibatch, in rsl_rl's extra-loss slot."""
 
-    def __init__(self, actor, teachers: list, weight: float, estimator_width: int):
-        self.actor, self.teachers, self.weight = actor, teachers, weight
-        self.estimator_width = estimator_width
+    use_mirror_loss = True
+
+    def __init__(self, teacher, weight: float):
+        self.teacher, self.mirror_loss_coeff = teacher, weight
         self.last_mean_kl = 0.0
 
-    def __call__(self, batch_observations: list[dict]) -> np.ndarray:
-        kls = []
-        for teacher, obs in zip(self.teachers, batch_observations):
-            mean_t, std_t = teacher.distribution(obs)
-            x = torch.from_numpy(np.concatenate([obs["policy"], obs["estimated_wrench"]], 1))
-            with torch.no_grad():
-                mean_s = self.actor.mlp(self.actor.obs_normalizer(x)).numpy()
-                std_s = np.exp(self.actor.distribution.log_std_param.detach().numpy())
-            kl = (np.log(std_t / std_s) + (std_s ** 2 + (mean_s - mean_t) ** 2)
-                  / (2 * std_t ** 2) - 0.5).sum(axis=1)
-            kls.append(kl)
-        kl = np.concatenate(kls)
-        self.last_mean_kl = float(kl.mean())
-        return self.weight * kl
+    def augment_batch(self, batch, original_batch_size: int) -> None:
+        pass  # no data augmentation: only the loss slot is used
+
+    def compute_loss(self, actor, batch, original_batch_size: int) -> torch.Tensor:
+        mean_s, std_s = (p[:original_batch_size] for p in actor.output_distribution_params)
+        obs = batch.observations[:original_batch_size]
+        mean_t, std_t = self.teacher.distribution(
+            {"policy": obs["policy"].numpy(), "wrench": obs["wrench"].numpy()})
+        mean_t = torch.from_numpy(mean_t.astype(np.float32))
+        std_t = torch.from_numpy(std_t.astype(np.float32))
+        kl = (torch.log(std_t / std_s) + (std_s ** 2 + (mean_s - mean_t) ** 2)
+              / (2 * std_t ** 2) - 0.5).sum(dim=-1).mean()
+        self.last_mean_kl = float(kl.detach())
+        return kl
 
 
 def _initialise_actor(actor, saved: dict) -> None:
@@ -112,7 +118,7 @@ def _initialise_actor(actor, saved: dict) -> None:
 
 
 def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
-    """Fine-tune the student with PPO on reward - lambda_KL * KL; return a summary."""
+    """Fine-tune the student with PPO plus lambda_KL * KL to the teacher; return a summary."""
     from rsl_rl.runners import OnPolicyRunner
 
     from paint_data.models.estimator_file import load_estimator
@@ -134,16 +140,24 @@ def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
                                 estimator=estimator_path)
     env_configs = teacher_cfg.env_configs()
     envs = [TransportEnv(c) for c in env_configs]
-    teachers = [ExportedPolicy(config.teacher, env, kind="teacher") for env in envs]
+    teacher = ExportedPolicy(config.teacher, envs[0], kind="teacher")
     vec_env = RslVecEnv(envs, estimator)
-    runner = OnPolicyRunner(vec_env, rsl_train_cfg(teacher_cfg), log_dir=str(out),
-                            device="cpu")
+    train_cfg = rsl_train_cfg(teacher_cfg)
+    train_cfg["algorithm"]["schedule"] = "fixed"
+    runner = OnPolicyRunner(vec_env, train_cfg, log_dir=str(out), device="cpu")
     actor = runner.alg.actor
     _initialise_actor(actor, saved)
-    penalty = KLPenalty(actor, teachers, config.kl_weight, estimator.history * 18)
-    vec_env.reward_penalty = penalty
+    penalty = TeacherKLLoss(teacher, config.kl_weight)
+    runner.alg.symmetry = penalty
     started = time.perf_counter()
-    runner.learn(config.iterations)
+    warmup = min(config.critic_warmup_iterations, config.iterations - 1)
+    if warmup > 0:
+        for parameter in actor.parameters():
+            parameter.requires_grad_(False)
+        runner.learn(warmup)
+        for parameter in actor.parameters():
+            parameter.requires_grad_(True)
+    runner.learn(config.iterations - warmup)
     seconds = time.perf_counter() - started
     spec_env = replace(env_configs[0], history=saved["history"])
     path = export_teacher(runner, out / "student_rl.onnx", spec_env,

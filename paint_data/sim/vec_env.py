@@ -6,9 +6,7 @@ on a mixture of terrains. Observation groups: ``policy`` (o_trans), ``wrench`` (
 intent), ``critic`` (privileged state); ``extras["log"]`` carries each reward term as
 ``/reward/<name>`` (mean per step) for TensorBoard. With an intent estimator, the group
 ``estimated_wrench`` holds its output on the last H frames of ``policy`` (the Force-Estimator
-baseline trains its actor on it). ``reward_penalty`` (optional callable on the pre-step
-observation groups of every batch, returning (num_envs,) values) is subtracted from the
-reward and logged as ``/reward/penalty`` (RL fine-tuning's KL term).
+baseline trains its actor on it).
 """
 
 from __future__ import annotations
@@ -40,7 +38,6 @@ class RslVecEnv(VecEnv):
         self.cfg = {"envs": [dump_config(env.config) for env in envs]}
         self._splits = np.cumsum([0] + [env.n for env in envs])
         self.estimator = estimator
-        self.reward_penalty = None
         # The latest numpy observation groups of each batch (scripted policies read these).
         self.batch_observations = [self._with_estimate(env.reset()) for env in envs]
 
@@ -61,8 +58,6 @@ class RslVecEnv(VecEnv):
 
     def step(self, actions: torch.Tensor):
         actions = actions.detach().cpu().numpy().astype(np.float64)
-        penalty = None if self.reward_penalty is None else self.reward_penalty(
-            self.batch_observations)
         rewards, dones, timeouts, terms = [], [], [], {}
         for k, env in enumerate(self.envs):
             part = actions[self._splits[k]:self._splits[k + 1]]
@@ -78,10 +73,6 @@ class RslVecEnv(VecEnv):
         extras = {"time_outs": torch.from_numpy(np.concatenate(timeouts)),
                   "log": {f"/reward/{name}": float(np.concatenate(v).mean())
                           for name, v in terms.items()}}
-        reward = np.concatenate(rewards)
-        if penalty is not None:
-            reward = reward - penalty
-            extras["log"]["/reward/penalty"] = float(-penalty.mean())
-        reward = torch.from_numpy(reward.astype(np.float32))
+        reward = torch.from_numpy(np.concatenate(rewards).astype(np.float32))
         done = torch.from_numpy(np.concatenate(dones)).long()
         return self._tensordict(), reward, done, extras
