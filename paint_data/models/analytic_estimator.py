@@ -112,8 +112,10 @@ class AnalyticEstimator:
 
     # ------------------------------------------------------------------ interface
     def fit(self, windows: dict[str, np.ndarray], wrench: np.ndarray | None = None):
-        """Nothing to learn; checks the inputs and returns ``self``."""
-        self._check(windows)
+        """Nothing to learn; checks that the inputs are there and returns ``self``."""
+        missing = [k for k in self.input_keys if k not in windows]
+        if missing:
+            raise ConfigError(f"the analytic estimator needs feature {missing[0]!r}")
         return self
 
     def predict(self, windows: dict[str, np.ndarray]) -> np.ndarray:
