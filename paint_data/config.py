@@ -89,6 +89,16 @@ def from_dict[T](cls: type[T], data: dict, where: str = "") -> T:
     return cls(**kwargs)
 
 
+def config_with_overrides[T](cls: type[T], config_file: str | Path | None, options: dict,
+                            fixed: dict | None = None) -> T:
+    """``cls`` from YAML ``config_file`` (optional), overridden by the ``options`` that are
+    not None (command-line options left at their default), then by ``fixed``."""
+    fields = load_mapping(config_file) if config_file else {}
+    fields.update({k: v for k, v in options.items() if v is not None})
+    fields.update(fixed or {})
+    return from_dict(cls, fields)
+
+
 def load_config[T](cls: type[T], path: str | Path) -> T:
     """Read YAML file ``path`` into dataclass ``cls``."""
     return from_dict(cls, load_mapping(path))

@@ -18,13 +18,8 @@ import json
 import time
 from pathlib import Path
 
-from paint_data.models.train_estimator import (
-    PAPER_PAINT1,
-    PAPER_PAINT4,
-    PAPER_PAINT8,
-    EstimatorTrainConfig,
-    train_estimator,
-)
+from paint_data.eval.paper import paper_estimation_errors
+from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
 
 METHODS = {  # label: config fields
     "mlp": {"kind": "mlp"},
@@ -33,7 +28,7 @@ METHODS = {  # label: config fields
     "analytic (links -10%)": {"kind": "analytic", "link_mass_scale": 0.9},
     "analytic (links +10%)": {"kind": "analytic", "link_mass_scale": 1.1},
 }
-PAPER = {1: PAPER_PAINT1, 4: PAPER_PAINT4, 8: PAPER_PAINT8}
+PAPER = {h: paper_estimation_errors(f"paint_{h}") for h in (1, 4, 8)}
 
 
 def run(dataset: str, test_dataset: str | None, histories: list[int], out: Path,

@@ -76,6 +76,14 @@ def env_config(*, terrain: str, payload: str, mass: float | None, mass_range: st
     return from_dict(EnvConfig, merged)
 
 
+def invocation() -> str:
+    """The command line that is running, as ``paint-data ...`` (recorded with artefacts)."""
+    import shlex
+    import sys
+
+    return " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
+
+
 def progress_bar() -> Progress:
     return Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                     TextColumn("{task.completed}/{task.total} steps"), TimeRemainingColumn(),

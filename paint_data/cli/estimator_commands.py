@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import shlex
-import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -12,7 +10,15 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
-from paint_data.cli.common import EstimatorMode, Json, PolicyName, Seed, app, console
+from paint_data.cli.common import (
+    EstimatorMode,
+    Json,
+    PolicyName,
+    Seed,
+    app,
+    console,
+    invocation,
+)
 
 
 @app.command("train-estimator", rich_help_panel="Simulate, train, evaluate")
@@ -46,22 +52,16 @@ def train_estimator_command(
 
     Train / validation / test are split by episode; --kind ridge and analytic are the baselines.
     """
-    from dataclasses import asdict
-
-    from paint_data.config import from_dict, load_mapping
+    from paint_data.config import config_with_overrides
     from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
 
-    given = {"history": history, "kind": kind, "epochs": epochs, "seed": seed,
-             "link_mass_scale": link_mass_scale,
-             "test_dataset": None if test_dataset is None else str(test_dataset)}
+    options = {"history": history, "kind": kind, "epochs": epochs, "seed": seed,
+               "link_mass_scale": link_mass_scale,
+               "test_dataset": None if test_dataset is None else str(test_dataset)}
     datasets = [str(d) for d in dataset]
-    datasets = datasets[0] if len(datasets) == 1 else datasets
-    fields = {**asdict(EstimatorTrainConfig(dataset=datasets)), **load_mapping(config)} \
-        if config else {}
-    fields.update({k: v for k, v in given.items() if v is not None})
-    fields.update(dataset=datasets, out=str(out))
-    cfg = from_dict(EstimatorTrainConfig, fields)
-    command = " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
+    cfg = config_with_overrides(EstimatorTrainConfig, config, options, {
+        "dataset": datasets[0] if len(datasets) == 1 else datasets, "out": str(out)})
+    command = invocation()
     progress = Progress(TextColumn("[bold]train-estimator"), BarColumn(),
                         TextColumn("epoch {task.completed}/{task.total}"),
                         TextColumn("{task.fields[loss]}"), TimeRemainingColumn(),
@@ -110,8 +110,6 @@ def saliency_command(
     if episodes < 1 or mass < 0 or episode_seconds < 3:
         raise ConfigError("need --episodes >= 1, --mass >= 0 and --episode-seconds >= 3 "
                           f"(got {episodes}, {mass}, {episode_seconds})")
-    if estimator_mode not in ("drive", "observe"):
-        raise ConfigError(f"unknown --estimator-mode {estimator_mode!r}; choose drive or observe")
     model = load_estimator(estimator)
     check_policy_name(policy)
     with console.status("saliency: simulating and differentiating"):
@@ -177,7 +175,7 @@ def train_student_command(
                         teacher=None if teacher is None else str(teacher),
                         dagger_rounds=dagger_rounds, dagger_episodes=dagger_episodes,
                         epochs=epochs, eval_episodes=eval_episodes, seed=seed)
-    command = " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
+    command = invocation()
     with console.status("train-student") as status:
         def update(phase: str, epoch: int, record: dict) -> None:
             status.update(f"train-student: {phase} epoch {epoch}, validation loss "

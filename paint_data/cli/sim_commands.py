@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -28,6 +27,7 @@ from paint_data.cli.common import (
     app,
     console,
     env_config,
+    invocation,
     parse_list,
     progress_bar,
 )
@@ -166,11 +166,11 @@ def eval_command(
 
     check_policy_name(policy, base)
     if estimator is not None:
-        from paint_data.models.estimator_file import read_estimator_spec
+        from paint_data.models.estimator_file import checked_estimator_spec
+        from paint_data.policies.estimated import check_mode
 
-        if (spec := read_estimator_spec(estimator)).history > base.history:
-            raise ConfigError(f"estimator {estimator} reads H={spec.history} frames; pass "
-                              f"--history {spec.history} or more")
+        check_mode(estimator_mode)
+        checked_estimator_spec(estimator, base.history)
     with progress_bar() as bar:
         task = bar.add_task(f"{policy}", total=len(mass_list) * base.max_steps)
         result = evaluate(policy, base, mass_list, episodes, seed, out,
@@ -208,22 +208,15 @@ def train_teacher_command(
     json_out: Json = False,
 ) -> None:
     """Train the privileged teacher with PPO (rsl_rl); export teacher.onnx."""
-    from dataclasses import asdict
-
-    from paint_data.config import from_dict, load_mapping
+    from paint_data.config import config_with_overrides
     from paint_data.models.teacher import TeacherConfig, train_teacher
 
-    fields = {**asdict(TeacherConfig(out=str(out))), **load_mapping(config)} if config else {}
-    given = {"iterations": iterations, "envs": envs, "seed": seed, "history": history}
-    fields.update({k: v for k, v in given.items() if v is not None})
-    fields.update(out=str(out), resume=resume)
-    if pure_rl:
-        fields["privileged"] = False
-    if estimator is not None:
-        fields["estimator"] = str(estimator)
-    config = from_dict(TeacherConfig, fields)
-    command = " ".join(["paint-data", "train-teacher"] + sys.argv[2:])
-    summary = train_teacher(config, command=command)
+    options = {"iterations": iterations, "envs": envs, "seed": seed, "history": history,
+               "privileged": False if pure_rl else None,
+               "estimator": None if estimator is None else str(estimator)}
+    config = config_with_overrides(TeacherConfig, config, options,
+                                   {"out": str(out), "resume": resume})
+    summary = train_teacher(config, command=invocation())
     if json_out:
         print(json.dumps(summary))
         return

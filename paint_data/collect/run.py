@@ -94,16 +94,11 @@ class CollectConfig:
         if self.label_teacher is not None:
             check_policy_name(f"teacher:{self.label_teacher}", self.env)
         if self.estimator is not None:
-            from paint_data.models.estimator_file import read_estimator_spec
-            from paint_data.policies.estimated import ESTIMATOR_MODES
+            from paint_data.models.estimator_file import checked_estimator_spec
+            from paint_data.policies.estimated import check_mode
 
-            if self.estimator_mode not in ESTIMATOR_MODES:
-                raise ConfigError(f"unknown --estimator-mode {self.estimator_mode!r}; choose "
-                                  "drive or observe")
-            spec = read_estimator_spec(self.estimator)
-            if spec.history > self.env.history:
-                raise ConfigError(f"estimator {self.estimator} reads H={spec.history} frames; "
-                                  f"collect with --history {spec.history} or more")
+            check_mode(self.estimator_mode)
+            checked_estimator_spec(self.estimator, self.env.history)
 
     @property
     def records_teacher(self) -> bool:

@@ -14,7 +14,7 @@ from paint_data.errors import ConfigError
 from paint_data.eval.metrics import ESTIMATION_METRIC_NAMES, METRIC_NAMES, episode_metrics
 from paint_data.eval.rollout import rollout
 from paint_data.policies import make_policy
-from paint_data.policies.estimated import with_estimator
+from paint_data.policies.estimated import estimator_label, with_estimator
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.scene import PayloadConfig
 
@@ -63,7 +63,8 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
 
             plot_episode(traj, Path(out) / f"episode_{mass_key(mass)}kg.png",
                          title=f"{policy}: episode 0, {mass:g} kg, ended by {traj.reason[0]}")
-    name = policy if estimator is None else actor.name.replace(actor.policy.name, policy, 1)
+    name = policy if estimator is None else estimator_label(policy, estimator,
+                                                            estimator_mode == "drive")
     result = {"policy": name, "per_mass": per_mass, "episodes": episodes, "seed": seed,
               "estimator": None if estimator is None else str(estimator),
               "estimator_mode": None if estimator is None else estimator_mode,

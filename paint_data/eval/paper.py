@@ -6,7 +6,7 @@ leaves empty (methods without an estimator). The paper reports no fall rate or p
 
 from __future__ import annotations
 
-__all__ = ["PAPER_TABLE2", "PAPER_METHOD_NAMES"]
+__all__ = ["PAPER_TABLE2", "PAPER_METHOD_NAMES", "paper_estimation_errors"]
 
 PAPER_METHOD_NAMES = {
     "damped_arm": "Damped Arm", "pure_rl_4": "Pure RL-4", "bc_4": "BC Distill.-4",
@@ -56,3 +56,10 @@ PAPER_TABLE2: dict[str, dict[str, tuple]] = {
                 "ee_force": (3.663, 11.213, 28.746), "ee_torque": (1.672, 3.720, 11.278),
                 "intent_alignment": (0.905, 0.901, 0.669)},
 }
+
+
+def paper_estimation_errors(method: str) -> dict[str, tuple[float, float]]:
+    """{"2": (force MAE N, torque MAE N·m), "4": ..., "8": ...} of a method of Table II."""
+    row = PAPER_TABLE2[method]
+    return {mass: (force, torque) for mass, force, torque in
+            zip(("2", "4", "8"), row["force_est_error"], row["torque_est_error"])}

@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from paint_data.eval.rollout import Trajectory  # noqa: E402
 
-__all__ = ["plot_episode"]
+__all__ = ["plot_episode", "plot_loss_curve"]
 
 
 def plot_episode(traj: Trajectory, path: str | Path, episode: int = 0, title: str = "",
@@ -74,5 +74,28 @@ def plot_episode(traj: Trajectory, path: str | Path, episode: int = 0, title: st
     fig.suptitle(title or f"episode {episode}: {traj.mass_kg[episode]:.1f} kg, "
                  f"ended by {traj.reason[episode]}")
     fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_loss_curve(curve: list[dict], path: str | Path, ylabel: str) -> Path:
+    """Log-scale training (and validation) loss per epoch of ``curve`` (records with
+    ``train_loss``, optional ``val_loss`` and ``epoch``); a dotted line marks each restart of
+    the epoch count (a new training phase, e.g. a DAgger round's data added)."""
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    steps = range(1, len(curve) + 1)
+    ax.plot(steps, [r["train_loss"] for r in curve], label="train")
+    if "val_loss" in curve[0]:
+        ax.plot(steps, [r["val_loss"] for r in curve], label="validation")
+    phases = [i for i, r in enumerate(curve) if i and r["epoch"] == 1]
+    for i in phases:
+        ax.axvline(i + 0.5, color="grey", lw=0.8, ls=":")
+    ax.set_yscale("log")
+    ax.set_xlabel("epoch" + (" (dotted: a new phase's data added)" if phases else ""))
+    ax.set_ylabel(ylabel)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

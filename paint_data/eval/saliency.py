@@ -73,8 +73,9 @@ def saliency_run(estimator, policy: str = "admittance", episodes: int = 8,
     """
     from paint_data.eval.rollout import rollout
     from paint_data.policies import make_policy
-    from paint_data.policies.estimated import EstimatedIntentPolicy
+    from paint_data.policies.estimated import EstimatedIntentPolicy, check_mode
 
+    check_mode(estimator_mode)
     h = estimator.history
     base = base or EnvConfig()
     config = replace(base, num_envs=episodes, auto_reset=False, mass_range_kg=None,

@@ -30,13 +30,12 @@ import mujoco
 import numpy as np
 
 from paint_data.errors import ConfigError
+from paint_data.models.estimator_file import BASE_POSE_KEY, STATE_KEY
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.math3d import quat_mul, world_to_heading, yaw_of
 
 __all__ = ["AnalyticEstimator"]
 
-STATE_KEY = "observation.state"
-BASE_POSE_KEY = "observation.base.pose"
 
 
 def _quat_log_velocity(q_from: np.ndarray, q_to: np.ndarray, dt: float) -> np.ndarray:
@@ -82,7 +81,7 @@ class AnalyticEstimator:
 
         model = build_scene().model
         model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
-        first_arm = model.body(f"r0/{'arm_link_sh0'}").id
+        first_arm = model.body("r0/arm_link_sh0").id
         arm_bodies = [b for b in range(model.nbody)
                       if self._is_descendant(model, b, first_arm)]
         model.body_mass[arm_bodies] *= self.link_mass_scale

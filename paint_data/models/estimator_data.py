@@ -20,14 +20,13 @@ import numpy as np
 
 from paint_data.datasets.loader import HistoryWindows
 from paint_data.datasets.writer import DatasetError
+from paint_data.models.estimator_file import BASE_POSE_KEY, STATE_KEY
 
 __all__ = ["EstimatorData", "WindowView", "phase_masks", "STATE_KEY", "WRENCH_KEY",
            "MASS_KEY", "BASE_POSE_KEY"]
 
-STATE_KEY = "observation.state"
 WRENCH_KEY = "observation.privileged.wrench"
 MASS_KEY = "observation.privileged.payload_mass"
-BASE_POSE_KEY = "observation.base.pose"
 HOLD_SETTLE_S = 0.5
 
 

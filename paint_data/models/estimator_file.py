@@ -22,10 +22,12 @@ from paint_data.errors import ConfigError
 from paint_data.onnx_files import export_with_spec, read_spec_entry
 
 __all__ = ["EstimatorSpec", "export_estimator", "load_estimator", "read_estimator_spec",
-           "OnnxEstimator", "torch_estimator"]
+           "checked_estimator_spec", "check_history", "OnnxEstimator", "torch_estimator",
+           "flat_batches", "state_windows"]
 
 SPEC_KEY = "paint_data.estimator_spec"
-STATE_KEY = "observation.state"
+STATE_KEY = "observation.state"  # o_trans frames, the input of every estimator
+BASE_POSE_KEY = "observation.base.pose"  # the analytic estimator's base motion
 FRAME_DIM = 18
 
 
@@ -66,6 +68,34 @@ def read_estimator_spec(path: str | Path) -> EstimatorSpec:
         "; train one with `paint-data train-estimator`"))
 
 
+def state_windows(windows):
+    """The (n, H, 18) o_trans windows of ``{"observation.state": ...}`` (or the array)."""
+    return windows[STATE_KEY] if isinstance(windows, dict) else windows
+
+
+def flat_batches(x, batch_size: int):
+    """Consecutive (b, H*18) float32 batches of (n, H, 18) windows (an array or any view
+    indexable by an integer array), in order."""
+    for begin in range(0, len(x), batch_size):
+        index = np.arange(begin, min(begin + batch_size, len(x)))
+        yield np.asarray(x[index], dtype=np.float32).reshape(len(index), -1)
+
+
+def check_history(estimator_history: int, available: int, path) -> None:
+    """ConfigError unless an estimator reading ``estimator_history`` frames fits in the
+    ``available`` frames of o_trans."""
+    if estimator_history > available:
+        raise ConfigError(f"estimator {path} reads H={estimator_history} frames, more than the "
+                          f"H={available} available; pass --history {estimator_history} or more")
+
+
+def checked_estimator_spec(path: str | Path, available_history: int) -> EstimatorSpec:
+    """``read_estimator_spec``, then ConfigError if its H exceeds ``available_history``."""
+    spec = read_estimator_spec(path)
+    check_history(spec.history, available_history, path)
+    return spec
+
+
 class OnnxEstimator:
     """An estimator file behind the estimator interface (``predict`` on windows).
 
@@ -102,11 +132,7 @@ class OnnxEstimator:
 
     def predict(self, windows: dict, batch_size: int = 65536) -> np.ndarray:
         """(n, 3) wrench for ``{"observation.state": (n, H, 18)}`` windows."""
-        state = windows[STATE_KEY]
-        out = []
-        for start in range(0, len(state), batch_size):
-            chunk = np.asarray(state[np.arange(start, min(start + batch_size, len(state)))])
-            out.append(self.predict_flat(chunk.reshape(len(chunk), -1)))
+        out = [self.predict_flat(b) for b in flat_batches(state_windows(windows), batch_size)]
         return np.concatenate(out) if out else np.zeros((0, 3))
 
 

@@ -27,6 +27,7 @@ import numpy as np
 import torch
 
 from paint_data.errors import ConfigError
+from paint_data.models.student import gaussian_kl
 
 __all__ = ["FinetuneConfig", "rl_finetune", "TeacherKLLoss"]
 
@@ -89,10 +90,8 @@ class TeacherKLLoss:
         obs = batch.observations[:original_batch_size]
         mean_t, std_t = self.teacher.distribution(
             {"policy": obs["policy"].numpy(), "wrench": obs["wrench"].numpy()})
-        mean_t = torch.from_numpy(mean_t.astype(np.float32))
-        std_t = torch.from_numpy(std_t.astype(np.float32))
-        kl = (torch.log(std_t / std_s) + (std_s ** 2 + (mean_s - mean_t) ** 2)
-              / (2 * std_t ** 2) - 0.5).sum(dim=-1).mean()
+        kl = gaussian_kl(mean_s, std_s, torch.from_numpy(mean_t.astype(np.float32)),
+                         torch.from_numpy(std_t.astype(np.float32))).mean()
         self.last_mean_kl = float(kl.detach())
         return kl
 
@@ -123,7 +122,7 @@ def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
 
     from paint_data.models.estimator_file import load_estimator
     from paint_data.models.teacher import TeacherConfig, export_teacher, rsl_train_cfg
-    from paint_data.policies.exported import ExportedPolicy
+    from paint_data.policies.exported import ExportedPolicy, read_spec
     from paint_data.sim.env import TransportEnv
     from paint_data.sim.vec_env import RslVecEnv
 
@@ -135,7 +134,8 @@ def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
     estimator_path = str(Path(config.student) / "estimator.onnx")
     estimator = load_estimator(estimator_path)
     teacher_cfg = TeacherConfig(out=str(out), iterations=config.iterations, envs=config.envs,
-                                history=max(saved["history"], 8), seed=config.seed,
+                                history=max(saved["history"], read_spec(config.teacher).history),
+                                seed=config.seed,
                                 bc_steps=0, learning_rate=config.learning_rate,
                                 estimator=estimator_path)
     env_configs = teacher_cfg.env_configs()

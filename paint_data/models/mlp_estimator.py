@@ -26,11 +26,16 @@ from torch import nn
 
 from paint_data.errors import ConfigError
 from paint_data.models.early_stopping import EarlyStopping
-from paint_data.models.estimator_file import EstimatorSpec, export_estimator
+from paint_data.models.estimator_file import (
+    STATE_KEY,
+    EstimatorSpec,
+    export_estimator,
+    flat_batches,
+    state_windows,
+)
 
-__all__ = ["MLPEstimator", "WrenchNet", "input_statistics"]
-
-STATE_KEY = "observation.state"
+__all__ = ["MLPEstimator", "WrenchNet", "WrenchNetEstimator", "input_statistics",
+           "predict_windows"]
 
 
 class WrenchNet(nn.Module):
@@ -68,12 +73,41 @@ def input_statistics(x, y: np.ndarray, max_samples: int = 50_000, seed: int = 0)
     return in_mean, in_std, targets.mean(0), np.maximum(targets.std(0), 1e-6)
 
 
+def predict_windows(net: WrenchNet, x, batch_size: int = 8192) -> np.ndarray:
+    """(n, 3) outputs of ``net`` on (n, H, 18) windows, in batches."""
+    net.eval()
+    with torch.no_grad():
+        out = [net(torch.from_numpy(b)).numpy() for b in flat_batches(x, batch_size)]
+    return np.concatenate(out).astype(np.float64) if out else np.zeros((0, 3))
+
+
+class WrenchNetEstimator:
+    """``predict`` and ``export`` of an estimator whose fitted map is a ``WrenchNet``
+    (``net_``); subclasses set ``kind``, ``history`` and fit ``net_``."""
+
+    kind: str
+    history: int
+    input_keys = (STATE_KEY,)
+
+    def predict(self, windows) -> np.ndarray:
+        """(n, 3) Fx, Fy (N), tau_z (N·m) for ``{"observation.state": (n, H, 18)}`` (or the
+        array itself)."""
+        if not hasattr(self, "net_"):
+            raise ConfigError("the estimator is not trained: call fit() first")
+        return predict_windows(self.net_, state_windows(windows))
+
+    def export(self, path, **spec_fields):
+        """Write the trained network as an estimator file (see ``estimator_file``)."""
+        return export_estimator(self.net_, path,
+                                EstimatorSpec(kind=self.kind, history=self.history, **spec_fields))
+
+
 def _flat(x, index: np.ndarray) -> torch.Tensor:
     batch = np.asarray(x[index], dtype=np.float32)
     return torch.from_numpy(batch.reshape(len(index), -1))
 
 
-class MLPEstimator:
+class MLPEstimator(WrenchNetEstimator):
     """MLP intent estimator with scikit-learn style ``fit`` / ``predict``.
 
     Args:
@@ -95,7 +129,6 @@ class MLPEstimator:
     """
 
     kind = "mlp"
-    input_keys = (STATE_KEY,)
 
     def __init__(self, history: int = 8, hidden: tuple[int, ...] = (128, 128, 128),
                  epochs: int = 60, batch_size: int = 512, learning_rate: float = 1e-3,
@@ -150,7 +183,7 @@ class MLPEstimator:
             record = {"epoch": epoch + 1, "train_loss": total / len(order), "seconds": seconds}
             if x_val is not None:
                 record["val_loss"] = float(np.mean(np.sum(
-                    (self._predict_array(net, x_val) - np.asarray(y_val)) ** 2, axis=1)))
+                    (predict_windows(net, x_val) - np.asarray(y_val)) ** 2, axis=1)))
             self.history_.append(record)
             if progress is not None:
                 progress(epoch + 1, record)
@@ -161,26 +194,3 @@ class MLPEstimator:
         self.net_ = net.eval()
         self.windows_per_s_ = windows / max(fit_seconds, 1e-9)
         return self
-
-    @staticmethod
-    def _predict_array(net: WrenchNet, x, batch_size: int = 8192) -> np.ndarray:
-        net.eval()
-        out = []
-        with torch.no_grad():
-            for begin in range(0, len(x), batch_size):
-                index = np.arange(begin, min(begin + batch_size, len(x)))
-                out.append(net(_flat(x, index)).numpy())
-        return np.concatenate(out).astype(np.float64) if out else np.zeros((0, 3))
-
-    def predict(self, windows) -> np.ndarray:
-        """(n, 3) Fx, Fy (N), tau_z (N·m) for ``{"observation.state": (n, H, 18)}`` (or the
-        array itself)."""
-        if not hasattr(self, "net_"):
-            raise ConfigError("the estimator is not trained: call fit() first")
-        x = windows[STATE_KEY] if isinstance(windows, dict) else windows
-        return self._predict_array(self.net_, x)
-
-    def export(self, path, **spec_fields):
-        """Write the trained network as an estimator file (see ``estimator_file``)."""
-        return export_estimator(self.net_, path,
-                                EstimatorSpec(kind=self.kind, history=self.history, **spec_fields))

@@ -14,15 +14,12 @@ import torch
 from sklearn.linear_model import Ridge
 
 from paint_data.errors import ConfigError
-from paint_data.models.estimator_file import EstimatorSpec, export_estimator
-from paint_data.models.mlp_estimator import WrenchNet, input_statistics
+from paint_data.models.mlp_estimator import WrenchNet, WrenchNetEstimator, input_statistics
 
 __all__ = ["RidgeEstimator"]
 
-STATE_KEY = "observation.state"
 
-
-class RidgeEstimator:
+class RidgeEstimator(WrenchNetEstimator):
     """Ridge regression intent estimator.
 
     Args:
@@ -35,7 +32,6 @@ class RidgeEstimator:
     """
 
     kind = "ridge"
-    input_keys = (STATE_KEY,)
 
     def __init__(self, history: int = 8, alpha: float = 1.0):
         if history < 1:
@@ -58,20 +54,3 @@ class RidgeEstimator:
             body.bias.copy_(torch.as_tensor(self.model_.intercept_, dtype=torch.float32))
         self.net_ = WrenchNet(body, in_mean, in_std, out_mean, out_std).eval()
         return self
-
-    def predict(self, windows) -> np.ndarray:
-        """(n, 3) Fx, Fy (N), tau_z (N·m) for ``{"observation.state": (n, H, 18)}``."""
-        if not hasattr(self, "net_"):
-            raise ConfigError("the estimator is not trained: call fit() first")
-        x = windows[STATE_KEY] if isinstance(windows, dict) else windows
-        out = []
-        with torch.no_grad():
-            for begin in range(0, len(x), 65536):
-                index = np.arange(begin, min(begin + 65536, len(x)))
-                batch = np.asarray(x[index], dtype=np.float32).reshape(len(index), -1)
-                out.append(self.net_(torch.from_numpy(batch)).numpy())
-        return np.concatenate(out).astype(np.float64) if out else np.zeros((0, 3))
-
-    def export(self, path, **spec_fields):
-        return export_estimator(self.net_, path,
-                                EstimatorSpec(kind=self.kind, history=self.history, **spec_fields))

@@ -25,8 +25,6 @@ from __future__ import annotations
 
 import json
 import math
-import shlex
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -120,12 +118,9 @@ class StudentConfig:
         if self.estimator is not None:
             if not self.use_estimator:
                 raise ConfigError("--estimator given but the student uses no estimator")
-            from paint_data.models.estimator_file import read_estimator_spec
+            from paint_data.models.estimator_file import checked_estimator_spec
 
-            spec = read_estimator_spec(self.estimator)
-            if spec.history > self.history:
-                raise ConfigError(f"estimator {self.estimator} reads H={spec.history} frames, "
-                                  f"more than the student's H={self.history}")
+            checked_estimator_spec(self.estimator, self.history)
 
     @property
     def env_config(self) -> EnvConfig:
@@ -196,6 +191,7 @@ class _Frames:
             columns.append(np.concatenate([np.asarray(s.column(key), dtype=np.float32)
                                            for s in self.data.sources]))
         self.teacher_mean, self.teacher_std = columns
+        self.windows = self.data.windows(np.arange(len(self.data)))  # lazy o_trans windows
         self.splits = self.data.split(0.1, 0.0, seed=0) if len(self.data.episodes) > 10 else \
             {"train": np.arange(len(self.data)), "val": np.arange(len(self.data))}
 
@@ -218,7 +214,7 @@ def _losses(model: StudentActor, batch, config: StudentConfig, train_estimator: 
 
 
 def _batch(frames: _Frames, index: np.ndarray):
-    x = frames.data.windows(index)[np.arange(len(index))].reshape(len(index), -1)
+    x = frames.windows[index].reshape(len(index), -1)
     return (torch.from_numpy(x), torch.from_numpy(frames.teacher_mean[index]),
             torch.from_numpy(frames.teacher_std[index]),
             torch.from_numpy(frames.data.wrench[index].astype(np.float32)))
@@ -263,7 +259,11 @@ def _fit(model: StudentActor, frames: _Frames, config: StudentConfig, epochs: in
 
 
 def _build(config: StudentConfig, frames: _Frames) -> tuple[StudentActor, bool]:
-    from paint_data.models.estimator_file import torch_estimator
+    from paint_data.models.estimator_file import (
+        check_history,
+        read_estimator_spec,
+        torch_estimator,
+    )
 
     train = frames.splits["train"]
     x = frames.data.windows(train)
@@ -272,17 +272,14 @@ def _build(config: StudentConfig, frames: _Frames) -> tuple[StudentActor, bool]:
     estimator_history = config.estimator_history or config.history
     if config.use_estimator and config.estimator:
         estimator = torch_estimator(config.estimator)
-        estimator_history = _estimator_history(config.estimator)
+        estimator_history = read_estimator_spec(config.estimator).history
         for p in estimator.parameters():
             p.requires_grad_(False)
     elif config.use_estimator:
-        if estimator_history > config.history:
-            raise ConfigError(f"estimator H={estimator_history} exceeds the student's "
-                              f"H={config.history}")
-        sub = frames.data.windows(train)
-        est_stats = input_statistics(_LastFrames(sub, estimator_history),
-                                     frames.data.wrench[train])
-        estimator = WrenchNet(mlp(estimator_history * FRAME_DIM, (128, 128, 128)), *est_stats)
+        check_history(estimator_history, config.history, "trained jointly")
+        width = estimator_history * FRAME_DIM  # its inputs: the last frames of o_trans
+        estimator = WrenchNet(mlp(width, (128, 128, 128)), obs_mean[-width:], obs_std[-width:],
+                              wrench_mean, wrench_std)
         trains_estimator = True
     teacher_std = float(np.exp(np.log(frames.teacher_std[train[:10000]]).mean()))
     model = StudentActor(config.history, estimator, estimator_history, obs_mean, obs_std,
@@ -290,26 +287,6 @@ def _build(config: StudentConfig, frames: _Frames) -> tuple[StudentActor, bool]:
     if config.objective == "mse":  # BC: the mean is learned, the std is the teacher's
         model.log_std.requires_grad_(False)
     return model, trains_estimator
-
-
-class _LastFrames:
-    """The last ``h`` frames of a (n, H, 18) window view (for estimator statistics)."""
-
-    def __init__(self, view, h: int):
-        self.view, self.h = view, h
-        self.shape = (len(view), h, FRAME_DIM)
-
-    def __len__(self) -> int:
-        return len(self.view)
-
-    def __getitem__(self, index):
-        return self.view[index][:, -self.h:]
-
-
-def _estimator_history(path: str) -> int:
-    from paint_data.models.estimator_file import read_estimator_spec
-
-    return read_estimator_spec(path).history
 
 
 def _export(model: StudentActor, path: Path, config: StudentConfig, command: str,
@@ -338,7 +315,7 @@ def train_student(config: StudentConfig, command: str | None = None,
     and ``curve.png`` to ``config.out``."""
     from paint_data.collect.run import CollectConfig, collect
 
-    command = command or " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
+    command = command or f"train_student({json.dumps(dump_config(config))})"
     out = Path(config.out)
     out.mkdir(parents=True, exist_ok=True)
     if config.threads:
@@ -387,27 +364,7 @@ def train_student(config: StudentConfig, command: str | None = None,
               "estimator": "frozen" if config.estimator else (
                   "joint" if trains_estimator else "none")}
     (out / "metrics.json").write_text(json.dumps(result, indent=2))
-    _plot_curve(curve, out / "curve.png")
+    from paint_data.eval.plots import plot_loss_curve
+
+    plot_loss_curve(curve, out / "curve.png", "distillation loss")
     return result
-
-
-def _plot_curve(curve: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 3.2))
-    steps = np.arange(1, len(curve) + 1)
-    ax.plot(steps, [r["train_loss"] for r in curve], label="train")
-    ax.plot(steps, [r["val_loss"] for r in curve], label="validation")
-    for i, r in enumerate(curve):
-        if r["epoch"] == 1 and i:
-            ax.axvline(i + 0.5, color="grey", lw=0.8, ls=":")
-    ax.set_yscale("log")
-    ax.set_xlabel("epoch (dotted: a DAgger round's data added)")
-    ax.set_ylabel("distillation loss")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)

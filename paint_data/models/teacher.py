@@ -271,12 +271,10 @@ def plot_learning_curve(log_dir: Path, path: Path) -> Path | None:
 def _estimator(config: TeacherConfig):
     if not config.estimator:
         return None
-    from paint_data.models.estimator_file import load_estimator
+    from paint_data.models.estimator_file import check_history, load_estimator
 
     estimator = load_estimator(config.estimator)
-    if estimator.history > config.history:
-        raise ConfigError(f"estimator {config.estimator} reads H={estimator.history} frames, "
-                          f"more than --history {config.history}")
+    check_history(estimator.history, config.history, config.estimator)
     return estimator
 
 

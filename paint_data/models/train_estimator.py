@@ -12,8 +12,6 @@ speed), ``summary.md`` and, for the MLP, ``loss.png``.
 from __future__ import annotations
 
 import json
-import shlex
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -23,6 +21,7 @@ import numpy as np
 
 from paint_data.errors import ConfigError
 from paint_data.eval.estimation import MASS_BIN_HALF_WIDTH_KG, estimation_report
+from paint_data.eval.paper import paper_estimation_errors
 from paint_data.models.estimator_data import BASE_POSE_KEY, EstimatorData
 
 __all__ = ["EstimatorTrainConfig", "train_estimator", "make_estimator", "KINDS",
@@ -30,10 +29,7 @@ __all__ = ["EstimatorTrainConfig", "train_estimator", "make_estimator", "KINDS",
 
 KINDS = ("mlp", "ridge", "analytic")
 # Table II, PAINT-8: force / torque estimation MAE (N, N·m) at 2 / 4 / 8 kg.
-PAPER_PAINT8 = {"2": (2.764, 0.566), "4": (3.471, 1.022), "8": (6.658, 2.591)}
-# and PAINT-4 / PAINT-1 (the history ablation).
-PAPER_PAINT4 = {"2": (3.041, 0.781), "4": (4.008, 0.923), "8": (7.956, 2.881)}
-PAPER_PAINT1 = {"2": (4.367, 0.972), "4": (5.117, 1.159), "8": (8.041, 3.387)}
+PAPER_PAINT8 = paper_estimation_errors("paint_8")
 
 
 @dataclass
@@ -127,7 +123,7 @@ def train_estimator(config: EstimatorTrainConfig,
                       data.windows(splits["val"]), data.wrench[splits["val"]],
                       progress=progress)
     fit_seconds = time.perf_counter() - started
-    command = command or " ".join(shlex.quote(a) for a in ["paint-data", *sys.argv[1:]])
+    command = command or f"train_estimator({json.dumps(asdict(config))})"
 
     result = {"history": config.history, "kind": config.kind, "config": asdict(config),
               "produced_by": command,
@@ -155,7 +151,9 @@ def train_estimator(config: EstimatorTrainConfig,
                          dataset=result["dataset"], metrics={"test": result["test"]})
         result["model"] = str(out / "estimator.onnx")
     if config.kind == "mlp":
-        _plot_curve(estimator.history_, out / "loss.png")
+        from paint_data.eval.plots import plot_loss_curve
+
+        plot_loss_curve(estimator.history_, out / "loss.png", "Eq. 8 loss (N² + (N·m)²)")
     (out / "metrics.json").write_text(json.dumps(result, indent=2))
     (out / "summary.md").write_text(summary_markdown(result))
     return result
@@ -191,23 +189,3 @@ def summary_markdown(result: dict) -> str:
                       f"{t['seconds_per_epoch']:.1f} s per epoch, {t['windows_per_s']:,.0f} "
                       "windows/s."]
     return "\n".join(lines) + "\n"
-
-
-def _plot_curve(curve: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    epochs = [r["epoch"] for r in curve]
-    fig, ax = plt.subplots(figsize=(5, 3.2))
-    ax.plot(epochs, [r["train_loss"] for r in curve], label="train")
-    if "val_loss" in curve[0]:
-        ax.plot(epochs, [r["val_loss"] for r in curve], label="validation")
-    ax.set_yscale("log")
-    ax.set_xlabel("epoch")
-    ax.set_ylabel("Eq. 8 loss (N² + (N·m)²)")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)

@@ -22,7 +22,22 @@ import numpy as np
 from paint_data.errors import ConfigError
 from paint_data.sim.env import FRAME_DIM
 
-__all__ = ["EstimatedIntentPolicy", "with_estimator", "ESTIMATOR_MODES"]
+__all__ = ["EstimatedIntentPolicy", "with_estimator", "ESTIMATOR_MODES", "check_mode",
+           "estimator_label"]
+
+ESTIMATOR_MODES = ("drive", "observe")
+
+
+def check_mode(mode: str) -> None:
+    """ConfigError unless ``mode`` is ``drive`` or ``observe``."""
+    if mode not in ESTIMATOR_MODES:
+        raise ConfigError(f"unknown --estimator-mode {mode!r}; choose drive or observe")
+
+
+def estimator_label(policy_name: str, estimator_path, drive: bool = True) -> str:
+    """The name of ``policy_name`` run with an estimator file (recorded with results)."""
+    role = "estimator" if drive else "observing-estimator"
+    return f"{policy_name}+{role}:{Path(str(estimator_path)).name}"
 
 
 class EstimatedIntentPolicy:
@@ -39,13 +54,11 @@ class EstimatedIntentPolicy:
     """
 
     def __init__(self, policy, estimator, env, drive: bool = True):
-        if estimator.history > env.config.history:
-            raise ConfigError(f"the estimator reads H={estimator.history} frames but the "
-                              f"environment keeps H={env.config.history}; pass --history "
-                              f"{estimator.history} or more")
+        from paint_data.models.estimator_file import check_history
+
+        check_history(estimator.history, env.config.history, estimator.path)
         self.policy, self.estimator, self.drive = policy, estimator, drive
-        role = "estimator" if drive else "observing-estimator"
-        self.name = f"{policy.name}+{role}:{Path(str(estimator.path)).name}"
+        self.name = estimator_label(policy.name, estimator.path, drive)
         self.uses_privileged = policy.uses_privileged and not drive
         self.last_estimate = np.zeros((env.n, 3))
         self._width = estimator.history * FRAME_DIM
@@ -65,16 +78,12 @@ class EstimatedIntentPolicy:
         return self.policy.distribution(self._estimated_obs(obs))
 
 
-ESTIMATOR_MODES = ("drive", "observe")
-
-
 def with_estimator(policy, estimator_path: str | Path | None, env, mode: str = "drive"):
     """``policy`` unchanged when ``estimator_path`` is None, else wrapped with the file;
     ``mode`` is ``drive`` (the policy acts on the estimate) or ``observe``."""
     if estimator_path is None:
         return policy
-    if mode not in ESTIMATOR_MODES:
-        raise ConfigError(f"unknown estimator mode {mode!r}; choose drive or observe")
+    check_mode(mode)
     from paint_data.models.estimator_file import load_estimator
 
     return EstimatedIntentPolicy(policy, load_estimator(estimator_path), env,
