@@ -9,15 +9,24 @@ policy file is reused, delete it to retrain):
     damped_arm    the scripted PD baseline (no training)
     pure_rl_4     PPO on o_trans, H = 4, no wrench, no teacher   (train-teacher --pure-rl)
     bc_4          MSE on the teacher's action means, H = 4, no estimator (train-student)
-    force_est_4   an H = 4 MLP estimator, then PPO on [o_trans, its estimate] (no KL)
+    force_est_4   an H = 4 MLP estimator, then PPO on [o_trans, its estimate] (no KL), then
+                  ``--estimator-refits`` rounds of refitting the estimator on the policy's
+                  own rollouts and more PPO
     paint_1/4/8   the student: closed-form KL to the teacher, estimator trained jointly with
                   Eq. 8, H = 1 / 4 / 8, then ``--dagger-rounds`` DAgger rounds
     teacher       the privileged teacher itself (reference row)
 
 Every method is evaluated closed loop with ``evaluate`` on the same episode seeds (2 / 4 / 8
-kg, ramp-hold-ramp, flat); methods with an estimator also report its online errors. Writes
-``table2.csv``, ``table2.md`` and ``table2.html`` (ours beside the paper's), ``table2.json``,
-and a ``timings`` entry per method.
+kg, ramp-hold-ramp, flat); methods with an estimator also report its online errors. Every
+intermediate student of the PAINT rows (offline KL only, then each DAgger round) is evaluated
+on the same seeds too. Writes ``table2.csv`` (with the standard error over episodes of each
+cell), ``table2.md`` and ``table2.html`` (ours beside the paper's, then the checks the paper's
+claims call for: is PAINT-8 best or near-best per metric and mass, is the history ablation
+monotone, what each DAgger round gives), ``table2.json``, and the seconds each method took.
+
+"Near-best" means within two standard errors (of the difference, over episodes) of the best
+learned or scripted method; the teacher, which sees the true wrench, is a reference row and
+is not ranked.
 """
 
 from __future__ import annotations
@@ -26,25 +35,30 @@ import argparse
 import csv
 import html
 import json
+import shutil
 import time
 from pathlib import Path
 
 from paint_data.eval.evaluate import UNITS, evaluate
 from paint_data.eval.paper import PAPER_METHOD_NAMES, PAPER_TABLE2
+from paint_data.eval.report import markdown_tables_to_html
 from paint_data.sim.env import EnvConfig
 
 METHODS = ("damped_arm", "pure_rl_4", "bc_4", "force_est_4", "paint_1", "paint_4", "paint_8",
            "teacher")
 METRICS = ("lin_tracking_error", "ang_tracking_error", "force_est_error", "torque_est_error",
-           "ee_force", "ee_torque", "intent_alignment", "fall_rate", "payload_tilt_deg")
+           "ee_force", "ee_torque", "intent_alignment", "alignment_ceiling", "base_alignment",
+           "fall_rate", "payload_tilt_deg")
 MASSES = ("2", "4", "8")
+RANKED = {"lin_tracking_error": min, "ang_tracking_error": min, "intent_alignment": max,
+          "base_alignment": max, "ee_force": min, "ee_torque": min}
+HISTORY_ABLATION = ("paint_1", "paint_4", "paint_8")
 
 
 def _train(method: str, run: Path, args) -> tuple[str, str | None]:
     """Train ``method`` into ``run`` unless its file exists; return (policy, estimator file)."""
     from paint_data.models.student import StudentConfig, train_student
     from paint_data.models.teacher import TeacherConfig, train_teacher
-    from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
 
     if method == "damped_arm":
         return "damped-arm", None
@@ -57,16 +71,7 @@ def _train(method: str, run: Path, args) -> tuple[str, str | None]:
                           command=f"pipelines/table2.py pure_rl_4 ({args.rl_iterations} it)")
         return f"student:{run / 'pure_rl.onnx'}", None
     if method == "force_est_4":
-        estimator = run / "estimator" / "estimator.onnx"
-        if not estimator.exists():
-            train_estimator(EstimatorTrainConfig(dataset=args.dataset, history=4,
-                                                 out=str(estimator.parent), seed=args.seed),
-                            command="pipelines/table2.py force_est_4 estimator")
-        if not (run / "force_estimator.onnx").exists():
-            train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(estimator),
-                                        iterations=args.rl_iterations, seed=args.seed),
-                          command=f"pipelines/table2.py force_est_4 ({args.rl_iterations} it)")
-        return f"student:{run / 'force_estimator.onnx'}", str(estimator)
+        return _force_estimator(run, args)
     history = {"bc_4": 4, "paint_1": 1, "paint_4": 4, "paint_8": 8}[method]
     bc = method == "bc_4"
     if not (run / "student.onnx").exists():
@@ -79,22 +84,144 @@ def _train(method: str, run: Path, args) -> tuple[str, str | None]:
     return f"student:{run / 'student.onnx'}", None if bc else str(run / "estimator.onnx")
 
 
+def _force_estimator(run: Path, args) -> tuple[str, str]:
+    """Force Est.-4: an H = 4 estimator fitted on the teacher's data, PPO on its estimate,
+    then ``--estimator-refits`` rounds that collect with the policy, refit the estimator on
+    the teacher's data plus every round's rollouts (the states this policy visits) and
+    continue PPO for ``--refit-iterations`` on the refitted estimate. Returns (policy,
+    estimator file); ``force_estimator_refit_<k>.onnx`` marks a finished round."""
+    from paint_data.collect.run import CollectConfig, collect
+    from paint_data.models.teacher import TeacherConfig, train_teacher
+    from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
+
+    estimator = run / "estimator" / "estimator.onnx"
+    if not estimator.exists():
+        train_estimator(EstimatorTrainConfig(dataset=args.dataset, history=4,
+                                             out=str(estimator.parent), seed=args.seed),
+                        command="pipelines/table2.py force_est_4 estimator")
+    policy = run / "force_estimator.onnx"
+    if not policy.exists():
+        train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(estimator),
+                                    iterations=args.rl_iterations, seed=args.seed),
+                      command=f"pipelines/table2.py force_est_4 ({args.rl_iterations} it)")
+    datasets = [args.dataset]
+    for k in range(1, args.estimator_refits + 1):
+        rollouts = run / "rollouts" / f"round_{k}"
+        datasets.append(str(rollouts))
+        refit = run / f"estimator_refit_{k}" / "estimator.onnx"
+        done = run / f"force_estimator_refit_{k}.onnx"
+        if not done.exists():
+            collect(CollectConfig(out=str(rollouts), policy=f"student:{policy}",
+                                  episodes=args.refit_episodes, env=EnvConfig(),
+                                  seed=args.seed * 1000 + k, workers=2, formats=("lerobot",),
+                                  resume=(rollouts / "meta" / "info.json").exists()))
+            train_estimator(EstimatorTrainConfig(dataset=list(datasets), history=4,
+                                                 out=str(refit.parent), seed=args.seed),
+                            command=f"pipelines/table2.py force_est_4 estimator refit {k}")
+            train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(refit),
+                                        iterations=args.refit_iterations, seed=args.seed,
+                                        resume=True),
+                          command=f"pipelines/table2.py force_est_4 refit {k} "
+                                  f"(+{args.refit_iterations} it)")
+            shutil.copyfile(policy, done)
+        estimator = refit
+    return f"student:{policy}", str(estimator)
+
+
+def _stage_files(run: Path) -> list[tuple[str, Path]]:
+    """The students a PAINT run saved on the way: offline KL, then each DAgger round."""
+    rounds = sorted(run.glob("student_dagger_*.onnx"), key=lambda p: int(p.stem.split("_")[-1]))
+    stages = [("offline", run / "student_offline.onnx")] + [
+        (f"dagger_{p.stem.split('_')[-1]}", p) for p in rounds]
+    return [(name, path) for name, path in stages if path.exists()]
+
+
 def run(args) -> dict:
     out = Path(args.out)
     results = {}
     base = EnvConfig(episode_seconds=20.0)
+    masses = [float(m) for m in MASSES]
     for method in args.methods:
         started = time.perf_counter()
         policy, estimator = _train(method, out / method, args)
         trained = time.perf_counter() - started
-        result = evaluate(policy, base, [float(m) for m in MASSES], args.episodes, args.seed,
-                          out / method / "eval", estimator=estimator, estimator_mode="observe")
+        result = evaluate(policy, base, masses, args.episodes, args.seed, out / method / "eval",
+                          estimator=estimator, estimator_mode="observe")
         results[method] = {"policy": policy, "estimator": estimator,
-                           "per_mass": result["per_mass"],
-                           "seconds": {"train": trained,
-                                       "eval": time.perf_counter() - started - trained}}
+                           "per_mass": result["per_mass"], "per_mass_se": result["per_mass_se"]}
+        if method.startswith("paint_"):
+            results[method]["stages"] = {
+                stage: {key: value for key, value in evaluate(
+                    f"student:{path}", base, masses, args.episodes, args.seed).items()
+                    if key in ("per_mass", "per_mass_se")}
+                for stage, path in _stage_files(out / method)}
+        results[method]["seconds"] = {"train": trained,
+                                      "eval": time.perf_counter() - started - trained}
         print(f"{method}: {result['per_mass']}", flush=True)
     return results
+
+
+def _difference_se(results: dict, a: str, b: str, metric: str, mass: str) -> float:
+    se = [results[m]["per_mass_se"][mass][metric] for m in (a, b)]
+    return float((se[0] ** 2 + se[1] ** 2) ** 0.5)
+
+
+def checks(results: dict) -> str:
+    """Markdown: the paper's claims about PAINT-8, the history ablation and DAgger, checked."""
+    lines = []
+    ranked = [m for m in results if m != "teacher"]
+    if "paint_8" in results and len(ranked) > 1:
+        lines += ["## Is PAINT-8 best or near-best?", "",
+                  "Best of " + ", ".join(PAPER_METHOD_NAMES.get(m, m) for m in ranked)
+                  + " (the teacher is not ranked); near-best = within 2 standard errors "
+                  "of the best.", "",
+                  "| metric | " + " | ".join(f"{m} kg" for m in MASSES) + " |",
+                  "|---" * (len(MASSES) + 1) + "|"]
+        for metric, better in RANKED.items():
+            cells = []
+            for mass in MASSES:
+                values = {m: results[m]["per_mass"][mass][metric] for m in ranked}
+                best = better(values, key=values.get)
+                gap = abs(values["paint_8"] - values[best])
+                margin = 2 * _difference_se(results, "paint_8", best, metric, mass)
+                verdict = ("best" if best == "paint_8" else
+                           "near-best" if gap <= margin else "not near-best")
+                cells.append(f"{verdict}: {values['paint_8']:.3f} vs "
+                             f"{PAPER_METHOD_NAMES.get(best, best)} {values[best]:.3f}")
+            lines.append(f"| {metric} | " + " | ".join(cells) + " |")
+    history = [m for m in HISTORY_ABLATION if m in results]
+    if len(history) > 1:
+        lines += ["", "## History ablation (H = " + ", ".join(m.split("_")[1] for m in history)
+                  + ")", "", "Each step: the change from the shorter history to the longer "
+                  "(± 2 standard errors); tracking errors should fall, alignment rise.", "",
+                  "| metric | " + " | ".join(f"{m} kg" for m in MASSES) + " |",
+                  "|---" * (len(MASSES) + 1) + "|"]
+        for metric in ("lin_tracking_error", "ang_tracking_error", "force_est_error",
+                       "base_alignment"):
+            cells = []
+            for mass in MASSES:
+                steps = []
+                for short, long in zip(history, history[1:]):
+                    delta = (results[long]["per_mass"][mass][metric]
+                             - results[short]["per_mass"][mass][metric])
+                    margin = 2 * _difference_se(results, short, long, metric, mass)
+                    steps.append(f"{delta:+.3f} ± {margin:.3f}")
+                cells.append(", ".join(steps))
+            lines.append(f"| {metric} | " + " | ".join(cells) + " |")
+    staged = [m for m in results if results[m].get("stages")]
+    if staged:
+        lines += ["", "## DAgger rounds", "", "Linear / angular tracking error (m/s, rad/s) of "
+                  "each stage's student on the Table II seeds.", "",
+                  "| method | stage | " + " | ".join(f"{m} kg" for m in MASSES) + " |",
+                  "|---|---" + "|---" * len(MASSES) + "|"]
+        for method in staged:
+            for stage, result in results[method]["stages"].items():
+                cells = [f"{result['per_mass'][mass]['lin_tracking_error']:.3f} / "
+                         f"{result['per_mass'][mass]['ang_tracking_error']:.3f}"
+                         for mass in MASSES]
+                lines.append(f"| {PAPER_METHOD_NAMES.get(method, method)} | {stage} | "
+                             + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
 
 
 def _cell(values) -> str:
@@ -117,6 +244,7 @@ def tables(results: dict) -> tuple[list[dict], str, str]:
             for mass, value in zip(MASSES, ours):
                 rows.append({"method": method, "metric": metric, "mass_kg": mass,
                              "ours": value,
+                             "ours_se": results[method]["per_mass_se"][mass].get(metric),
                              "paper": None if paper is None else paper[MASSES.index(mass)]})
             text = _cell(ours) + (f" ({_cell(paper)})" if paper else "")
             cells.append(text)
@@ -130,7 +258,9 @@ def tables(results: dict) -> tuple[list[dict], str, str]:
             "table{border-collapse:collapse}</style></head><body><h1>Table II reproduction</h1>"
             "<p>Each cell: ours at 2 / 4 / 8 kg, the paper's in parentheses.</p>"
             f"<table><tr><th>metric</th>{head}</tr>{body}</table></body></html>")
-    return rows, "\n".join(md) + "\n", page
+    notes = checks(results)
+    page = page.replace("</body>", markdown_tables_to_html(notes) + "</body>")
+    return rows, "\n".join(md) + "\n\n" + notes, page
 
 
 def main() -> None:
@@ -139,9 +269,13 @@ def main() -> None:
     parser.add_argument("--teacher", required=True, help="teacher policy file")
     parser.add_argument("--out", default="runs/table2")
     parser.add_argument("--methods", default=",".join(METHODS))
-    parser.add_argument("--episodes", type=int, default=16, help="evaluation episodes per mass")
+    parser.add_argument("--episodes", type=int, default=64, help="evaluation episodes per mass")
     parser.add_argument("--rl-iterations", type=int, default=2000)
     parser.add_argument("--dagger-rounds", type=int, default=1)
+    parser.add_argument("--estimator-refits", type=int, default=1,
+                        help="Force Est.-4 rounds: collect with the policy, refit, more PPO")
+    parser.add_argument("--refit-episodes", type=int, default=256)
+    parser.add_argument("--refit-iterations", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     args.methods = [m for m in args.methods.split(",") if m]

@@ -16,6 +16,8 @@ def _trajectory(T=200, n=2):
     ee_velocity = z(3)
     ee_velocity[:, 0, 0] = 1.0  # episode 0 moves along F: cos = 1
     ee_velocity[:, 1, 1] = 1.0  # episode 1 moves across F: cos = 0
+    ee_offset = z(2)
+    ee_offset[:, :, 0] = 1.0  # gripper 1 m ahead of the base
     ee_force = z(3)
     ee_force[:, :, 1] = 3.0
     ee_force[:, :, 2] = 4.0  # |F_ee| = 5 N
@@ -27,6 +29,7 @@ def _trajectory(T=200, n=2):
     return Trajectory(time_s=np.arange(T) * 0.02, alive=alive, base_xy=z(2), payload_xy=z(2),
                       partner_xy=z(2), base_command=z(3), base_twist=twist, wrench=wrench,
                       ee_force=ee_force, ee_torque=ee_torque, ee_velocity=ee_velocity,
+                      ee_offset=ee_offset,
                       payload_tilt_deg=tilt, reward=np.zeros((T, n)), reward_terms={},
                       mass_kg=np.array([2.0, 2.0]), reason=["timeout", "fall"],
                       episode_steps=np.array([200, 150]))
@@ -44,6 +47,10 @@ def test_metrics_on_a_hand_built_trajectory():
     assert m["ee_force"] == 5.0 and m["ee_torque"] == 2.0
     # cos = 1 over episode 0's 150 forced steps, 0 over episode 1's 100
     assert abs(m["intent_alignment"] - 150 / 250) < 1e-12
+    # an exact follower turns at 0.5 rad/s, swinging the gripper 0.5 m/s sideways while going
+    # 0.5 m/s forward: cos 45 deg
+    assert abs(m["alignment_ceiling"] - np.sqrt(0.5)) < 1e-12
+    assert abs(m["base_alignment"] - 1.0) < 1e-12  # the base moves along F in both episodes
     assert m["fall_rate"] == 0.5
     assert m["payload_tilt_deg"] == 3.0
 
@@ -52,3 +59,13 @@ def test_hold_phase_starts_after_the_wrench_settles():
     wrench = _trajectory().wrench
     hold = hold_mask(wrench, dt=0.02, settle_s=1.0)
     assert not hold[:100].any() and hold[100:].all()
+
+
+def test_standard_errors_come_from_the_spread_over_episodes():
+    from paint_data.eval.metrics import episode_standard_errors
+
+    se = episode_standard_errors(_trajectory(), dt=0.02)
+    # intent alignment is 1 in episode 0 and 0 in episode 1: std 0.707, over sqrt(2)
+    assert abs(se["intent_alignment"] - 0.5) < 1e-12
+    assert abs(se["fall_rate"] - 0.5 / np.sqrt(2)) < 1e-12  # p = 0.5 over 2 episodes
+    assert se["ee_force"] == 0.0 and se["base_alignment"] == 0.0

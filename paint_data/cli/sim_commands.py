@@ -63,6 +63,7 @@ def demo(
 ) -> None:
     """Simulate short transport episodes; print their metrics and plot the first one."""
     from paint_data.eval.demo import run_demo
+    from paint_data.eval.evaluate import UNITS
 
     if episodes < 1:
         raise ConfigError(f"--episodes must be >= 1, got {episodes}")
@@ -79,11 +80,8 @@ def demo(
                         f"({terrain}, {payload}, {profile})")
     table.add_column("metric")
     table.add_column("value", justify="right")
-    units = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
-             "ee_torque": "N·m", "intent_alignment": "", "fall_rate": "",
-             "payload_tilt_deg": "deg"}
     for name, value in result["metrics"].items():
-        table.add_row(name, f"{value:.3f} {units[name]}")
+        table.add_row(name, f"{value:.3f} {UNITS[name]}")
     Console().print(table)
     outcomes = ", ".join(f"{e['mass_kg']:.1f} kg: {e['termination']}" for e in result["episodes"])
     Console().print(f"episodes: {outcomes}")
@@ -178,7 +176,7 @@ def eval_command(
                               task, completed=k * total + step), estimator=estimator,
                           estimator_mode=estimator_mode)
     if json_out:
-        print(json.dumps({"policy": result["policy"], "per_mass": result["per_mass"]}))
+        print(json.dumps({key: result[key] for key in ("policy", "per_mass", "per_mass_se")}))
         return
     Console().print(markdown_table([result]))
     if out:

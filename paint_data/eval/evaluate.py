@@ -11,7 +11,12 @@ from dataclasses import replace
 from pathlib import Path
 
 from paint_data.errors import ConfigError
-from paint_data.eval.metrics import ESTIMATION_METRIC_NAMES, METRIC_NAMES, episode_metrics
+from paint_data.eval.metrics import (
+    ESTIMATION_METRIC_NAMES,
+    METRIC_NAMES,
+    episode_metrics,
+    episode_standard_errors,
+)
 from paint_data.eval.rollout import rollout
 from paint_data.policies import make_policy
 from paint_data.policies.estimated import estimator_label, with_estimator
@@ -21,7 +26,8 @@ from paint_data.sim.scene import PayloadConfig
 __all__ = ["evaluate", "markdown_table", "mass_key"]
 
 UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
-         "ee_torque": "N·m", "intent_alignment": "", "fall_rate": "", "payload_tilt_deg": "deg",
+         "ee_torque": "N·m", "intent_alignment": "", "alignment_ceiling": "",
+         "base_alignment": "", "fall_rate": "", "payload_tilt_deg": "deg",
          "force_est_error": "N", "torque_est_error": "N·m"}
 
 
@@ -39,7 +45,8 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
     true one (``estimator_mode="drive"``; ``"observe"`` keeps the true wrench and only
     records the estimate) and the online estimation errors are reported too.
 
-    Returns ``{"policy": ..., "per_mass": {"2": {metric: value, ...}, ...}, "config": ...}``.
+    Returns ``{"policy": ..., "per_mass": {"2": {metric: value, ...}, ...}, "per_mass_se":
+    {"2": {metric: standard error over episodes, ...}, ...}, ...}``.
     With ``out``, writes ``metrics.json``, ``metrics.md`` and ``episode_<mass>kg.png`` (episode
     0 of each mass: paths, tracking, true and estimated wrench) there.
     """
@@ -47,7 +54,7 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
         raise ConfigError(f"--episodes must be >= 1, got {episodes}")
     if not masses or any(m < 0 for m in masses):
         raise ConfigError(f"--masses must be non-negative kg, got {list(masses)}")
-    per_mass = {}
+    per_mass, per_mass_se = {}, {}
     for k, mass in enumerate(masses):
         config = replace(base, num_envs=episodes, auto_reset=False, mass_range_kg=None,
                          payload=PayloadConfig(preset=base.payload.preset, mass_kg=mass),
@@ -58,6 +65,7 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
                        progress=None if progress is None else
                        (lambda step, total, k=k: progress(k, step, total)))
         per_mass[mass_key(mass)] = episode_metrics(traj, env.dt)
+        per_mass_se[mass_key(mass)] = episode_standard_errors(traj, env.dt)
         if out is not None:
             from paint_data.eval.plots import plot_episode
 
@@ -65,7 +73,8 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
                          title=f"{policy}: episode 0, {mass:g} kg, ended by {traj.reason[0]}")
     name = policy if estimator is None else estimator_label(policy, estimator,
                                                             estimator_mode == "drive")
-    result = {"policy": name, "per_mass": per_mass, "episodes": episodes, "seed": seed,
+    result = {"policy": name, "per_mass": per_mass, "per_mass_se": per_mass_se,
+              "episodes": episodes, "seed": seed,
               "estimator": None if estimator is None else str(estimator),
               "estimator_mode": None if estimator is None else estimator_mode,
               "terrain": base.terrain.kind, "profile": base.profile.name,
@@ -79,7 +88,8 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
 
 
 def markdown_table(results: list[dict]) -> str:
-    """Table II layout: one row per metric, one column per policy, masses as a/b/c."""
+    """Table II layout: one row per metric, one column per policy, masses as a/b/c; each
+    value with its standard error over episodes (``±``) where the result carries one."""
     masses = list(results[0]["per_mass"])
     header = "| metric (" + " / ".join(f"{m} kg" for m in masses) + ") | " + " | ".join(
         f"`{r['policy']}`" for r in results) + " |"
@@ -88,6 +98,12 @@ def markdown_table(results: list[dict]) -> str:
                                if all(n in r["per_mass"][masses[0]] for r in results)]
     for name in names:
         unit = f" ({UNITS[name]})" if UNITS[name] else ""
-        cells = [" / ".join(f"{r['per_mass'][m][name]:.3f}" for m in masses) for r in results]
+        cells = [" / ".join(_value(r, m, name) for m in masses) for r in results]
         lines.append(f"| {name}{unit} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _value(result: dict, mass: str, name: str) -> str:
+    value = f"{result['per_mass'][mass][name]:.3f}"
+    se = result.get("per_mass_se", {}).get(mass, {}).get(name)
+    return value if se is None or se != se else f"{value} ± {se:.3f}"

@@ -6,7 +6,13 @@ All averages run over the steps an episode was alive; SI units throughout.
     ang_tracking_error   mean |tau_z / 10 - w_base|                      (rad/s)
     ee_force             mean ||F_ee|| in the hold phase                 (N)
     ee_torque            mean ||tau_ee|| in the hold phase               (N·m)
-    intent_alignment     mean cos(F_xy, v_ee,xy) where ||F_xy|| >= 5 N
+    intent_alignment     mean cos(F_xy, v_ee,xy) where ||F_xy|| >= 5 N (the paper's)
+    alignment_ceiling    what an exact follower (v_base = F/40, w = tau/10) scores on
+                         intent_alignment on the same steps: cos(F_xy, F_xy/40 + w x r_ee)
+                         with the measured grip offset r_ee; below 1 whenever the intent
+                         holds a yaw torque, because turning swings the gripper sideways
+    base_alignment       mean cos(F_xy, v_base,xy) on the same steps: does the robot
+                         itself go where it is pushed (1 for an exact follower)
     fall_rate            share of episodes that fell, dropped the payload or went unstable
     payload_tilt_deg     mean payload tilt from level                    (deg)
     force_est_error      mean |F_hat - F| over x and y (when an estimator ran)   (N)
@@ -22,10 +28,11 @@ import numpy as np
 
 from paint_data.eval.rollout import Trajectory
 
-__all__ = ["episode_metrics", "hold_mask", "METRIC_NAMES"]
+__all__ = ["episode_metrics", "episode_standard_errors", "hold_mask", "METRIC_NAMES"]
 
 METRIC_NAMES = ("lin_tracking_error", "ang_tracking_error", "ee_force", "ee_torque",
-                "intent_alignment", "fall_rate", "payload_tilt_deg")
+                "intent_alignment", "alignment_ceiling", "base_alignment", "fall_rate",
+                "payload_tilt_deg")
 ESTIMATION_METRIC_NAMES = ("force_est_error", "torque_est_error")
 FAILURES = ("fall", "payload_drop", "unstable")
 
@@ -47,6 +54,12 @@ def _masked_mean(values: np.ndarray, mask: np.ndarray) -> float:
     return float(values[mask].mean()) if mask.any() else float("nan")
 
 
+def _cosine(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cosine between the last-axis vectors of ``a`` and ``b`` (0 where either is zero)."""
+    norms = np.linalg.norm(a, axis=-1) * np.linalg.norm(b, axis=-1)
+    return np.sum(a * b, axis=-1) / np.maximum(norms, 1e-9)
+
+
 def episode_metrics(traj: Trajectory, dt: float = 0.02, force_gain: float = 40.0,
                     torque_gain: float = 10.0, min_force_n: float = 5.0,
                     settle_s: float = 1.0, episodes: np.ndarray | None = None) -> dict:
@@ -61,9 +74,10 @@ def episode_metrics(traj: Trajectory, dt: float = 0.02, force_gain: float = 40.0
     ee_force = np.linalg.norm(traj.ee_force[:, select], axis=-1)
     ee_torque = np.linalg.norm(traj.ee_torque[:, select], axis=-1)
     force_xy = wrench[..., :2]
-    v_ee = traj.ee_velocity[:, select, :2]
-    norms = np.linalg.norm(force_xy, axis=-1) * np.linalg.norm(v_ee, axis=-1)
-    cos = np.sum(force_xy * v_ee, axis=-1) / np.maximum(norms, 1e-9)
+    offset = traj.ee_offset[:, select]
+    yaw_rate = wrench[..., 2:3] / torque_gain
+    ideal_v_ee = force_xy / force_gain + yaw_rate * np.stack([-offset[..., 1], offset[..., 0]],
+                                                             axis=-1)
     aligned = alive & (np.linalg.norm(force_xy, axis=-1) >= min_force_n)
     failed = np.array([traj.reason[i] in FAILURES for i in select])
     metrics = {
@@ -71,7 +85,10 @@ def episode_metrics(traj: Trajectory, dt: float = 0.02, force_gain: float = 40.0
         "ang_tracking_error": _masked_mean(ang, alive),
         "ee_force": _masked_mean(ee_force, hold),
         "ee_torque": _masked_mean(ee_torque, hold),
-        "intent_alignment": _masked_mean(cos, aligned),
+        "intent_alignment": _masked_mean(_cosine(force_xy, traj.ee_velocity[:, select, :2]),
+                                         aligned),
+        "alignment_ceiling": _masked_mean(_cosine(force_xy, ideal_v_ee), aligned),
+        "base_alignment": _masked_mean(_cosine(force_xy, twist[..., :2]), aligned),
         "fall_rate": float(failed.mean()) if failed.size else float("nan"),
         "payload_tilt_deg": _masked_mean(traj.payload_tilt_deg[:, select], alive),
     }
@@ -80,3 +97,25 @@ def episode_metrics(traj: Trajectory, dt: float = 0.02, force_gain: float = 40.0
         metrics["force_est_error"] = _masked_mean(error[..., :2].mean(axis=-1), alive)
         metrics["torque_est_error"] = _masked_mean(error[..., 2], alive)
     return metrics
+
+
+def episode_standard_errors(traj: Trajectory, dt: float = 0.02, **kwargs) -> dict:
+    """Standard error over episodes of each :func:`episode_metrics` value.
+
+    Each episode is scored on its own and the spread of those scores gives
+    ``std / sqrt(n)`` (``fall_rate``: the binomial ``sqrt(p (1 - p) / n)``); episodes where a
+    metric is undefined (no hold phase, no push above ``min_force_n``) are left out of it.
+    """
+    n = traj.alive.shape[1]
+    scores = [episode_metrics(traj, dt, episodes=[i], **kwargs) for i in range(n)]
+    errors = {}
+    for name in scores[0]:
+        values = np.array([s[name] for s in scores], dtype=float)
+        values = values[np.isfinite(values)]
+        if name == "fall_rate":
+            p = float(values.mean()) if values.size else float("nan")
+            errors[name] = float(np.sqrt(p * (1.0 - p) / max(values.size, 1)))
+        else:
+            errors[name] = (float(values.std(ddof=1) / np.sqrt(values.size))
+                            if values.size > 1 else float("nan"))
+    return errors

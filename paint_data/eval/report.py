@@ -63,8 +63,8 @@ def _table(header: list[str], rows: list[list]) -> str:
 
 
 def markdown_tables_to_html(text: str) -> str:
-    """Pipe tables to HTML tables, other non-empty lines to paragraphs (enough for the
-    Markdown summaries paint-data writes)."""
+    """Pipe tables to HTML tables, ``## `` headings to <h3>, other non-empty lines to
+    paragraphs (enough for the Markdown summaries paint-data writes)."""
     out, table = [], []
 
     def flush():
@@ -79,7 +79,9 @@ def markdown_tables_to_html(text: str) -> str:
             table.append(line)
             continue
         flush()
-        if line.strip() and not line.startswith("#"):
+        if line.startswith("## "):
+            out.append(f"<h3>{html.escape(line[3:].strip())}</h3>")
+        elif line.strip() and not line.startswith("#"):
             out.append(f"<p>{html.escape(line.strip())}</p>")
     flush()
     return "\n".join(out)

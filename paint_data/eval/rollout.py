@@ -33,6 +33,7 @@ class Trajectory:
         ee_force: (T, n, 3) force the gripper exerts on the payload, world (N).
         ee_torque: (T, n, 3) torque about the grip site, world (N·m).
         ee_velocity: (T, n, 3) gripper-site velocity, heading frame (m/s).
+        ee_offset: (T, n, 2) gripper-site position relative to the base, heading frame (m).
         payload_tilt_deg: (T, n) angle between the payload's z axis and the vertical (deg).
         reward: (T, n) total reward.
         reward_terms: {name: (T, n)} weighted reward terms.
@@ -54,6 +55,7 @@ class Trajectory:
     ee_force: np.ndarray
     ee_torque: np.ndarray
     ee_velocity: np.ndarray
+    ee_offset: np.ndarray
     payload_tilt_deg: np.ndarray
     reward: np.ndarray
     reward_terms: dict
@@ -79,7 +81,8 @@ def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
     policy.reset(np.arange(env.n))
     total = env.config.max_steps
     keys = ("base_xy", "payload_xy", "partner_xy", "base_command", "base_twist", "wrench",
-            "ee_force", "ee_torque", "ee_velocity", "payload_tilt_deg", "reward", "alive")
+            "ee_force", "ee_torque", "ee_velocity", "ee_offset", "payload_tilt_deg", "reward",
+            "alive")
     rec = {k: [] for k in keys}
     terms = {}
     alive = np.ones(env.n, bool)
@@ -104,7 +107,10 @@ def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
         rec["ee_force"].append(grasp[:, :3])
         rec["ee_torque"].append(grasp[:, 3:])
         grip_vel = env._sensordata[:, env._sensor["r0/grip_linvel"]]
-        rec["ee_velocity"].append(world_to_heading(grip_vel, yaw_of(base_quat)))
+        yaw = yaw_of(base_quat)
+        rec["ee_velocity"].append(world_to_heading(grip_vel, yaw))
+        grip_offset = env._site_xpos[:, env._site["r0/grip"]] - qpos[:, env._base_q:env._base_q + 3]
+        rec["ee_offset"].append(world_to_heading(grip_offset, yaw)[:, :2])
         pq = qpos[:, env._payload_q + 3:env._payload_q + 7]
         up_z = np.clip(1.0 - 2.0 * (pq[:, 1] ** 2 + pq[:, 2] ** 2), -1.0, 1.0)
         rec["payload_tilt_deg"].append(np.degrees(np.arccos(up_z)))

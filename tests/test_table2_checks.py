@@ -1,0 +1,58 @@
+"""The Table II pipeline's claim checks (near-best, history ablation, DAgger) on hand-built
+results, so the verdicts it prints are known to follow from the numbers."""
+
+import importlib.util
+from pathlib import Path
+
+spec = importlib.util.spec_from_file_location(
+    "table2", Path(__file__).parents[1] / "pipelines" / "table2.py")
+table2 = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(table2)
+
+
+def _result(value: float, se: float, stages: dict | None = None) -> dict:
+    per_mass = {m: {metric: value for metric in table2.METRICS} for m in table2.MASSES}
+    per_mass_se = {m: {metric: se for metric in table2.METRICS} for m in table2.MASSES}
+    out = {"per_mass": per_mass, "per_mass_se": per_mass_se}
+    if stages:
+        out["stages"] = stages
+    return out
+
+
+def test_near_best_uses_two_standard_errors_of_the_difference():
+    results = {"pure_rl_4": _result(0.100, 0.005), "paint_8": _result(0.110, 0.005),
+               "teacher": _result(0.01, 0.001)}
+    notes = table2.checks(results)
+    row = next(line for line in notes.splitlines() if line.startswith("| lin_tracking_error"))
+    # gap 0.010 <= 2 * sqrt(2) * 0.005 = 0.014; the teacher is not ranked
+    assert "near-best: 0.110 vs Pure RL-4 0.100" in row
+    results["paint_8"] = _result(0.120, 0.005)  # gap 0.020 > 0.014
+    row = next(line for line in table2.checks(results).splitlines()
+               if line.startswith("| lin_tracking_error"))
+    assert "not near-best" in row
+    # alignment is ranked the other way: the higher value is best
+    row = next(line for line in table2.checks(results).splitlines()
+               if line.startswith("| base_alignment"))
+    assert row.count("best: 0.120 vs PAINT-8") == 3
+
+
+def test_history_ablation_and_dagger_rows():
+    stage = _result(0.3, 0.01)
+    results = {"paint_1": _result(0.150, 0.002), "paint_4": _result(0.120, 0.002),
+               "paint_8": _result(0.110, 0.002, stages={"offline": stage, "dagger_1": stage})}
+    notes = table2.checks(results)
+    assert "## History ablation (H = 1, 4, 8)" in notes
+    assert "-0.030 ± 0.006, -0.010 ± 0.006" in notes
+    assert "| PAINT-8 | offline | 0.300 / 0.300 |" in notes
+    assert "| PAINT-8 | dagger_1 |" in notes
+
+
+def test_stage_files_are_ordered_by_round(tmp_path):
+    for name in ("student_offline", "student_dagger_10", "student_dagger_2", "student"):
+        (tmp_path / f"{name}.onnx").write_bytes(b"")
+    assert [s for s, _ in table2._stage_files(tmp_path)] == ["offline", "dagger_2", "dagger_10"]
+
+
+def test_stage_files_skip_a_missing_offline_student(tmp_path):
+    (tmp_path / "student_dagger_1.onnx").write_bytes(b"")
+    assert [s for s, _ in table2._stage_files(tmp_path)] == ["dagger_1"]
