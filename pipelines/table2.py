@@ -89,7 +89,8 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
     then ``--estimator-refits`` rounds that collect with the policy, refit the estimator on
     the teacher's data plus every round's rollouts (the states this policy visits) and
     continue PPO for ``--refit-iterations`` on the refitted estimate. Returns (policy,
-    estimator file); ``force_estimator_refit_<k>.onnx`` marks a finished round."""
+    estimator file) of the last round asked for; ``force_estimator_refit_<k>.onnx`` is the
+    policy after round k (0: the first PPO run) and marks a finished round."""
     from paint_data.collect.run import CollectConfig, collect
     from paint_data.models.teacher import TeacherConfig, train_teacher
     from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
@@ -104,6 +105,8 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
         train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(estimator),
                                     iterations=args.rl_iterations, seed=args.seed),
                       command=f"pipelines/table2.py force_est_4 ({args.rl_iterations} it)")
+    if not (run / "force_estimator_refit_0.onnx").exists():
+        shutil.copyfile(policy, run / "force_estimator_refit_0.onnx")
     datasets = [args.dataset]
     for k in range(1, args.estimator_refits + 1):
         rollouts = run / "rollouts" / f"round_{k}"
@@ -111,7 +114,8 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
         refit = run / f"estimator_refit_{k}" / "estimator.onnx"
         done = run / f"force_estimator_refit_{k}.onnx"
         if not done.exists():
-            collect(CollectConfig(out=str(rollouts), policy=f"student:{policy}",
+            collect(CollectConfig(out=str(rollouts),
+                                  policy=f"student:{run / f'force_estimator_refit_{k - 1}.onnx'}",
                                   episodes=args.refit_episodes, env=EnvConfig(),
                                   seed=args.seed * 1000 + k, workers=2, formats=("lerobot",),
                                   resume=(rollouts / "meta" / "info.json").exists()))
@@ -125,7 +129,7 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
                                   f"(+{args.refit_iterations} it)")
             shutil.copyfile(policy, done)
         estimator = refit
-    return f"student:{policy}", str(estimator)
+    return f"student:{run / f'force_estimator_refit_{args.estimator_refits}.onnx'}", str(estimator)
 
 
 def _stage_files(run: Path) -> list[tuple[str, Path]]:
@@ -184,8 +188,14 @@ def checks(results: dict) -> str:
                 best = better(values, key=values.get)
                 gap = abs(values["paint_8"] - values[best])
                 margin = 2 * _difference_se(results, "paint_8", best, metric, mass)
-                verdict = ("best" if best == "paint_8" else
-                           "near-best" if gap <= margin else "not near-best")
+                if best == "paint_8":
+                    others = {m: v for m, v in values.items() if m != "paint_8"}
+                    runner_up = better(others, key=others.get)
+                    cells.append(f"best: {values['paint_8']:.3f} (next: "
+                                 f"{PAPER_METHOD_NAMES.get(runner_up, runner_up)} "
+                                 f"{values[runner_up]:.3f})")
+                    continue
+                verdict = "near-best" if gap <= margin else "not near-best"
                 cells.append(f"{verdict}: {values['paint_8']:.3f} vs "
                              f"{PAPER_METHOD_NAMES.get(best, best)} {values[best]:.3f}")
             lines.append(f"| {metric} | " + " | ".join(cells) + " |")
@@ -271,7 +281,7 @@ def main() -> None:
     parser.add_argument("--methods", default=",".join(METHODS))
     parser.add_argument("--episodes", type=int, default=64, help="evaluation episodes per mass")
     parser.add_argument("--rl-iterations", type=int, default=2000)
-    parser.add_argument("--dagger-rounds", type=int, default=1)
+    parser.add_argument("--dagger-rounds", type=int, default=2)
     parser.add_argument("--estimator-refits", type=int, default=1,
                         help="Force Est.-4 rounds: collect with the policy, refit, more PPO")
     parser.add_argument("--refit-episodes", type=int, default=256)

@@ -47,6 +47,11 @@ def test_shipped_estimator_tracks_the_true_wrench_with_the_teacher_in_the_loop()
     config = EnvConfig(num_envs=4, episode_seconds=6.0, auto_reset=False, mass_range_kg=None)
     env = TransportEnv(config)
     policy = with_estimator(make_policy(f"teacher:{SHIPPED / 'teacher.onnx'}", env), path, env)
-    metrics = episode_metrics(rollout(env, policy, seed=3), env.dt)
+    traj = rollout(env, policy, seed=3)
+    metrics = episode_metrics(traj, env.dt)
     assert metrics["force_est_error"] < 3.0 and metrics["torque_est_error"] < 1.0, metrics
     assert metrics["fall_rate"] == 0.0
+    # it goes where it is pushed; the gripper it holds the payload with rides ~0.8 m ahead
+    assert metrics["base_alignment"] > 0.9, metrics
+    assert 0.6 < traj.ee_offset[..., 0].mean() < 1.0
+    assert metrics["intent_alignment"] < metrics["alignment_ceiling"] + 0.1, metrics

@@ -33,7 +33,7 @@ def test_near_best_uses_two_standard_errors_of_the_difference():
     # alignment is ranked the other way: the higher value is best
     row = next(line for line in table2.checks(results).splitlines()
                if line.startswith("| base_alignment"))
-    assert row.count("best: 0.120 vs PAINT-8") == 3
+    assert row.count("best: 0.120 (next: Pure RL-4 0.100)") == 3
 
 
 def test_history_ablation_and_dagger_rows():
