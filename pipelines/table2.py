@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import html
 import json
 import shutil
 import time
@@ -134,9 +133,10 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
 
 def _stage_files(run: Path) -> list[tuple[str, Path]]:
     """The students a PAINT run saved on the way: offline KL, then each DAgger round."""
-    rounds = sorted(run.glob("student_dagger_*.onnx"), key=lambda p: int(p.stem.split("_")[-1]))
+    rounds = sorted((int(p.stem.rsplit("_", 1)[1]), p)
+                    for p in run.glob("student_dagger_*.onnx"))
     stages = [("offline", run / "student_offline.onnx")] + [
-        (f"dagger_{p.stem.split('_')[-1]}", p) for p in rounds]
+        (f"dagger_{k}", p) for k, p in rounds]
     return [(name, path) for name, path in stages if path.exists()]
 
 
@@ -170,6 +170,12 @@ def _difference_se(results: dict, a: str, b: str, metric: str, mass: str) -> flo
     return float((se[0] ** 2 + se[1] ** 2) ** 0.5)
 
 
+def _mass_header(*columns: str) -> list[str]:
+    """A Markdown table header: ``columns``, then one column per mass."""
+    names = [*columns, *(f"{m} kg" for m in MASSES)]
+    return ["| " + " | ".join(names) + " |", "|---" * len(names) + "|"]
+
+
 def checks(results: dict) -> str:
     """Markdown: the paper's claims about PAINT-8, the history ablation and DAgger, checked."""
     lines = []
@@ -178,9 +184,7 @@ def checks(results: dict) -> str:
         lines += ["## Is PAINT-8 best or near-best?", "",
                   "Best of " + ", ".join(PAPER_METHOD_NAMES.get(m, m) for m in ranked)
                   + " (the teacher is not ranked); near-best = within 2 standard errors "
-                  "of the best.", "",
-                  "| metric | " + " | ".join(f"{m} kg" for m in MASSES) + " |",
-                  "|---" * (len(MASSES) + 1) + "|"]
+                  "of the best.", "", *_mass_header("metric")]
         for metric, better in RANKED.items():
             cells = []
             for mass in MASSES:
@@ -204,8 +208,7 @@ def checks(results: dict) -> str:
         lines += ["", "## History ablation (H = " + ", ".join(m.split("_")[1] for m in history)
                   + ")", "", "Each step: the change from the shorter history to the longer "
                   "(± 2 standard errors); tracking errors should fall, alignment rise.", "",
-                  "| metric | " + " | ".join(f"{m} kg" for m in MASSES) + " |",
-                  "|---" * (len(MASSES) + 1) + "|"]
+                  *_mass_header("metric")]
         for metric in ("lin_tracking_error", "ang_tracking_error", "force_est_error",
                        "base_alignment"):
             cells = []
@@ -222,8 +225,7 @@ def checks(results: dict) -> str:
     if staged:
         lines += ["", "## DAgger rounds", "", "Linear / angular tracking error (m/s, rad/s) of "
                   "each stage's student on the Table II seeds.", "",
-                  "| method | stage | " + " | ".join(f"{m} kg" for m in MASSES) + " |",
-                  "|---|---" + "|---" * len(MASSES) + "|"]
+                  *_mass_header("method", "stage")]
         for method in staged:
             for stage, result in results[method]["stages"].items():
                 cells = [f"{result['per_mass'][mass]['lin_tracking_error']:.3f} / "
@@ -244,7 +246,6 @@ def tables(results: dict) -> tuple[list[dict], str, str]:
     md.append("| metric (2 / 4 / 8 kg) | " + " | ".join(
         f"{PAPER_METHOD_NAMES.get(m, m)} (ours / paper)" for m in methods) + " |")
     md.append("|---" * (len(methods) + 1) + "|")
-    html_rows = []
     for metric in METRICS:
         unit = f" ({UNITS[metric]})" if UNITS.get(metric) else ""
         cells = []
@@ -259,18 +260,13 @@ def tables(results: dict) -> tuple[list[dict], str, str]:
             text = _cell(ours) + (f" ({_cell(paper)})" if paper else "")
             cells.append(text)
         md.append(f"| {metric}{unit} | " + " | ".join(cells) + " |")
-        html_rows.append((metric + unit, cells))
-    head = "".join(f"<th>{html.escape(PAPER_METHOD_NAMES.get(m, m))}</th>" for m in methods)
-    body = "".join("<tr><td>" + html.escape(name) + "</td>" + "".join(
-        f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>" for name, cells in html_rows)
+    text = "\n".join(md) + "\n\n" + checks(results)
     page = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>Table II</title><style>"
             "td,th{border:1px solid #ccc;padding:3px 8px;font:13px sans-serif}"
             "table{border-collapse:collapse}</style></head><body><h1>Table II reproduction</h1>"
             "<p>Each cell: ours at 2 / 4 / 8 kg, the paper's in parentheses.</p>"
-            f"<table><tr><th>metric</th>{head}</tr>{body}</table></body></html>")
-    notes = checks(results)
-    page = page.replace("</body>", markdown_tables_to_html(notes) + "</body>")
-    return rows, "\n".join(md) + "\n\n" + notes, page
+            f"{markdown_tables_to_html(text)}</body></html>")
+    return rows, text, page
 
 
 def main() -> None:

@@ -2,28 +2,10 @@
 
 import json
 import os
-import subprocess
-import sys
 
 import pytest
-
-EXE = [sys.executable, "-c", "from paint_data.cli import main; main()"]
-
-
-def run(*args, env=None, cwd=None):
-    return subprocess.run(EXE + list(args), capture_output=True, text=True, timeout=300,
-                          env={**os.environ, **(env or {})}, cwd=cwd)
-
-
-def _one_error_line(result, *needles, info_lines_allowed=False):
-    assert result.returncode == 2, result.stderr
-    lines = [line for line in result.stderr.strip().splitlines() if line.strip()]
-    if info_lines_allowed:  # progress notes may precede the error
-        lines = [line for line in lines if line.startswith("error:")]
-    assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("error:") and "Traceback" not in result.stderr
-    for needle in needles:
-        assert needle in lines[0], lines[0]
+from cli_run import one_error_line as _one_error_line
+from cli_run import run
 
 
 @pytest.mark.parametrize("args, needles", [

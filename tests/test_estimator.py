@@ -1,11 +1,11 @@
 """Intent estimators: learned on real parquet datasets, the analytic one on real physics."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_run import one_error_line as _one_error_line
+from cli_run import run
 
 from paint_data.bench import _synthetic_episodes
 from paint_data.collect.recorder import frame_before_step
@@ -21,7 +21,6 @@ from paint_data.sim import spot_constants as spot
 from paint_data.sim.env import EnvConfig, NoiseConfig, TransportEnv
 from paint_data.sim.scene import build_scene
 
-EXE = [sys.executable, "-c", "from paint_data.cli import main; main()"]
 RNG = np.random.default_rng(7)
 W_NOW, W_PAST = RNG.normal(size=(18, 3)), RNG.normal(size=(18, 3))
 
@@ -156,18 +155,6 @@ def test_heavier_model_links_shift_the_analytic_estimate():
     exact = AnalyticEstimator(history=4).predict(window)
     heavy = AnalyticEstimator(history=4, link_mass_scale=1.1).predict(window)
     assert np.abs(heavy - exact).max() > 0.3  # gravity of the arm is misattributed
-
-
-def run(*args):
-    return subprocess.run(EXE + list(args), capture_output=True, text=True, timeout=300)
-
-
-def _one_error_line(result, *needles):
-    assert result.returncode == 2, result.stderr
-    lines = [line for line in result.stderr.strip().splitlines() if line.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error:"), result.stderr
-    for needle in needles:
-        assert needle in lines[0], lines[0]
 
 
 def test_train_estimator_bad_inputs_are_one_line_exit_2(synthetic, tmp_path):

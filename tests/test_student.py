@@ -1,13 +1,12 @@
 """Student distillation: closed-form KL, tiny trainings on real collected data, policy files."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+from cli_run import run
 
 from paint_data.collect.run import CollectConfig, collect
 from paint_data.errors import PaintDataError
@@ -16,7 +15,6 @@ from paint_data.policies import make_policy
 from paint_data.sim.env import EnvConfig, TransportEnv
 
 TEACHER = Path(__file__).resolve().parents[1] / "artifacts" / "teacher" / "teacher.onnx"
-EXE = [sys.executable, "-c", "from paint_data.cli import main; main()"]
 SHORT = EnvConfig(episode_seconds=1.0)
 
 
@@ -84,9 +82,8 @@ def test_student_bad_inputs(tmp_path):
                                     eval_episodes=0), command="t")
     with pytest.raises(PaintDataError, match="--teacher"):
         StudentConfig(dataset=str(admittance), dagger_rounds=1)
-    result = subprocess.run(EXE + ["train-student", "--dataset", str(admittance), "--out",
-                                   str(tmp_path / "y"), "--objective", "ppo"],
-                            capture_output=True, text=True, timeout=120)
+    result = run("train-student", "--dataset", str(admittance), "--out", str(tmp_path / "y"),
+                 "--objective", "ppo", timeout=120)
     assert result.returncode == 2 and "'ppo'" in result.stderr
     assert "Traceback" not in result.stderr
 

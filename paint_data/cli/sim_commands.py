@@ -164,11 +164,9 @@ def eval_command(
 
     check_policy_name(policy, base)
     if estimator is not None:
-        from paint_data.models.estimator_file import checked_estimator_spec
-        from paint_data.policies.estimated import check_mode
+        from paint_data.policies.estimated import check_estimator
 
-        check_mode(estimator_mode)
-        checked_estimator_spec(estimator, base.history)
+        check_estimator(estimator, estimator_mode, base.history)
     with progress_bar() as bar:
         task = bar.add_task(f"{policy}", total=len(mass_list) * base.max_steps)
         result = evaluate(policy, base, mass_list, episodes, seed, out,

@@ -94,11 +94,9 @@ class CollectConfig:
         if self.label_teacher is not None:
             check_policy_name(f"teacher:{self.label_teacher}", self.env)
         if self.estimator is not None:
-            from paint_data.models.estimator_file import checked_estimator_spec
-            from paint_data.policies.estimated import check_mode
+            from paint_data.policies.estimated import check_estimator
 
-            check_mode(self.estimator_mode)
-            checked_estimator_spec(self.estimator, self.env.history)
+            check_estimator(self.estimator, self.estimator_mode, self.env.history)
 
     @property
     def records_teacher(self) -> bool:

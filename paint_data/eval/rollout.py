@@ -107,10 +107,9 @@ def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
         rec["ee_force"].append(grasp[:, :3])
         rec["ee_torque"].append(grasp[:, 3:])
         grip_vel = env._sensordata[:, env._sensor["r0/grip_linvel"]]
-        yaw = yaw_of(base_quat)
-        rec["ee_velocity"].append(world_to_heading(grip_vel, yaw))
-        grip_offset = env._site_xpos[:, env._site["r0/grip"]] - qpos[:, env._base_q:env._base_q + 3]
-        rec["ee_offset"].append(world_to_heading(grip_offset, yaw)[:, :2])
+        rec["ee_velocity"].append(world_to_heading(grip_vel, yaw_of(base_quat)))
+        (grip_offset, _), _ = env._kinematics  # relative to the base, heading frame
+        rec["ee_offset"].append(grip_offset[:, :2].copy())
         pq = qpos[:, env._payload_q + 3:env._payload_q + 7]
         up_z = np.clip(1.0 - 2.0 * (pq[:, 1] ** 2 + pq[:, 2] ** 2), -1.0, 1.0)
         rec["payload_tilt_deg"].append(np.degrees(np.arccos(up_z)))

@@ -133,11 +133,12 @@ def _summary(traj, wrench, estimate, saliency, component, dt) -> dict:
     lags = {}
     total = saliency[:, 0].sum(axis=1)  # position saliency over joints, (T,)
     for axis, name in STEP_ORDER:
-        changing = np.abs(np.diff(wrench[..., axis], axis=0)) > 1e-6  # (T-1, n)
-        response, salient = [], []
+        applied = wrench[..., axis]  # (T, n)
+        onset = ((np.abs(np.diff(applied, axis=0)) > 1e-6) & (np.abs(applied[1:]) > 0)
+                 & (np.abs(applied[:-1]) < 1e-6))  # (T-1, n): the step leaves zero here
+        response, saliency_lag = [], None
         for env_i in range(wrench.shape[1]):
-            onsets = np.flatnonzero(changing[:, env_i] & (np.abs(wrench[1:, env_i, axis]) > 0)
-                                    & (np.abs(wrench[:-1, env_i, axis]) < 1e-6))
+            onsets = np.flatnonzero(onset[:, env_i])
             if not onsets.size or not traj.alive[onsets[0], env_i]:
                 continue
             start = onsets[0]
@@ -146,8 +147,7 @@ def _summary(traj, wrench, estimate, saliency, component, dt) -> dict:
             reached = np.flatnonzero(after >= 0.5 * abs(target))
             if reached.size:
                 response.append(reached[0] * dt)
-        onset_all = np.flatnonzero(np.any(changing & (np.abs(wrench[1:, :, axis]) > 0)
-                                          & (np.abs(wrench[:-1, :, axis]) < 1e-6), axis=1))
+        onset_all = np.flatnonzero(onset.any(axis=1))
         if onset_all.size:
             start = onset_all[0]
             segment = total[start:start + int(2.0 / dt)]
@@ -155,9 +155,9 @@ def _summary(traj, wrench, estimate, saliency, component, dt) -> dict:
             peak = segment.max()
             rise = np.flatnonzero(segment - baseline >= 0.5 * (peak - baseline))
             if rise.size:
-                salient.append(rise[0] * dt)
+                saliency_lag = rise[0] * dt
         lags[name] = {"response_lag_s": float(np.median(response)) if response else None,
-                      "saliency_lag_s": salient[0] if salient else None}
+                      "saliency_lag_s": saliency_lag}
     return {"dominant": ranking, "lags": lags, "paper": PAPER_OBSERVATIONS}
 
 

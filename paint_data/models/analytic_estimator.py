@@ -32,10 +32,10 @@ import numpy as np
 from paint_data.errors import ConfigError
 from paint_data.models.estimator_file import BASE_POSE_KEY, STATE_KEY
 from paint_data.sim import spot_constants as spot
+from paint_data.sim.env import FRAME_DIM
 from paint_data.sim.math3d import quat_mul, world_to_heading, yaw_of
 
 __all__ = ["AnalyticEstimator"]
-
 
 
 def _quat_log_velocity(q_from: np.ndarray, q_to: np.ndarray, dt: float) -> np.ndarray:
@@ -112,9 +112,7 @@ class AnalyticEstimator:
     # ------------------------------------------------------------------ interface
     def fit(self, windows: dict[str, np.ndarray], wrench: np.ndarray | None = None):
         """Nothing to learn; checks that the inputs are there and returns ``self``."""
-        missing = [k for k in self.input_keys if k not in windows]
-        if missing:
-            raise ConfigError(f"the analytic estimator needs feature {missing[0]!r}")
+        self._check_keys(windows)
         return self
 
     def predict(self, windows: dict[str, np.ndarray]) -> np.ndarray:
@@ -132,15 +130,18 @@ class AnalyticEstimator:
                      for k in range(first, h)]
         return np.mean(estimates, axis=0)
 
-    def _check(self, windows) -> tuple[np.ndarray, np.ndarray]:
+    def _check_keys(self, windows) -> None:
         missing = [k for k in self.input_keys if k not in windows]
         if missing:
             raise ConfigError(f"the analytic estimator needs feature {missing[0]!r}")
+
+    def _check(self, windows) -> tuple[np.ndarray, np.ndarray]:
+        self._check_keys(windows)
         state = np.asarray(windows[STATE_KEY], dtype=np.float64)
         pose = np.asarray(windows[BASE_POSE_KEY], dtype=np.float64)
-        if state.ndim != 3 or state.shape[2] != 18 or pose.shape[:2] != state.shape[:2]:
-            raise ConfigError(f"expected (n, H, 18) state and (n, H, 7) base pose windows, got "
-                              f"{state.shape} and {pose.shape}")
+        if state.ndim != 3 or state.shape[2] != FRAME_DIM or pose.shape[:2] != state.shape[:2]:
+            raise ConfigError(f"expected (n, H, {FRAME_DIM}) state and (n, H, 7) base pose "
+                              f"windows, got {state.shape} and {pose.shape}")
         return state, pose
 
     # ------------------------------------------------------------------ dynamics
@@ -170,7 +171,7 @@ class AnalyticEstimator:
 
         m, d = self._model, self._data
         bq, bd = self._base_q, self._base_qd
-        wrench_world = np.empty((n, 6))
+        wrench_on_hand = np.empty((n, 6))  # r = Jᵀ w, w the external wrench on the hand
         jacp, jacr = np.empty((3, m.nv)), np.empty((3, m.nv))
         for i in range(n):  # MuJoCo's inverse dynamics is per state
             d.qpos[:] = self._init_qpos
@@ -186,8 +187,7 @@ class AnalyticEstimator:
             residual = d.qfrc_inverse[self._arm_qd] - tau[i]
             mujoco.mj_jacSite(m, d, jacp, jacr, self._grip_site)
             jac = np.vstack([jacp[:, self._arm_qd], jacr[:, self._arm_qd]])  # (6, 6)
-            wrench_world[i] = np.linalg.lstsq(jac.T, residual, rcond=None)[0]
-        wrench_on_hand = wrench_world  # r = Jᵀ w, w the external wrench on the hand
+            wrench_on_hand[i] = np.linalg.lstsq(jac.T, residual, rcond=None)[0]
         yaw = yaw_of(p1[:, 3:7])
         force = world_to_heading(wrench_on_hand[:, :3], yaw)
         return np.stack([force[:, 0], force[:, 1], wrench_on_hand[:, 5]], axis=1)

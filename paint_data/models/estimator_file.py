@@ -20,6 +20,7 @@ import numpy as np
 
 from paint_data.errors import ConfigError
 from paint_data.onnx_files import export_with_spec, read_spec_entry
+from paint_data.sim.env import FRAME_DIM
 
 __all__ = ["EstimatorSpec", "export_estimator", "load_estimator", "read_estimator_spec",
            "checked_estimator_spec", "check_history", "OnnxEstimator", "torch_estimator",
@@ -28,7 +29,6 @@ __all__ = ["EstimatorSpec", "export_estimator", "load_estimator", "read_estimato
 SPEC_KEY = "paint_data.estimator_spec"
 STATE_KEY = "observation.state"  # o_trans frames, the input of every estimator
 BASE_POSE_KEY = "observation.base.pose"  # the analytic estimator's base motion
-FRAME_DIM = 18
 
 
 @dataclass
@@ -129,6 +129,11 @@ class OnnxEstimator:
             raise ConfigError(f"estimator {self.path.name} reads (n, {width}) o_trans "
                               f"(H={self.history}), got {o_trans.shape}")
         return self._session.run(["wrench"], {"o_trans": o_trans})[0].astype(np.float64)
+
+    def predict_last(self, o_trans: np.ndarray) -> np.ndarray:
+        """(n, 3) wrench from the last H frames of (n, >= H*18) o_trans (an environment's
+        ``policy`` observation, which may keep more frames than the estimator reads)."""
+        return self.predict_flat(o_trans[:, -self.history * self.spec.frame_dim:])
 
     def predict(self, windows: dict, batch_size: int = 65536) -> np.ndarray:
         """(n, 3) wrench for ``{"observation.state": (n, H, 18)}`` windows."""

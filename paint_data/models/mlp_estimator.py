@@ -33,6 +33,7 @@ from paint_data.models.estimator_file import (
     flat_batches,
     state_windows,
 )
+from paint_data.sim.env import FRAME_DIM
 
 __all__ = ["MLPEstimator", "WrenchNet", "WrenchNetEstimator", "input_statistics",
            "predict_windows"]
@@ -47,6 +48,11 @@ class WrenchNet(nn.Module):
         for name, value in (("in_mean", in_mean), ("in_std", in_std),
                             ("out_mean", out_mean), ("out_std", out_std)):
             self.register_buffer(name, torch.tensor(np.array(value, dtype=np.float32)))
+
+    @property
+    def history(self) -> int:
+        """H, frames of o_trans the network reads."""
+        return self.in_mean.numel() // FRAME_DIM
 
     def forward(self, o_trans: torch.Tensor) -> torch.Tensor:
         return self.body((o_trans - self.in_mean) / self.in_std) * self.out_std + self.out_mean
@@ -88,6 +94,16 @@ class WrenchNetEstimator:
     kind: str
     history: int
     input_keys = (STATE_KEY,)
+
+    @staticmethod
+    def _check_history(history: int) -> None:
+        if history < 1:
+            raise ConfigError(f"history H must be >= 1, got {history}")
+
+    def _check_windows(self, x) -> None:
+        if x.shape[1:] != (self.history, FRAME_DIM):
+            raise ConfigError(f"expected (n, {self.history}, {FRAME_DIM}) windows, "
+                              f"got {x.shape}")
 
     def predict(self, windows) -> np.ndarray:
         """(n, 3) Fx, Fy (N), tau_z (N·m) for ``{"observation.state": (n, H, 18)}`` (or the
@@ -134,8 +150,7 @@ class MLPEstimator(WrenchNetEstimator):
                  epochs: int = 60, batch_size: int = 512, learning_rate: float = 1e-3,
                  weight_decay: float = 0.0, patience: int = 8, seed: int = 0,
                  threads: int | None = None):
-        if history < 1:
-            raise ConfigError(f"history H must be >= 1, got {history}")
+        self._check_history(history)
         if epochs < 1 or batch_size < 1:
             raise ConfigError(f"epochs and batch size must be >= 1, got {epochs}, {batch_size}")
         self.history, self.hidden, self.epochs = history, tuple(hidden), epochs
@@ -147,15 +162,14 @@ class MLPEstimator(WrenchNetEstimator):
             progress: Callable[[int, dict], None] | None = None) -> MLPEstimator:
         """Train on (n, H, 18) windows ``x`` and (n, 3) wrenches ``y``; early-stop on the
         validation windows when given. ``progress(epoch, record)`` is called per epoch."""
-        if x.shape[1:] != (self.history, 18):
-            raise ConfigError(f"expected (n, {self.history}, 18) windows, got {x.shape}")
+        self._check_windows(x)
         if self.threads:
             torch.set_num_threads(self.threads)
         torch.manual_seed(self.seed)
         rng = np.random.default_rng(self.seed)
         y = np.asarray(y, dtype=np.float32)
         stats = input_statistics(x, y, seed=self.seed)
-        net = WrenchNet(mlp(self.history * 18, self.hidden), *stats)
+        net = WrenchNet(mlp(self.history * FRAME_DIM, self.hidden), *stats)
         optimiser = torch.optim.AdamW(net.parameters(), lr=self.learning_rate,
                                       weight_decay=self.weight_decay)
         schedule = torch.optim.lr_scheduler.CosineAnnealingLR(

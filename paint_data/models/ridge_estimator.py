@@ -34,16 +34,14 @@ class RidgeEstimator(WrenchNetEstimator):
     kind = "ridge"
 
     def __init__(self, history: int = 8, alpha: float = 1.0):
-        if history < 1:
-            raise ConfigError(f"history H must be >= 1, got {history}")
+        self._check_history(history)
         if alpha < 0:
             raise ConfigError(f"ridge alpha must be >= 0, got {alpha}")
         self.history, self.alpha = history, alpha
 
     def fit(self, x, y: np.ndarray, x_val=None, y_val=None, progress=None) -> RidgeEstimator:
         """Fit on (n, H, 18) windows and (n, 3) wrenches (validation data is not used)."""
-        if x.shape[1:] != (self.history, 18):
-            raise ConfigError(f"expected (n, {self.history}, 18) windows, got {x.shape}")
+        self._check_windows(x)
         y = np.asarray(y, dtype=np.float64)
         in_mean, in_std, out_mean, out_std = input_statistics(x, y)
         flat = (np.asarray(x, dtype=np.float64).reshape(len(x), -1) - in_mean) / in_std

@@ -259,11 +259,7 @@ def _fit(model: StudentActor, frames: _Frames, config: StudentConfig, epochs: in
 
 
 def _build(config: StudentConfig, frames: _Frames) -> tuple[StudentActor, bool]:
-    from paint_data.models.estimator_file import (
-        check_history,
-        read_estimator_spec,
-        torch_estimator,
-    )
+    from paint_data.models.estimator_file import check_history, torch_estimator
 
     train = frames.splits["train"]
     x = frames.data.windows(train)
@@ -272,7 +268,7 @@ def _build(config: StudentConfig, frames: _Frames) -> tuple[StudentActor, bool]:
     estimator_history = config.estimator_history or config.history
     if config.use_estimator and config.estimator:
         estimator = torch_estimator(config.estimator)
-        estimator_history = read_estimator_spec(config.estimator).history
+        estimator_history = estimator.history
         for p in estimator.parameters():
             p.requires_grad_(False)
     elif config.use_estimator:

@@ -201,10 +201,10 @@ def _actor_module(actor, estimator_path: str | None = None):
 
     estimator = None
     if estimator_path:
-        from paint_data.models.estimator_file import read_estimator_spec, torch_estimator
+        from paint_data.models.estimator_file import torch_estimator
 
         estimator = torch_estimator(estimator_path)
-        width = read_estimator_spec(estimator_path).history * 18
+        width = estimator.in_mean.numel()  # the last H frames of o_trans
 
     class ActorModule(torch.nn.Module):
         def __init__(self):

@@ -20,10 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from paint_data.errors import ConfigError
-from paint_data.sim.env import FRAME_DIM
 
 __all__ = ["EstimatedIntentPolicy", "with_estimator", "ESTIMATOR_MODES", "check_mode",
-           "estimator_label"]
+           "check_estimator", "estimator_label"]
 
 ESTIMATOR_MODES = ("drive", "observe")
 
@@ -32,6 +31,15 @@ def check_mode(mode: str) -> None:
     """ConfigError unless ``mode`` is ``drive`` or ``observe``."""
     if mode not in ESTIMATOR_MODES:
         raise ConfigError(f"unknown --estimator-mode {mode!r}; choose drive or observe")
+
+
+def check_estimator(path: str | Path, mode: str, available_history: int) -> None:
+    """ConfigError unless ``path`` is an estimator file whose H fits in ``available_history``
+    frames and ``mode`` is an estimator mode (what ``--estimator`` / ``--estimator-mode`` need)."""
+    from paint_data.models.estimator_file import checked_estimator_spec
+
+    check_mode(mode)
+    checked_estimator_spec(path, available_history)
 
 
 def estimator_label(policy_name: str, estimator_path, drive: bool = True) -> str:
@@ -45,7 +53,7 @@ class EstimatedIntentPolicy:
 
     Args:
         policy: any policy (its ``wrench`` group, if it reads one, becomes the estimate).
-        estimator: an estimator with ``history`` and ``predict_flat`` (an estimator file).
+        estimator: an estimator with ``history`` and ``predict_last`` (an estimator file).
         env: the environment (its o_trans history must be at least the estimator's H).
         drive: feed the estimate to the policy (True) or only record it (False).
 
@@ -61,13 +69,12 @@ class EstimatedIntentPolicy:
         self.name = estimator_label(policy.name, estimator.path, drive)
         self.uses_privileged = policy.uses_privileged and not drive
         self.last_estimate = np.zeros((env.n, 3))
-        self._width = estimator.history * FRAME_DIM
 
     def reset(self, env_ids: np.ndarray) -> None:
         self.policy.reset(env_ids)
 
     def _estimated_obs(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        estimate = self.estimator.predict_flat(obs["policy"][:, -self._width:])
+        estimate = self.estimator.predict_last(obs["policy"])
         self.last_estimate = estimate
         return {**obs, "wrench": estimate.astype(np.float32)} if self.drive else obs
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from paint_data.errors import ConfigError
 from paint_data.onnx_files import export_with_spec, read_spec_entry
+from paint_data.sim.env import FRAME_DIM
 
 __all__ = ["PolicySpec", "ExportedPolicy", "export_policy", "read_spec", "checked_spec",
            "file_sha256"]
@@ -58,7 +59,7 @@ class PolicySpec:
     @classmethod
     def for_env(cls, config, kind: str, **extra) -> PolicySpec:
         """The spec matching an ``EnvConfig``'s observations and action scaling."""
-        inputs = {"policy": config.history * 18}
+        inputs = {"policy": config.history * FRAME_DIM}
         if kind == "teacher":
             inputs["wrench"] = 3
         return cls(kind=kind, history=config.history, inputs=inputs,
@@ -71,7 +72,7 @@ class PolicySpec:
         if self.history > config.history:
             problems.append(f"history H={self.history}, the environment keeps only "
                             f"H={config.history} (pass --history {self.history} or more)")
-        widths = {"policy": self.history * 18, "wrench": 3}
+        widths = {"policy": self.history * FRAME_DIM, "wrench": 3}
         for group, width in self.inputs.items():
             if group not in widths:
                 problems.append(f"input {group!r} is not an observation group")

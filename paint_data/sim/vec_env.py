@@ -43,9 +43,8 @@ class RslVecEnv(VecEnv):
 
     def _with_estimate(self, obs: dict) -> dict:
         if self.estimator is not None:
-            width = self.estimator.history * 18
-            obs["estimated_wrench"] = self.estimator.predict_flat(
-                obs["policy"][:, -width:]).astype(np.float32)
+            obs["estimated_wrench"] = self.estimator.predict_last(
+                obs["policy"]).astype(np.float32)
         return obs
 
     def _tensordict(self) -> TensorDict:
