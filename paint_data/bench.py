@@ -7,13 +7,20 @@ itself to one CPU so "per core" means what it says.
 from __future__ import annotations
 
 import os
+import tempfile
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from paint_data.collect.run import CollectConfig, collect
+from paint_data.datasets.loader import HistoryWindows
+from paint_data.datasets.schema import DEFAULT_COLUMNS, FPS, TASK, features
+from paint_data.datasets.writer import DatasetWriter, Episode
 from paint_data.policies import make_policy
 from paint_data.sim import spot_constants as spot
+from paint_data.sim.embodiment import ARM
 from paint_data.sim.env import EnvConfig, TransportEnv
 
 __all__ = ["bench_env", "pin_to_one_core"]
@@ -33,7 +40,7 @@ def _physics_rate(env: TransportEnv, seconds: float) -> float:
     model = env.model
     data = mujoco.MjData(model)
     data.qpos[:] = env.scene.init_qpos
-    data.ctrl[env._actuators] = np.concatenate(
+    data.ctrl[env.scene.actuator_indices(0, spot.ACTUATED_JOINTS)] = np.concatenate(
         [spot.STANDING_LEGS, spot.ARM_DEFAULT, [spot.GRIPPER_CLOSED]])
     for _ in range(200):
         mujoco.mj_step(model, data)
@@ -84,9 +91,6 @@ def bench_env(n_envs=(1, 64), seconds: float = 3.0, seed: int = 0) -> dict:
 
 def _synthetic_episodes(n_episodes: int, length: int, seed: int = 0):
     """Episodes with the collection schema and random values (for I/O benchmarks)."""
-    from paint_data.datasets.schema import DEFAULT_COLUMNS, features
-    from paint_data.datasets.writer import Episode
-
     rng = np.random.default_rng(seed)
     specs = {k: v for k, v in features().items() if k not in DEFAULT_COLUMNS}
     episodes = []
@@ -112,14 +116,6 @@ def bench_write(n_episodes: int = 8, length: int = 1000) -> dict:
     """Frames/s through our writer and through lerobot's ``add_frame`` + ``save_episode`` +
     ``finalize``, same frames and features. ``ours_per_s`` commits all episodes at once (as
     collection commits each task); ``ours_one_commit_per_episode_per_s`` commits each alone."""
-    import tempfile
-    from pathlib import Path
-
-    import pandas  # noqa: F401  (imported before timing: both writers use it)
-
-    from paint_data.datasets.schema import TASK, features
-    from paint_data.datasets.writer import DatasetWriter
-
     episodes = _synthetic_episodes(n_episodes, length)
     frames = n_episodes * length
     with tempfile.TemporaryDirectory() as tmp:
@@ -133,7 +129,7 @@ def bench_write(n_episodes: int = 8, length: int = 1000) -> dict:
             writer.commit([episode])
         ours_single = frames / (time.perf_counter() - start)
 
-        from lerobot.datasets import LeRobotDataset
+        from lerobot.datasets import LeRobotDataset  # heavy (torch): only where it is timed
 
         specs = {k: {**v} for k, v in features().items()
                  if k not in ("timestamp", "frame_index", "episode_index", "index",
@@ -158,13 +154,6 @@ def bench_load(history: int = 8, n_episodes: int = 20, length: int = 500,
                lerobot_items: int = 300) -> dict:
     """History windows/s: our loader (every frame, batched) vs ``LeRobotDataset[i]`` with
     ``delta_timestamps`` over H frames of the same two features."""
-    import tempfile
-    from pathlib import Path
-
-    from paint_data.datasets.loader import HistoryWindows
-    from paint_data.datasets.schema import FPS, features
-    from paint_data.datasets.writer import DatasetWriter
-
     keys = ["observation.state", "observation.privileged.wrench"]
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "ds"
@@ -177,7 +166,7 @@ def bench_load(history: int = 8, n_episodes: int = 20, length: int = 500,
             reps += 1
         ours = reps * len(windows) / (time.perf_counter() - start)
 
-        from lerobot.datasets import LeRobotDataset
+        from lerobot.datasets import LeRobotDataset  # heavy (torch): only where it is timed
 
         deltas = [(i - history + 1) / FPS for i in range(history)]
         dataset = LeRobotDataset("paint/bench", root=root,
@@ -189,7 +178,7 @@ def bench_load(history: int = 8, n_episodes: int = 20, length: int = 500,
         for i in picks:
             dataset[int(i)]
         theirs = lerobot_items / (time.perf_counter() - start)
-        assert batch[keys[0]].shape == (len(windows), history, 18)
+        assert batch[keys[0]].shape == (len(windows), history, ARM.frame_dim)
     return {"history": history, "ours_per_s": ours, "lerobot_per_s": theirs,
             "ratio": ours / theirs}
 
@@ -201,11 +190,6 @@ def bench_collect(episodes: int = 256, batch_size: int = 64, episode_seconds: fl
     The same episodes are collected twice into temporary datasets; bare physics is the
     ``bench env`` figure (mj_step on one MjData / 2 substeps) measured in the same process.
     """
-    import tempfile
-    from pathlib import Path
-
-    from paint_data.collect.run import CollectConfig, collect
-
     env_config = EnvConfig(episode_seconds=episode_seconds)
     rates = {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -16,8 +16,9 @@ import shutil
 from pathlib import Path
 
 from paint_data.eval.evaluate import evaluate, markdown_table
-from paint_data.policies.exported import file_sha256, read_spec
+from paint_data.formats.policy_file import file_sha256, read_spec
 from paint_data.sim.env import EnvConfig
+from paint_data.task import EVAL_MASSES_KG
 
 ARTIFACTS = Path(__file__).resolve().parent.parent / "artifacts" / "teacher"
 
@@ -34,7 +35,7 @@ def main() -> None:
     spec = read_spec(target)
     base = EnvConfig(episode_seconds=20.0)
     shipped = os.path.relpath(target)
-    results = [evaluate(p, base, (2.0, 4.0, 8.0), args.episodes, seed=0)
+    results = [evaluate(p, base, EVAL_MASSES_KG, args.episodes, seed=0)
                for p in ("admittance", "damped-arm", f"teacher:{shipped}")]
     curve = args.run / "learning_curve.png"
     if curve.exists():

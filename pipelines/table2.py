@@ -56,8 +56,10 @@ HISTORY_ABLATION = ("paint_1", "paint_4", "paint_8")
 
 def _train(method: str, run: Path, args) -> tuple[str, str | None]:
     """Train ``method`` into ``run`` unless its file exists; return (policy, estimator file)."""
-    from paint_data.models.student import StudentConfig, train_student
-    from paint_data.models.teacher import TeacherConfig, train_teacher
+    from paint_data.models.student import train_student
+    from paint_data.models.student_config import StudentConfig
+    from paint_data.models.teacher import train_teacher
+    from paint_data.models.teacher_config import TeacherConfig
 
     if method == "damped_arm":
         return "damped-arm", None
@@ -91,7 +93,8 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
     estimator file) of the last round asked for; ``force_estimator_refit_<k>.onnx`` is the
     policy after round k (0: the first PPO run) and marks a finished round."""
     from paint_data.collect.run import CollectConfig, collect
-    from paint_data.models.teacher import TeacherConfig, train_teacher
+    from paint_data.models.teacher import train_teacher
+    from paint_data.models.teacher_config import TeacherConfig
     from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
 
     estimator = run / "estimator" / "estimator.onnx"

@@ -1,10 +1,56 @@
-"""Shared fixtures: the real judo-rai assets (fetched once), small real environments."""
+"""Shared fixtures: the real judo-rai assets (fetched once), small real collections and the
+small estimator trained on one. Session-scoped: tests must not modify what they return (copy
+a dataset before writing into it). Fixtures import what they need when they run, so a module
+that does not import fails only the tests that use it."""
+
+from pathlib import Path
 
 import pytest
 
 from paint_data.assets import ensure_assets
 
+TEACHER = Path(__file__).resolve().parents[1] / "artifacts" / "teacher" / "teacher.onnx"
+
 
 @pytest.fixture(scope="session")
 def assets():
     return ensure_assets()
+
+
+@pytest.fixture(scope="session")
+def dataset(tmp_path_factory):
+    """3 admittance episodes of 1 s (seed 0), LeRobot + MCAP, collected in batches of 2."""
+    from small_data import collect_small
+
+    path = tmp_path_factory.mktemp("ds") / "run"
+    collect_small(path, episodes=3, batch_size=2)
+    return path
+
+
+@pytest.fixture(scope="session")
+def small_estimator(tmp_path_factory):
+    """A ridge estimator (H = 2) trained on a short real collection."""
+    from paint_data.collect.run import CollectConfig, collect
+    from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
+    from paint_data.sim.env import EnvConfig
+
+    root = tmp_path_factory.mktemp("closed")
+    collect(CollectConfig(out=str(root / "data"), policy="admittance", episodes=6,
+                          batch_size=6, env=EnvConfig(episode_seconds=1.0), formats=("lerobot",)))
+    train_estimator(EstimatorTrainConfig(dataset=str(root / "data"), history=2, kind="ridge",
+                                         out=str(root / "est"), val_fraction=0.2,
+                                         test_fraction=0.2), command="t")
+    return root / "est" / "estimator.onnx"
+
+
+@pytest.fixture(scope="session")
+def teacher_data(tmp_path_factory):
+    """12 one-second episodes acted by the shipped teacher (it labels its own actions)."""
+    from small_data import SHORT
+
+    from paint_data.collect.run import CollectConfig, collect
+
+    path = tmp_path_factory.mktemp("student") / "teacher_data"
+    collect(CollectConfig(out=str(path), policy=f"teacher:{TEACHER}", episodes=12,
+                          batch_size=12, env=SHORT, formats=("lerobot",)))
+    return path

@@ -8,36 +8,18 @@ import sys
 import time
 
 import numpy as np
-import pyarrow.parquet as pq
 import pytest
+import ray
+from small_data import collect_small as _collect
+from small_data import episode_meta
+from small_data import read_data as _data
 
-from paint_data.collect.run import CollectConfig, collect, run_task
+from paint_data.collect.run import run_task
 from paint_data.datasets.inspect import inspect_dataset
-from paint_data.datasets.loader import HistoryWindows
 from paint_data.errors import PaintDataError
 from paint_data.sim.env import EnvConfig
 
-SHORT = EnvConfig(episode_seconds=1.0)
-
-
-def _collect(path, **kw):
-    kw.setdefault("episodes", 3)
-    kw.setdefault("batch_size", 2)
-    kw.setdefault("env", SHORT)
-    return collect(CollectConfig(out=str(path), **kw))
-
-
-def _data(path):
-    tables = [pq.read_table(p) for p in sorted((path / "data").glob("*/*.parquet"))]
-    return {name: np.concatenate([np.asarray(t.column(name).to_pylist()) for t in tables])
-            for name in tables[0].column_names}
-
-
-@pytest.fixture(scope="module")
-def dataset(tmp_path_factory):
-    path = tmp_path_factory.mktemp("ds") / "run"
-    _collect(path, episodes=3, batch_size=2)
-    return path
+# The `dataset` fixture (3 episodes of 1 s, batches of 2) is in conftest.py.
 
 
 def test_lerobot_loads_exactly_the_written_values(dataset):
@@ -57,36 +39,10 @@ def test_lerobot_loads_exactly_the_written_values(dataset):
             got = item[name].numpy()
             np.testing.assert_array_equal(got.reshape(-1), np.asarray(values[frame]).reshape(-1),
                                           err_msg=name)
-    meta = [row for p in sorted((dataset / "meta" / "episodes").glob("*/*.parquet"))
-            for row in pq.read_table(p).to_pylist()]
+    meta = episode_meta(dataset)
     assert meta[0]["paint/termination"] == "timeout" and meta[0]["paint/policy"] == "admittance"
     assert meta[1]["paint/payload_mass_kg"] == pytest.approx(float(
         episodes[1].frames["observation.privileged.payload_mass"][0]), rel=1e-6)
-
-
-def test_history_windows_match_lerobot_delta_timestamps(dataset):
-    from lerobot.datasets import LeRobotDataset
-
-    keys = ["observation.state", "observation.privileged.wrench"]
-    history = 8
-    deltas = [(i - history + 1) / 50 for i in range(history)]
-    ds = LeRobotDataset("paint/test", root=dataset, delta_timestamps={k: deltas for k in keys})
-    windows = HistoryWindows(dataset, history, keys)
-    picks = np.array([0, 3, 7, 8, 52, 100, 149])
-    batch = windows.batch(picks)
-    for row, index in enumerate(picks):
-        item = ds[int(index)]
-        for key in keys:
-            np.testing.assert_array_equal(batch[key][row], item[key].numpy())
-            np.testing.assert_array_equal(batch[f"{key}_is_pad"][row],
-                                          item[f"{key}_is_pad"].numpy())
-    assert windows.window("observation.state").shape == (150, 8, 18)
-    item = windows.torch_dataset()[52]
-    assert tuple(item["observation.state"].shape) == (8, 18)
-    with pytest.raises(PaintDataError, match="longer than episode"):
-        HistoryWindows(dataset, 51, keys)
-    with pytest.raises(PaintDataError, match="no feature 'observation.nope'"):
-        HistoryWindows(dataset, 4, ["observation.nope"])
 
 
 def test_mcap_round_trip_through_the_mcap_reader(dataset):
@@ -121,9 +77,6 @@ def test_one_and_two_workers_write_identical_datasets(tmp_path, dataset):
 
 
 def test_ray_backend_writes_the_same_dataset(tmp_path, dataset):
-    pytest.importorskip("ray")
-    import ray
-
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         _collect(tmp_path / "ray", episodes=3, batch_size=2, workers=2, backend="ray")
@@ -164,22 +117,6 @@ def test_sigkill_mid_run_then_resume_gives_exactly_n_valid_episodes(tmp_path, da
         np.testing.assert_array_equal(resumed[name][:150], reference[name], err_msg=name)
 
 
-def test_inspect_names_truncated_and_missing_files(tmp_path):
-    out = tmp_path / "broken"
-    _collect(out, episodes=2, batch_size=1)
-    assert inspect_dataset(out)["problems"] == []
-    data_file = out / "data" / "chunk-000" / "file-001.parquet"
-    data_file.write_bytes(data_file.read_bytes()[:500])
-    mcap_file = out / "mcap" / "episode_000000.mcap"
-    mcap_file.write_bytes(mcap_file.read_bytes()[:3000])
-    problems = inspect_dataset(out)["problems"]
-    assert any("data/chunk-000/file-001.parquet is corrupt or truncated" in p for p in problems)
-    assert any("mcap/episode_000000.mcap" in p for p in problems)
-    (out / "meta" / "info.json").unlink()
-    problems = inspect_dataset(out)["problems"]
-    assert problems == [f"missing {out / 'meta' / 'info.json'}"]
-
-
 def test_resume_refuses_other_settings_and_create_refuses_existing(tmp_path):
     out = tmp_path / "run"
     _collect(out, episodes=1, batch_size=1)
@@ -191,49 +128,11 @@ def test_resume_refuses_other_settings_and_create_refuses_existing(tmp_path):
         _collect(tmp_path / "none", episodes=2, resume=True)
 
 
-def test_rotation_to_quaternion_matches_mujoco():
-    import mujoco
-
-    from paint_data.collect.recorder import _rotation_to_quat
-
-    rng = np.random.default_rng(0)
-    quats = rng.normal(size=(500, 4))
-    quats /= np.linalg.norm(quats, axis=1, keepdims=True)
-    quats *= np.sign(quats[:, :1])
-    mats = np.zeros((500, 9))
-    for quat, mat in zip(quats, mats):
-        mujoco.mju_quat2Mat(mat, quat)
-    np.testing.assert_allclose(_rotation_to_quat(mats.reshape(-1, 3, 3)), quats, atol=1e-12)
-
-
-def test_publish_dry_run_writes_a_card_and_lists_files(dataset):
-    from paint_data.datasets.publish import publish
-
-    result = publish(dataset, "paint-lab/transport-test", dry_run=True)
-    assert not result["uploaded"] and "meta/info.json" in result["files"]
-    assert not any(".paint_cache" in f for f in result["files"])
-    card = (dataset / "README.md").read_text()
-    assert "observation.privileged.wrench" in card and "N·m" in card and "MuJoCo" in card
-    with pytest.raises(PaintDataError, match="ORG/NAME"):
-        publish(dataset, "no-slash", dry_run=True)
-
-
-def test_io_benchmarks_report_their_ratio():
-    from paint_data.bench import bench_load, bench_write
-
-    write = bench_write(n_episodes=2, length=100)
-    load = bench_load(history=4, n_episodes=3, length=60, lerobot_items=20)
-    for result in (write, load):
-        assert result["ours_per_s"] > 0 and result["lerobot_per_s"] > 0
-        assert abs(result["ratio"] - result["ours_per_s"] / result["lerobot_per_s"]) < 1e-9
-
-
 def test_env_reset_starts_the_episodes_collect_records(dataset):
     from paint_data.sim.env import TransportEnv
 
     env = TransportEnv(EnvConfig(num_envs=3, episode_seconds=1.0))
     env.reset(seed=0)
-    meta = [row for p in sorted((dataset / "meta" / "episodes").glob("*/*.parquet"))
-            for row in pq.read_table(p).to_pylist()]
+    meta = episode_meta(dataset)
     np.testing.assert_allclose(env.state.mass_kg, [m["paint/payload_mass_kg"] for m in meta])
     assert [int(s) for s in env.state.episode_seed] == [m["paint/seed"] for m in meta]

@@ -63,7 +63,7 @@ def test_admittance_follows_a_30_newton_push_carrying_4_kg():
         assert not terminated.any()
         if step * env.dt >= 3.0:
             assert np.allclose(info["wrench"][:, 0], 30.0)
-            speeds.append(env._base_twist()[:, 0])
+            speeds.append(env.snapshot.base_twist[:, 0, 0])
     speed = np.mean(speeds, axis=0)
     assert np.all(np.abs(speed - 0.75) <= 0.15 * 0.75), speed
 
@@ -71,20 +71,22 @@ def test_admittance_follows_a_30_newton_push_carrying_4_kg():
 def test_a_fallen_robot_terminates_with_reason_fall_and_auto_resets():
     env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=2.0))
     env.reset(seed=0)
-    env._qpos[0, env._base_q + 2] = 0.15  # base dropped near the ground
+    # fault injection through MuJoCo's batch bindings (the env's state API is read-only)
+    qpos = env.batch.bind("qpos")
+    qpos[0, env.model.joint("r0/base").qposadr[0] + 2] = 0.15  # base dropped near the ground
     env.batch.forward()
     _, reward, terminated, truncated, info = env.step(np.zeros((2, 9)))
     assert terminated.tolist() == [True, False] and not truncated.any()
     assert TERMINATION_REASONS[info["termination_reason"][0]] == "fall"
     assert info["reward_terms"]["termination"][0] == pytest.approx(-50.0)
     assert env.state.step[0] == 0 and env.state.step[1] == 1  # env 0 started over
-    assert env._qpos[0, env._base_q + 2] == pytest.approx(spot.STANDING_HEIGHT)
+    assert env.snapshot.base_pos[0, 0, 2] == pytest.approx(spot.STANDING_HEIGHT)
 
 
 def test_blow_up_is_caught_and_reported_as_unstable():
     env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=2.0, auto_reset=False))
     env.reset(seed=0)
-    env._qvel[1, :] = np.nan
+    env.batch.bind("qvel")[1, :] = np.nan
     _, reward, terminated, _, info = env.step(np.zeros((2, 9)))
     assert terminated.tolist() == [False, True]
     assert TERMINATION_REASONS[info["termination_reason"][1]] == "unstable"
@@ -95,8 +97,8 @@ def test_payload_drop_terminates():
     env = TransportEnv(EnvConfig(num_envs=1, episode_seconds=2.0, auto_reset=False))
     env.reset(seed=0)
     tilt = np.deg2rad(60)  # payload pitched far beyond the 45 degree limit
-    env._qpos[0, env._payload_q + 3:env._payload_q + 7] = [np.cos(tilt / 2), 0,
-                                                            np.sin(tilt / 2), 0]
+    adr = env.model.joint("payload").qposadr[0]
+    env.batch.bind("qpos")[0, adr + 3:adr + 7] = [np.cos(tilt / 2), 0, np.sin(tilt / 2), 0]
     env.batch.forward()
     _, _, terminated, _, info = env.step(np.zeros((1, 9)))
     assert TERMINATION_REASONS[info["termination_reason"][0]] in ("payload_drop", "unstable")
@@ -132,7 +134,7 @@ def test_damped_arm_does_not_read_the_wrench(env):
 
 
 def test_config_rejects_bad_history_and_mass_range():
-    with pytest.raises(ConfigError, match="history H must be >= 1, got 0"):
+    with pytest.raises(ConfigError, match="history H must be a whole number of frames >= 1, got 0"):
         EnvConfig(history=0)
     with pytest.raises(ConfigError, match="mass range"):
         EnvConfig(mass_range_kg=(5.0, 1.0))

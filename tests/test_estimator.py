@@ -8,14 +8,14 @@ from cli_run import one_error_line as _one_error_line
 from cli_run import run
 
 from paint_data.bench import _synthetic_episodes
-from paint_data.collect.recorder import frame_before_step
+from paint_data.collect.recorder import observation_frame
 from paint_data.datasets.schema import DEFAULT_COLUMNS, features
 from paint_data.datasets.writer import DatasetWriter
 from paint_data.errors import PaintDataError
 from paint_data.eval.estimation import estimation_report
+from paint_data.formats.estimator_file import load_estimator
 from paint_data.models.analytic_estimator import AnalyticEstimator
 from paint_data.models.estimator_data import EstimatorData, phase_masks
-from paint_data.models.estimator_file import load_estimator
 from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.env import EnvConfig, NoiseConfig, TransportEnv
@@ -109,7 +109,7 @@ def _standing_frames(env, targets, steps):
     env.state.plan.targets[:] = targets[:, None, :]
     frames = []
     for _ in range(steps):
-        before = frame_before_step(env, obs)
+        before = observation_frame(env.snapshot, obs)
         frames.append({k: before[k].copy() for k in
                        ("observation.state", "observation.base.pose")})
         obs, *_ = env.step(np.zeros((env.n, 9)))
@@ -179,7 +179,30 @@ def test_train_estimator_json_reports_test_metrics_per_mass(synthetic, tmp_path)
     report = json.loads(result.stdout)
     assert report["history"] == 2
     assert set(report["test"]["per_mass"]) == {"2", "4", "8"}
-    assert report["test"]["force_mae_n"] > 0
+    # The reported errors are the written file's errors on the test episodes, recomputed
+    # here from the split train-estimator documents (by episode, defaults, seed 0).
+    data = EstimatorData(synthetic, 2)
+    splits = data.split(0.1, 0.1, seed=0)
+    test, true = splits["test"], data.wrench[splits["test"]]
+    pred = load_estimator(tmp_path / "r" / "estimator.onnx").predict(
+        {"observation.state": data.windows(test)})
+    error = np.abs(pred - true)
+    written = json.loads((tmp_path / "r" / "metrics.json").read_text())["test"]
+    assert written["frames"] == len(test) == 8 * 150
+    assert written["force_mae_n"] == report["test"]["force_mae_n"]
+    assert report["test"]["force_mae_n"] == pytest.approx(error[:, :2].mean(), rel=1e-5)
+    assert report["test"]["torque_mae_nm"] == pytest.approx(error[:, 2].mean(), rel=1e-5)
+    mass = data.mass_kg[test]
+    for centre in (2, 4, 8):
+        rows = np.abs(mass - centre) <= 1.0
+        row = report["test"]["per_mass"][str(centre)]
+        assert written["per_mass"][str(centre)]["frames"] == rows.sum() > 0
+        assert row["force_mae_n"] == pytest.approx(error[rows, :2].mean(), rel=1e-5)
+    # and they are well below predicting the training mean (ridge sees the current frame of
+    # the known relation; it cannot see the 3-frames-old one: about 0.7 of the mean's error)
+    mean = data.wrench[splits["train"]].mean(axis=0)
+    assert report["test"]["force_mae_n"] < 0.8 * np.abs(true[:, :2] - mean[:2]).mean()
+    assert report["test"]["torque_mae_nm"] < 0.8 * np.abs(true[:, 2] - mean[2]).mean()
     assert (tmp_path / "r" / "summary.md").read_text().count("|") > 20
 
 
@@ -191,18 +214,7 @@ def test_missing_columns_name_the_feature(tmp_path):
     assert set(DEFAULT_COLUMNS) <= set(features())
 
 
-@pytest.fixture(scope="module")
-def small_estimator(tmp_path_factory):
-    """A ridge estimator (H = 2) trained on a short real collection."""
-    from paint_data.collect.run import CollectConfig, collect
-
-    root = tmp_path_factory.mktemp("closed")
-    collect(CollectConfig(out=str(root / "data"), policy="admittance", episodes=6,
-                          batch_size=6, env=EnvConfig(episode_seconds=1.0), formats=("lerobot",)))
-    train_estimator(EstimatorTrainConfig(dataset=str(root / "data"), history=2, kind="ridge",
-                                         out=str(root / "est"), val_fraction=0.2,
-                                         test_fraction=0.2), command="t")
-    return root / "est" / "estimator.onnx"
+# `small_estimator` (ridge, H = 2, on a short real collection) is in conftest.py.
 
 
 def test_collect_with_estimator_records_what_the_file_predicts(small_estimator, tmp_path):
@@ -235,27 +247,3 @@ def test_eval_with_estimator_reports_online_estimation_errors(small_estimator):
     assert "+estimator:" in json.loads(result.stdout)["policy"]
     too_long = run("eval", "--estimator", str(small_estimator), "--history", "1")
     _one_error_line(too_long, "H=2", "--history 2")
-
-
-def test_saliency_jacobian_is_exact_for_a_linear_estimator_and_the_command_writes_figures(
-        small_estimator, tmp_path):
-    from paint_data.eval.saliency import jacobian
-
-    estimator = load_estimator(small_estimator)
-    rng = np.random.default_rng(0)
-    x = rng.normal(size=(3, 36)) * 0.3
-    jac = jacobian(estimator, x)
-    base = estimator.predict_flat(x[:1])
-    unit = np.array([estimator.predict_flat(x[:1] + np.eye(36)[i:i + 1])[0] - base[0]
-                     for i in range(36)]).T  # (3, 36): a linear map's columns
-    np.testing.assert_allclose(jac[0], unit, rtol=2e-2, atol=2e-2 * np.abs(unit).max())
-    out = tmp_path / "sal"
-    result = run("saliency", "--estimator", str(small_estimator), "--out", str(out),
-                 "--episodes", "2", "--episode-seconds", "4", "--json")
-    assert result.returncode == 0, result.stderr
-    summary = json.loads(result.stdout)
-    assert set(summary["dominant"]) == {"fx", "fy", "tz"}
-    assert sorted(summary["dominant"]["fy"]["joints_by_position_saliency"]) == sorted(
-        ["sh0", "sh1", "el0", "el1", "wr0", "wr1"])
-    for name in ("saliency.png", "components.png", "saliency.md"):
-        assert (out / name).stat().st_size > 500

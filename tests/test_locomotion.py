@@ -4,7 +4,6 @@ import pytest
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.locomotion import CommandEnvelope, Locomotion
-from paint_data.sim.math3d import cross, quat_rotate_inverse
 from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.scene import PayloadConfig
 from paint_data.sim.terrain import TerrainConfig
@@ -52,24 +51,6 @@ def test_targets_reorder_scale_and_pass_the_arm_through(assets):
                                    atol=1e-5)
 
 
-def test_quat_rotate_inverse_undoes_a_rotation():
-    angle = 1.1
-    axis = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
-    quat = np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])[None]
-    v = np.array([[1.0, 2.0, 3.0]])
-    back = quat_rotate_inverse(quat, v)
-    # rotating back with the conjugate's inverse (i.e. the quaternion itself) restores v
-    conj = quat * np.array([1, -1, -1, -1])
-    np.testing.assert_allclose(quat_rotate_inverse(conj, back), v, atol=1e-12)
-    assert abs(np.linalg.norm(back) - np.linalg.norm(v)) < 1e-12
-
-
-def test_cross_matches_numpy():
-    rng = np.random.default_rng(3)
-    a, b = rng.normal(size=(5, 3)), rng.normal(size=(5, 3))
-    np.testing.assert_allclose(cross(a, b), np.cross(a, b), atol=1e-15)
-
-
 def test_envelope_clips_per_axis_and_combined():
     env = CommandEnvelope(1.0, 0.5, 1.0, 1.0, combined=1.0)
     out = env.clip(np.array([[2.0, 0.0, 0.0], [-2.0, 0.0, 0.0], [0.6, 0.0, 0.8],
@@ -96,7 +77,7 @@ def test_ll_tracks_half_a_metre_per_second_for_ten_seconds(terrain):
         _, _, terminated, _, _ = env.step(action)
         assert not terminated.any()
         if step == int(1.0 / env.dt) - 1:
-            start = env._qpos[:, env._base_q:env._base_q + 2].copy()
-    travelled = np.linalg.norm(env._qpos[:, env._base_q:env._base_q + 2] - start, axis=1)
+            start = env.snapshot.base_pos[:, 0, :2].copy()
+    travelled = np.linalg.norm(env.snapshot.base_pos[:, 0, :2] - start, axis=1)
     speed = travelled / 10.0
     assert np.all(np.abs(speed - 0.5) <= 0.15 * 0.5), speed

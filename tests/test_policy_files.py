@@ -7,8 +7,8 @@ import torch
 
 from paint_data.collect.run import CollectConfig, collect
 from paint_data.errors import ConfigError
+from paint_data.formats.policy_file import PolicySpec, export_policy, read_spec
 from paint_data.policies import make_policy
-from paint_data.policies.exported import PolicySpec, export_policy, read_spec
 from paint_data.sim.env import EnvConfig, TransportEnv
 
 
@@ -65,7 +65,7 @@ def test_a_file_reads_the_last_h_frames_of_a_longer_history(files):
 
 def test_a_mismatched_policy_file_is_refused(files, assets):
     env = TransportEnv(EnvConfig(num_envs=1, history=2))
-    with pytest.raises(ConfigError, match="history H=4, the environment keeps only H=2"):
+    with pytest.raises(ConfigError, match="reads H=4 frames, more than the H=2 available"):
         make_policy(f"teacher:{files['teacher']}", env)
     env4 = TransportEnv(EnvConfig(num_envs=1, history=4))
     with pytest.raises(ConfigError, match="is a student policy, not a teacher"):
@@ -91,6 +91,37 @@ def test_collect_with_a_student_acting_and_the_teacher_labelling(files, tmp_path
 
     item = LeRobotDataset("paint/dagger", root=out)[10]
     np.testing.assert_allclose(item["teacher.action_mean"].numpy(), mean[10], atol=0)
-    with pytest.raises(ConfigError, match="history H=4, the environment keeps only H=3"):
+    with pytest.raises(ConfigError, match="reads H=4 frames, more than the H=3 available"):
         CollectConfig(out=str(tmp_path / "bad"), policy=f"teacher:{files['teacher']}",
                       env=EnvConfig(history=3))
+
+
+def test_files_embed_the_embodiment_contract_and_old_files_load_as_arm(files, tmp_path):
+    from dataclasses import replace
+    from pathlib import Path
+
+    from paint_data.formats.estimator_file import read_estimator_spec
+    from paint_data.policies.estimated import check_estimator
+    from paint_data.sim.embodiment import ARM
+
+    assert read_spec(files["teacher"]).contract == ARM.contract()
+    artifacts = Path(__file__).resolve().parents[1] / "artifacts"
+    old_policy, old_estimator = (read_spec(artifacts / "teacher" / "teacher.onnx"),
+                                 read_estimator_spec(artifacts / "estimator" / "estimator.onnx"))
+    assert old_policy.contract is None and old_policy.embodiment is ARM  # written before
+    assert old_estimator.embodiment is ARM
+    assert old_policy.mismatches(EnvConfig()) == []
+    check_estimator(artifacts / "estimator" / "estimator.onnx", "drive", EnvConfig())
+
+    config = files["config"]
+    other = {**ARM.contract(), "embodiment": "legs"}
+    legs = export_policy(TinyActor([72]), tmp_path / "legs.onnx",
+                         replace(PolicySpec.for_env(config, "student"), contract=other))
+    with pytest.raises(ConfigError, match="made for the 'legs' embodiment, the environment "
+                                          "is 'arm'"):
+        make_policy(f"student:{legs}", TransportEnv(replace(config, num_envs=1)))
+    renamed = {**ARM.contract(), "frame_names": ["q"] * ARM.frame_dim}
+    moved = export_policy(TinyActor([72]), tmp_path / "frame.onnx",
+                          replace(PolicySpec.for_env(config, "student"), contract=renamed))
+    with pytest.raises(ConfigError, match="its o_trans frame is"):
+        make_policy(f"student:{moved}", TransportEnv(replace(config, num_envs=1)))

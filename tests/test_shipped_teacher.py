@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from paint_data.formats.policy_file import file_sha256, read_spec
 from paint_data.policies import make_policy
-from paint_data.policies.exported import file_sha256, read_spec
 from paint_data.sim.env import EnvConfig, TransportEnv
 
 SHIPPED = Path(__file__).resolve().parent.parent / "artifacts" / "teacher"
@@ -37,7 +37,7 @@ def test_shipped_estimator_tracks_the_true_wrench_with_the_teacher_in_the_loop()
     """Closed loop, the teacher acting on the estimate: the estimate stays within a few N."""
     from paint_data.eval.metrics import episode_metrics
     from paint_data.eval.rollout import rollout
-    from paint_data.models.estimator_file import read_estimator_spec
+    from paint_data.formats.estimator_file import read_estimator_spec
     from paint_data.policies.estimated import with_estimator
 
     path = ESTIMATOR / "estimator.onnx"

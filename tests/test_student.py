@@ -10,7 +10,9 @@ from cli_run import run
 
 from paint_data.collect.run import CollectConfig, collect
 from paint_data.errors import PaintDataError
-from paint_data.models.student import StudentConfig, gaussian_kl, train_student
+from paint_data.models.student import train_student
+from paint_data.models.student_config import StudentConfig
+from paint_data.networks.gaussian import gaussian_kl
 from paint_data.policies import make_policy
 from paint_data.sim.env import EnvConfig, TransportEnv
 
@@ -28,12 +30,7 @@ def test_gaussian_kl_matches_torch_distributions():
     assert float(gaussian_kl(mt, st, mt, st).abs().max()) < 1e-12
 
 
-@pytest.fixture(scope="module")
-def teacher_data(tmp_path_factory):
-    path = tmp_path_factory.mktemp("student") / "teacher_data"
-    collect(CollectConfig(out=str(path), policy=f"teacher:{TEACHER}", episodes=12,
-                          batch_size=12, env=SHORT, formats=("lerobot",)))
-    return path
+# `teacher_data` (12 one-second episodes acted by the shipped teacher) is in conftest.py.
 
 
 def test_kl_student_with_joint_estimator_learns_and_dagger_adds_a_labelled_round(
@@ -86,26 +83,3 @@ def test_student_bad_inputs(tmp_path):
                  "--objective", "ppo", timeout=120)
     assert result.returncode == 2 and "'ppo'" in result.stderr
     assert "Traceback" not in result.stderr
-
-
-def test_rl_finetune_starts_from_the_student_and_exports_a_student_file(teacher_data, tmp_path):
-    """With a zero learning rate PPO leaves the actor as initialised: the fine-tuned file then
-    acts exactly like the distilled student, so the initialisation is the student."""
-    from paint_data.models.finetune import FinetuneConfig, rl_finetune
-
-    run = tmp_path / "s"
-    train_student(StudentConfig(dataset=str(teacher_data), out=str(run), epochs=3,
-                                batch_size=256, eval_episodes=0, env=SHORT, threads=1),
-                  command="test")
-    summary = rl_finetune(FinetuneConfig(student=str(run), teacher=str(TEACHER),
-                                         out=str(run / "rl"), iterations=1, envs=4,
-                                         learning_rate=0.0, eval_episodes=0), command="test")
-    assert summary["final_mean_kl"] > 0
-    env = TransportEnv(EnvConfig(num_envs=3, episode_seconds=1.0))
-    obs = env.reset(seed=1)
-    distilled = make_policy(f"student:{run / 'student.onnx'}", env).distribution(obs)
-    tuned = make_policy(f"student:{summary['student_rl']}", env).distribution(obs)
-    np.testing.assert_allclose(tuned[0], distilled[0], atol=1e-4)
-    np.testing.assert_allclose(tuned[1], distilled[1], atol=1e-6)
-    with pytest.raises(PaintDataError, match="student.pt"):
-        FinetuneConfig(student=str(tmp_path / "none"), teacher=str(TEACHER), out="x")

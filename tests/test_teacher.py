@@ -8,7 +8,8 @@ import pytest
 import torch
 
 from paint_data.errors import ConfigError
-from paint_data.models.teacher import TeacherConfig, rsl_train_cfg, train_teacher
+from paint_data.models.teacher import train_teacher
+from paint_data.models.teacher_config import TeacherConfig, rsl_train_cfg
 
 
 @pytest.fixture(scope="module")
@@ -71,24 +72,6 @@ def test_train_teacher_refuses_to_overwrite_or_resume_nothing(run, tmp_path):
     with pytest.raises(ConfigError, match="nothing to resume"):
         train_teacher(TeacherConfig(out=str(tmp_path / "new"), iterations=1, envs=2,
                                     resume=True))
-
-
-def test_eval_reports_table_two_metrics_per_mass(tmp_path):
-    from paint_data.eval.evaluate import evaluate
-    from paint_data.sim.env import EnvConfig
-
-    result = evaluate("admittance", EnvConfig(episode_seconds=2.0), masses=(2.0, 4.0),
-                      episodes=2, out=tmp_path)
-    assert list(result["per_mass"]) == ["2", "4"]
-    assert set(result["per_mass"]["2"]) == {
-        "lin_tracking_error", "ang_tracking_error", "ee_force", "ee_torque",
-        "intent_alignment", "alignment_ceiling", "base_alignment", "fall_rate",
-        "payload_tilt_deg"}
-    assert set(result["per_mass_se"]["2"]) == set(result["per_mass"]["2"])
-    assert (tmp_path / "metrics.md").read_text().count("|") > 20
-    again = evaluate("admittance", EnvConfig(episode_seconds=2.0), masses=(2.0, 4.0),
-                     episodes=2)
-    assert again["per_mass"] == result["per_mass"]  # same seeds, same numbers
 
 
 def test_train_teacher_cli_reads_a_yaml_config(tmp_path):

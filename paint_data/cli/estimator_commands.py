@@ -104,7 +104,7 @@ def saliency_command(
     """
     from paint_data.errors import ConfigError
     from paint_data.eval.saliency import markdown, plot_components, plot_saliency, saliency_run
-    from paint_data.models.estimator_file import load_estimator
+    from paint_data.formats.estimator_file import load_estimator
     from paint_data.policies import check_policy_name
 
     if episodes < 1 or mass < 0 or episode_seconds < 3:
@@ -163,7 +163,8 @@ def train_student_command(
     RL fine-tuning; each phase is evaluated closed loop.
     """
     from paint_data.errors import ConfigError
-    from paint_data.models.student import StudentConfig, train_student
+    from paint_data.models.student import train_student
+    from paint_data.models.student_config import StudentConfig
 
     if rl_finetune and (teacher is None or no_estimator):
         raise ConfigError("--rl-finetune needs --teacher PATH and a student with an estimator")

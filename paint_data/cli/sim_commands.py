@@ -32,6 +32,8 @@ from paint_data.cli.common import (
     progress_bar,
 )
 from paint_data.errors import ConfigError
+from paint_data.policies import check_policy_name
+from paint_data.policies.estimated import check_estimator
 
 
 @app.command(rich_help_panel="Simulate, train, evaluate")
@@ -148,25 +150,33 @@ def eval_command(
     estimator_mode: EstimatorMode = "drive",
     config: ConfigFile = None,
     json_out: Json = False,
+    from_dataset: Annotated[Path | None, typer.Option(
+        "--from-dataset", help="Recompute the metrics from a collected dataset's recorded "
+        "frames instead of simulating (episodes grouped by payload mass).")] = None,
 ) -> None:
     """Closed-loop Table II metrics per payload mass (same episode seeds for every policy).
 
     With --estimator the policy acts on the estimated intent and the online force / torque
-    estimation errors are reported as well.
+    estimation errors are reported as well. With --from-dataset nothing is simulated: the
+    same metrics are computed from what a dataset recorded (each episode's last step left out).
     """
-    from paint_data.eval.evaluate import evaluate, markdown_table
+    from paint_data.eval.evaluate import evaluate, evaluate_dataset, markdown_table
 
+    if from_dataset is not None:
+        result = evaluate_dataset(from_dataset, out=out)
+        if json_out:
+            print(json.dumps({key: result[key] for key in
+                              ("policy", "dataset", "per_mass", "per_mass_se")}))
+        else:
+            Console().print(markdown_table([result]))
+        return
     mass_list = parse_list(masses, "--masses", minimum=0.0)
     base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
                       profile=profile, episode_seconds=episode_seconds, history=history,
                       seed=seed, num_envs=1, config_file=config)
-    from paint_data.policies import check_policy_name
-
     check_policy_name(policy, base)
     if estimator is not None:
-        from paint_data.policies.estimated import check_estimator
-
-        check_estimator(estimator, estimator_mode, base.history)
+        check_estimator(estimator, estimator_mode, base)
     with progress_bar() as bar:
         task = bar.add_task(f"{policy}", total=len(mass_list) * base.max_steps)
         result = evaluate(policy, base, mass_list, episodes, seed, out,
@@ -205,7 +215,8 @@ def train_teacher_command(
 ) -> None:
     """Train the privileged teacher with PPO (rsl_rl); export teacher.onnx."""
     from paint_data.config import config_with_overrides
-    from paint_data.models.teacher import TeacherConfig, train_teacher
+    from paint_data.models.teacher import train_teacher
+    from paint_data.models.teacher_config import TeacherConfig
 
     options = {"iterations": iterations, "envs": envs, "seed": seed, "history": history,
                "privileged": False if pure_rl else None,

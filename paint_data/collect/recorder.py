@@ -1,70 +1,85 @@
-"""Frame buffers for a batch of environments: record every step in one vectorised write."""
+"""The one recorder: dataset frames from the environment's public snapshot, for a whole batch.
+
+Collection (``collect``) and closed-loop evaluation (``eval``) run :func:`record_episodes`,
+so an evaluation's metrics are computed from exactly what a dataset records (and can be
+recomputed from any collected dataset, :func:`paint_data.eval.rollout.trajectory_from_dataset`).
+
+Frame t of an episode holds the observation *before* step t (:func:`observation_frame`, from
+``env.snapshot`` and the observation the policy saw), the action taken at t and
+``next.reward`` / ``next.done`` after it (:func:`outcome_frame`). Besides the frames,
+:func:`record_episodes` keeps each episode's *terminal* observation frame (the state after its
+last step), which a dataset does not store: evaluation pairs the intent of frame t with the
+response in frame t + 1, and the terminal frame is the response to the last step.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from paint_data.datasets.schema import (
+    ACTION_KEY,
+    ACTION_NORMALIZED_KEY,
+    BASE_POSE_KEY,
+    BASE_TWIST_KEY,
+    DONE_KEY,
+    EE_POSE_KEY,
+    EE_VELOCITY_KEY,
+    EE_WRENCH_KEY,
+    ESTIMATE_KEY,
+    MASS_KEY,
+    PARTNER_HANDLE_KEY,
+    PAYLOAD_POSE_KEY,
+    REWARD_KEY,
+    REWARD_TERMS_KEY,
+    STATE_KEY,
+    TEACHER_MEAN_KEY,
+    TEACHER_STD_KEY,
+    WRENCH_KEY,
+)
 from paint_data.sim.env import TransportEnv
+from paint_data.sim.state import TransportState
 
-__all__ = ["EpisodeRecorder", "frame_before_step", "frame_after_step"]
+__all__ = ["EpisodeRecorder", "RecordedBatch", "observation_frame", "outcome_frame",
+           "record_episodes", "OBSERVATION_KEYS"]
+
+OBSERVATION_KEYS = (STATE_KEY, WRENCH_KEY, MASS_KEY, BASE_TWIST_KEY, BASE_POSE_KEY,
+                    EE_POSE_KEY, EE_VELOCITY_KEY, EE_WRENCH_KEY, PAYLOAD_POSE_KEY,
+                    PARTNER_HANDLE_KEY)
 
 
-def _rotation_to_quat(rot: np.ndarray) -> np.ndarray:
-    """(n, 3, 3) rotation matrices to (n, 4) unit quaternions wxyz, w >= 0.
+def observation_frame(state: TransportState, obs: dict[str, np.ndarray],
+                      robot: int = 0) -> dict[str, np.ndarray]:
+    """The observation part of a frame, (n, D) per feature, for robot ``robot``.
 
-    Evaluates the four standard formulas and keeps, per row, the one whose pivot (the
-    largest of 1 + trace and the diagonal terms) keeps it well conditioned.
+    ``observation.state`` is the newest o_trans frame of ``obs["policy"]`` (with the noise the
+    policy saw); everything else comes from the snapshot, float64.
     """
-    r = rot
-    t0 = 1.0 + r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2]
-    t1 = 1.0 + r[:, 0, 0] - r[:, 1, 1] - r[:, 2, 2]
-    t2 = 1.0 - r[:, 0, 0] + r[:, 1, 1] - r[:, 2, 2]
-    t3 = 1.0 - r[:, 0, 0] - r[:, 1, 1] + r[:, 2, 2]
-    pivots = np.stack([t0, t1, t2, t3], axis=1)
-    best = np.argmax(pivots, axis=1)
-    s = 0.5 / np.sqrt(np.maximum(pivots[np.arange(len(r)), best], 1e-12))
-    d21, d02, d10 = r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]
-    s21, s02, s10 = r[:, 2, 1] + r[:, 1, 2], r[:, 0, 2] + r[:, 2, 0], r[:, 1, 0] + r[:, 0, 1]
-    candidates = np.stack([
-        np.stack([t0, d21, d02, d10], axis=1),
-        np.stack([d21, t1, s10, s02], axis=1),
-        np.stack([d02, s10, t2, s21], axis=1),
-        np.stack([d10, s02, s21, t3], axis=1)], axis=1)  # (n, 4 branches, 4)
-    quat = candidates[np.arange(len(r)), best] * s[:, None]
-    quat *= np.where(quat[:, :1] < 0, -1.0, 1.0)
-    return quat / np.linalg.norm(quat, axis=1, keepdims=True)
-
-
-def frame_before_step(env: TransportEnv, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The observation part of a frame, (n, D) per feature, from the pre-step state."""
-    critic = env.critic_slices()
-    qpos = env._qpos
-    base_pose = qpos[:, env._base_q:env._base_q + 7]
-    grip = env._site["r0/grip"]
-    ee_quat = _rotation_to_quat(env._site_xmat[:, grip].reshape(-1, 3, 3))
-    payload_pose = np.concatenate([env._site_xpos[:, env._site["payload/com"]],
-                                   qpos[:, env._payload_q + 3:env._payload_q + 7]], axis=1)
+    frame_dim = state.hl_frame.shape[-1]
     return {
-        "observation.state": obs["policy"][:, -18:],
-        "observation.privileged.wrench": obs["critic"][:, critic["wrench"]],
-        "observation.privileged.payload_mass": obs["critic"][:, critic["payload_mass"]],
-        "observation.base.twist": obs["critic"][:, critic["base_twist"]],
-        "observation.base.pose": base_pose,
-        "observation.ee.pose": np.concatenate([env._site_xpos[:, grip], ee_quat], axis=1),
-        "observation.ee.wrench": env.grasp_wrench(),
-        "observation.payload.pose": payload_pose,
+        STATE_KEY: obs["policy"][:, obs["policy"].shape[1] - frame_dim:],
+        WRENCH_KEY: np.nan_to_num(state.intent),
+        MASS_KEY: state.mass_kg[:, None],
+        BASE_TWIST_KEY: np.nan_to_num(state.base_twist[:, robot]),
+        BASE_POSE_KEY: np.concatenate([state.base_pos[:, robot], state.base_quat[:, robot]], 1),
+        EE_POSE_KEY: np.concatenate([state.grip_pos[:, robot], state.grip_quat[:, robot]], 1),
+        EE_VELOCITY_KEY: state.grip_vel[:, robot],
+        EE_WRENCH_KEY: state.grasp_wrench[:, robot],
+        PAYLOAD_POSE_KEY: np.concatenate([state.payload_pos, state.payload_quat], axis=1),
+        PARTNER_HANDLE_KEY: state.handle_pos,
     }
 
 
-def frame_after_step(action: np.ndarray, reward: np.ndarray, done: np.ndarray,
-                     info: dict) -> dict[str, np.ndarray]:
+def outcome_frame(action: np.ndarray, reward: np.ndarray, done: np.ndarray,
+                  info: dict) -> dict[str, np.ndarray]:
     """The action and outcome part of a frame, (n, D) per feature."""
     return {
-        "action": np.concatenate([info["base_command"], info["arm_command"]], axis=1),
-        "action.normalized": np.clip(action, -1.0, 1.0),
-        "next.reward": reward[:, None],
-        "next.reward_terms": np.stack(list(info["reward_terms"].values()), axis=1),
-        "next.done": done[:, None],
+        ACTION_KEY: np.concatenate([info["base_command"], info["arm_command"]], axis=1),
+        ACTION_NORMALIZED_KEY: np.clip(action, -1.0, 1.0),
+        REWARD_KEY: reward[:, None],
+        REWARD_TERMS_KEY: np.stack(list(info["reward_terms"].values()), axis=1),
+        DONE_KEY: done[:, None],
     }
 
 
@@ -75,13 +90,14 @@ class EpisodeRecorder:
         n: environment slots.
         max_steps: longest episode (frames).
         dims: feature name -> width D.
-        dtypes: feature name -> numpy dtype (float32 unless given).
+        dtypes: feature name -> numpy dtype (``default_dtype`` unless given).
+        default_dtype: dtype of the other features (float32, as datasets store them).
     """
 
     def __init__(self, n: int, max_steps: int, dims: dict[str, int],
-                 dtypes: dict[str, str] | None = None):
+                 dtypes: dict[str, str] | None = None, default_dtype=np.float32):
         dtypes = dtypes or {}
-        self.buffers = {name: np.zeros((n, max_steps, dim), dtypes.get(name, np.float32))
+        self.buffers = {name: np.zeros((n, max_steps, dim), dtypes.get(name, default_dtype))
                         for name, dim in dims.items()}
         self.length = np.zeros(n, dtype=np.int64)
 
@@ -101,3 +117,78 @@ class EpisodeRecorder:
             out[name] = values[:, 0] if values.shape[1] == 1 else values
         self.length[slot] = 0
         return out
+
+
+@dataclass
+class RecordedBatch:
+    """One batch of episodes, one per environment slot.
+
+    Attributes:
+        episodes: per slot, its frames (feature -> (T_i, D), or (T_i,) for width 1).
+        terminal: per slot, the observation frame after its last step (feature -> (D,)).
+        reasons: (n,) termination reason codes (``TERMINATION_REASONS``).
+        episode_seed: (n,) the episodes' seeds.
+        mass_kg: (n,) their payload masses.
+    """
+
+    episodes: list[dict[str, np.ndarray]]
+    terminal: list[dict[str, np.ndarray]]
+    reasons: np.ndarray
+    episode_seed: np.ndarray
+    mass_kg: np.ndarray
+
+
+def record_episodes(env: TransportEnv, policy, dims: dict[str, int], seed: int,
+                    first_episode: int = 0, teacher=None, dtypes: dict | None = None,
+                    default_dtype=np.float32, progress=None) -> RecordedBatch:
+    """Run one episode in every slot of ``env`` (built with ``auto_reset=False``) and record
+    the features named in ``dims``.
+
+    Args:
+        env: the environment; slot i runs episode ``first_episode + i`` of ``seed``.
+        policy: any policy; with a ``last_estimate`` attribute (an estimator in the loop) its
+            estimate is recorded as ``observation.estimated.wrench`` when ``dims`` has it.
+        dims: feature -> width of the frames to keep (the dataset's features).
+        seed: run seed.
+        first_episode: index of slot 0's episode.
+        teacher: a policy file whose Gaussian (``distribution``) labels every frame, or None.
+        dtypes, default_dtype: buffer dtypes (datasets: float32; evaluation: float64).
+        progress: optional callable ``progress(step, max_steps)``.
+    """
+    if env.config.auto_reset:
+        raise ValueError("recording needs an environment with auto_reset=False")
+    n = env.n
+    obs = env.reset(seed=seed, first_episode=first_episode)
+    policy.reset(np.arange(n))
+    recorder = EpisodeRecorder(n, env.config.max_steps, dims, dtypes, default_dtype)
+    observed = [k for k in OBSERVATION_KEYS if k in dims]
+    terminal = {k: np.zeros((n, dims[k])) for k in observed}
+    estimating = ESTIMATE_KEY in dims
+    active = np.ones(n, bool)
+    reasons = np.zeros(n, int)
+    step = 0
+    while active.any():
+        before = observation_frame(env.snapshot, obs)
+        if teacher is not None:
+            before[TEACHER_MEAN_KEY], before[TEACHER_STD_KEY] = teacher.distribution(obs)
+        action = policy.act(obs)
+        if estimating:
+            before[ESTIMATE_KEY] = policy.last_estimate
+        obs, reward, terminated, truncated, info = env.step(action, active=active)
+        done = (terminated | truncated) & active
+        recorder.record({**before, **outcome_frame(action, reward, done, info)}, active)
+        reasons[done] = info["termination_reason"][done]
+        if done.any():
+            after = observation_frame(env.snapshot, obs)
+            for key in observed:
+                terminal[key][done] = after[key][done]
+        active &= ~done
+        step += 1
+        if progress is not None:
+            progress(step, env.config.max_steps)
+    snapshot = env.snapshot
+    return RecordedBatch(
+        episodes=[recorder.pop(slot) for slot in range(n)],
+        terminal=[{k: v[slot] for k, v in terminal.items()} for slot in range(n)],
+        reasons=reasons, episode_seed=snapshot.episode_seed.copy(),
+        mass_kg=snapshot.mass_kg.copy())

@@ -18,13 +18,16 @@ import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-import numpy as np
-
+from paint_data.collect.recorder import record_episodes
 from paint_data.config import dump_config, from_dict
-from paint_data.datasets.schema import DEFAULT_COLUMNS
+from paint_data.datasets.mcap_log import encode_episode_mcap
+from paint_data.datasets.schema import DEFAULT_COLUMNS, DONE_KEY, REWARD_KEY
 from paint_data.datasets.schema import features as dataset_features
 from paint_data.datasets.writer import DatasetWriter, Episode
 from paint_data.errors import ConfigError
+from paint_data.formats.policy_file import file_sha256
+from paint_data.policies import check_policy_name, make_policy
+from paint_data.policies.estimated import check_estimator, with_estimator
 from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv, episode_seed
 
 __all__ = ["CollectConfig", "collect", "run_task", "episode_seed"]
@@ -88,15 +91,11 @@ class CollectConfig:
                               f"takes a comma-separated subset of {', '.join(FORMATS)}")
         if "lerobot" not in self.formats:
             raise ConfigError("--formats must include lerobot (the dataset is the commit log)")
-        from paint_data.policies import check_policy_name
-
         check_policy_name(self.policy, self.env)
         if self.label_teacher is not None:
             check_policy_name(f"teacher:{self.label_teacher}", self.env)
         if self.estimator is not None:
-            from paint_data.policies.estimated import check_estimator
-
-            check_estimator(self.estimator, self.estimator_mode, self.env.history)
+            check_estimator(self.estimator, self.estimator_mode, self.env)
 
     @property
     def records_teacher(self) -> bool:
@@ -106,8 +105,6 @@ class CollectConfig:
     def run_record(self) -> dict:
         """What identifies the run in the dataset's sidecar (resume must match it)."""
         env = dump_config(replace(self.env, num_envs=1, auto_reset=False))
-        from paint_data.policies.exported import file_sha256
-
         files = {}
         if ":" in self.policy:
             path = self.policy.partition(":")[2]
@@ -146,11 +143,6 @@ def run_task(task: dict) -> list[Episode]:
     ``task`` is a plain dict (it crosses process and machine boundaries): ``env`` (an
     EnvConfig as a dict), ``policy``, ``seed``, ``first``, ``count``, ``formats``.
     """
-    from paint_data.collect.recorder import EpisodeRecorder, frame_after_step, frame_before_step
-    from paint_data.datasets.mcap_log import encode_episode_mcap
-    from paint_data.policies import make_policy
-    from paint_data.policies.estimated import with_estimator
-
     env = _env_for(task["env"], task["count"])
     acting = make_policy(task["policy"], env)
     teacher = None
@@ -160,40 +152,21 @@ def run_task(task: dict) -> list[Episode]:
         teacher = acting  # labels read the true wrench even when an estimator drives it
     policy = with_estimator(acting, task.get("estimator"), env,
                             task.get("estimator_mode", "drive"))
-    estimating = task.get("estimator") is not None
-    n = env.n
-    indices = np.arange(task["first"], task["first"] + task["count"])
-    obs = env.reset(seed=task["seed"], first_episode=task["first"])
-    policy.reset(np.arange(n))
-    specs = dataset_features(teacher=teacher is not None, estimator=estimating)
+    specs = dataset_features(teacher=teacher is not None,
+                             estimator=task.get("estimator") is not None)
     dims = {k: v["shape"][0] for k, v in specs.items() if k not in DEFAULT_COLUMNS}
-    recorder = EpisodeRecorder(n, env.config.max_steps, dims,
-                               {"next.done": "bool"})
-    active = np.ones(n, bool)
-    reasons = np.zeros(n, int)
-    while active.any():
-        before = frame_before_step(env, obs)
-        if teacher is not None:
-            before["teacher.action_mean"], before["teacher.action_std"] = \
-                teacher.distribution(obs)
-        action = policy.act(obs)
-        if estimating:
-            before["observation.estimated.wrench"] = policy.last_estimate
-        obs, reward, terminated, truncated, info = env.step(action, active=active)
-        done = (terminated | truncated) & active
-        recorder.record({**before, **frame_after_step(action, reward, done, info)}, active)
-        reasons[done] = info["termination_reason"][done]
-        active &= ~done
+    batch = record_episodes(env, policy, dims, task["seed"], task["first"], teacher,
+                            dtypes={DONE_KEY: "bool"})
     episodes = []
-    mass = env.state.mass_kg
-    for slot, index in enumerate(indices):
-        frames = recorder.pop(slot)
-        meta = {"seed": int(env.state.episode_seed[slot]),
-                "payload_mass_kg": float(mass[slot]),
+    for slot, index in enumerate(range(task["first"], task["first"] + task["count"])):
+        frames = batch.episodes[slot]
+        meta = {"seed": int(batch.episode_seed[slot]),
+                "payload_mass_kg": float(batch.mass_kg[slot]),
                 "payload_preset": env.config.payload.preset,
                 "terrain": env.config.terrain.kind, "profile": env.config.profile.name,
-                "policy": task["policy"], "termination": TERMINATION_REASONS[reasons[slot]],
-                "return": float(frames["next.reward"].sum())}
+                "policy": task["policy"],
+                "termination": TERMINATION_REASONS[batch.reasons[slot]],
+                "return": float(frames[REWARD_KEY].sum())}
         blob = encode_episode_mcap(frames, {"episode_index": int(index), **meta}) \
             if "mcap" in task["formats"] else None
         episodes.append(Episode(frames, meta, blob))

@@ -23,8 +23,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from paint_data.datasets.writer import DatasetError
+from paint_data.sim.embodiment import check_history_length
 
-__all__ = ["HistoryWindows", "load_frames"]
+__all__ = ["HistoryWindows", "load_frames", "episode_frames", "episode_metadata"]
 
 CACHE_DIR = ".paint_cache"
 
@@ -74,6 +75,51 @@ def _column(table: pa.Table, key: str) -> np.ndarray:
     return column.to_numpy(zero_copy_only=False).reshape(-1, 1)
 
 
+def episode_metadata(root: str | Path) -> list[dict]:
+    """Per-episode rows of ``meta/episodes`` (``episode_index``, ``length``, the ``paint/*``
+    columns), in episode order."""
+    rows = []
+    for path in sorted((Path(root) / "meta" / "episodes").glob("*/*.parquet")):
+        try:
+            names = pq.read_schema(path).names
+            rows.extend(pq.read_table(path, columns=["episode_index", "length"] + [
+                c for c in names if c.startswith("paint/")]).to_pylist())
+        except (pa.ArrowInvalid, OSError, KeyError) as error:
+            raise DatasetError(f"cannot read {path}: {error}") from None
+    return sorted(rows, key=lambda row: row["episode_index"])
+
+
+def episode_frames(root: str | Path, keys: list[str], optional: list[str] = (),
+                   episodes=None) -> tuple[list[dict[str, np.ndarray]], list[dict]]:
+    """The frames of whole episodes: per episode ``{key: (T, D)}`` ((T,) for width 1) and its
+    metadata row (:func:`episode_metadata`).
+
+    Args:
+        root: dataset directory.
+        keys: features every episode must have (DatasetError naming the first missing one).
+        optional: features read when the dataset has them.
+        episodes: episode indices to read (None: all).
+    """
+    table = load_frames(root)
+    missing = [k for k in keys if k not in table.column_names]
+    if missing:
+        raise DatasetError(f"{root} has no feature {missing[0]!r}; it has "
+                           f"{', '.join(table.column_names)}")
+    keys = list(keys) + [k for k in optional if k in table.column_names]
+    columns = {k: _column(table, k) for k in keys}
+    index = _column(table, "episode_index")[:, 0]
+    meta = {row["episode_index"]: row for row in episode_metadata(root)}
+    wanted = sorted(meta) if episodes is None else [int(e) for e in episodes]
+    unknown = [e for e in wanted if e not in meta]
+    if unknown:
+        raise DatasetError(f"{root} has no episode {unknown[0]} (it has {len(meta)})")
+    starts = np.searchsorted(index, wanted, side="left")
+    ends = np.searchsorted(index, wanted, side="right")
+    frames = [{k: (v[a:b, 0] if v.shape[1] == 1 else v[a:b]) for k, v in columns.items()}
+              for a, b in zip(starts, ends)]
+    return frames, [meta[e] for e in wanted]
+
+
 class HistoryWindows:
     """(N, H, D) history windows of chosen features over every frame of a dataset.
 
@@ -84,8 +130,7 @@ class HistoryWindows:
     """
 
     def __init__(self, root: str | Path, history: int, keys: list[str]):
-        if history < 1:
-            raise DatasetError(f"history H must be >= 1, got {history}")
+        check_history_length(history)
         self.root, self.history, self.keys = Path(root), history, list(keys)
         self.table = load_frames(self.root)
         missing = [k for k in self.keys if k not in self.table.column_names]

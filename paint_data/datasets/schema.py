@@ -7,20 +7,43 @@ Every frame t holds the observation before the step, the action taken at t and
 
 from __future__ import annotations
 
-from paint_data.sim import spot_constants as spot
+from paint_data.sim.embodiment import ARM
 from paint_data.sim.rewards import REWARD_TERMS
+from paint_data.task import FPS
 
-__all__ = ["FPS", "TASK", "ROBOT_TYPE", "features", "EPISODE_META", "DEFAULT_COLUMNS"]
+__all__ = ["FPS", "TASK", "ROBOT_TYPE", "features", "EPISODE_META", "DEFAULT_COLUMNS",
+           "STATE_KEY", "WRENCH_KEY", "MASS_KEY", "BASE_POSE_KEY", "BASE_TWIST_KEY",
+           "EE_POSE_KEY", "EE_VELOCITY_KEY", "EE_WRENCH_KEY", "PAYLOAD_POSE_KEY",
+           "PARTNER_HANDLE_KEY", "ACTION_KEY", "ACTION_NORMALIZED_KEY", "REWARD_KEY",
+           "REWARD_TERMS_KEY", "DONE_KEY", "TEACHER_MEAN_KEY", "TEACHER_STD_KEY",
+           "ESTIMATE_KEY"]
 
-FPS = 50
 TASK = "carry the payload with the partner, following the partner's intent wrench"
-ROBOT_TYPE = "spot_arm"
+ROBOT_TYPE = ARM.robot_type
 
-_ARM = [name.removeprefix("arm_") for name in spot.ARM_JOINTS]
-STATE_NAMES = ([f"{j}.pos" for j in _ARM] + [f"{j}.vel" for j in _ARM]
-               + [f"{j}.prev_cmd" for j in _ARM])
-ACTION_NAMES = ["base.vx", "base.vy", "base.wz"] + [f"{j}.target" for j in _ARM]
+STATE_NAMES = list(ARM.frame_names)
+ACTION_NAMES = list(ARM.action_names)
 POSE_NAMES = ["x", "y", "z", "qw", "qx", "qy", "qz"]
+
+# Feature keys: every module names dataset columns through these.
+STATE_KEY = "observation.state"
+WRENCH_KEY = "observation.privileged.wrench"
+MASS_KEY = "observation.privileged.payload_mass"
+BASE_TWIST_KEY = "observation.base.twist"
+BASE_POSE_KEY = "observation.base.pose"
+EE_POSE_KEY = "observation.ee.pose"
+EE_VELOCITY_KEY = "observation.ee.velocity"
+EE_WRENCH_KEY = "observation.ee.wrench"
+PAYLOAD_POSE_KEY = "observation.payload.pose"
+PARTNER_HANDLE_KEY = "observation.partner.handle"
+ACTION_KEY = "action"
+ACTION_NORMALIZED_KEY = "action.normalized"
+REWARD_KEY = "next.reward"
+REWARD_TERMS_KEY = "next.reward_terms"
+DONE_KEY = "next.done"
+TEACHER_MEAN_KEY = "teacher.action_mean"
+TEACHER_STD_KEY = "teacher.action_std"
+ESTIMATE_KEY = "observation.estimated.wrench"
 
 # name: (shape, names, description with units and frame)
 _BASE_FEATURES = {
@@ -38,11 +61,15 @@ _BASE_FEATURES = {
                                "base velocity vx, vy (m/s) heading frame, yaw rate (rad/s)"),
     "observation.base.pose": (7, POSE_NAMES, "base position (m) and quaternion wxyz, world"),
     "observation.ee.pose": (7, POSE_NAMES, "grip site position (m) and quaternion wxyz, world"),
+    "observation.ee.velocity": (3, ["vx", "vy", "vz"],
+                                "grip site linear velocity (m/s), world frame"),
     "observation.ee.wrench": (6, ["fx", "fy", "fz", "tx", "ty", "tz"],
                               "force (N) and torque about the grip site (N·m) the gripper "
                               "exerts on the payload (grasp weld), world frame"),
     "observation.payload.pose": (7, POSE_NAMES,
                                  "payload centre position (m) and quaternion wxyz, world"),
+    "observation.partner.handle": (3, ["x", "y", "z"],
+                                   "the partner's handle on the payload: position (m), world"),
     "next.reward": (1, None, "total reward after the step"),
     "next.reward_terms": (len(REWARD_TERMS), list(REWARD_TERMS),
                           "weighted reward terms (x dt) after the step"),

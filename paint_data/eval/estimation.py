@@ -3,27 +3,28 @@
     force_mae_n     mean |F_hat - F| over frames and the x and y axes      (N)
     torque_mae_nm   mean |tau_hat - tau| over frames                        (N·m)
 
-Slices: payload-mass bins (2, 4, 8 kg, each +-1 kg) and intent phases (``hold``: constant for
-at least 0.5 s, ``ramp``: changing).
+Slices: payload-mass bins (Table II's 2, 4, 8 kg, each +-1 kg) and intent phases (``hold``:
+:func:`paint_data.task.hold_mask`, constant and non-zero for at least 1 s; ``ramp``: changing).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from paint_data.task import EVAL_MASSES_KG, MASS_BIN_HALF_WIDTH_KG, estimation_error
+
 __all__ = ["estimation_errors", "estimation_report", "MASS_BINS_KG", "MASS_BIN_HALF_WIDTH_KG"]
 
-MASS_BINS_KG = (2, 4, 8)
-MASS_BIN_HALF_WIDTH_KG = 1.0
+MASS_BINS_KG = tuple(int(m) for m in EVAL_MASSES_KG)
 
 
 def estimation_errors(pred: np.ndarray, true: np.ndarray) -> dict[str, float]:
     """Force and torque MAE of (n, 3) estimates against the true (n, 3) wrench."""
-    error = np.abs(np.asarray(pred, dtype=np.float64) - np.asarray(true, dtype=np.float64))
-    if len(error) == 0:
+    if len(pred) == 0:
         return {"force_mae_n": float("nan"), "torque_mae_nm": float("nan"), "frames": 0}
-    return {"force_mae_n": float(error[:, :2].mean()), "torque_mae_nm": float(error[:, 2].mean()),
-            "frames": int(len(error))}
+    force, torque = estimation_error(pred, true)
+    return {"force_mae_n": float(force.mean()), "torque_mae_nm": float(torque.mean()),
+            "frames": int(len(force))}
 
 
 def estimation_report(pred: np.ndarray, true: np.ndarray, mass_kg: np.ndarray,

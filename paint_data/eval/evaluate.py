@@ -10,6 +10,8 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from paint_data.errors import ConfigError
 from paint_data.eval.metrics import (
     ESTIMATION_METRIC_NAMES,
@@ -17,13 +19,14 @@ from paint_data.eval.metrics import (
     episode_metrics,
     episode_standard_errors,
 )
-from paint_data.eval.rollout import rollout
+from paint_data.eval.rollout import rollout, trajectory_from_dataset
 from paint_data.policies import make_policy
 from paint_data.policies.estimated import estimator_label, with_estimator
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.scene import PayloadConfig
+from paint_data.task import EVAL_MASSES_KG, MASS_BIN_HALF_WIDTH_KG
 
-__all__ = ["evaluate", "markdown_table", "mass_key"]
+__all__ = ["evaluate", "evaluate_dataset", "markdown_table", "mass_key"]
 
 UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
          "ee_torque": "N·m", "intent_alignment": "", "alignment_ceiling": "",
@@ -36,7 +39,7 @@ def mass_key(mass: float) -> str:
     return f"{mass:g}"
 
 
-def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int = 8,
+def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int = 8,
              seed: int = 0, out: str | Path | None = None, progress=None,
              estimator: str | Path | None = None, estimator_mode: str = "drive") -> dict:
     """Run ``episodes`` episodes per mass with ``policy``; return (and write) the metrics.
@@ -80,11 +83,65 @@ def evaluate(policy: str, base: EnvConfig, masses=(2.0, 4.0, 8.0), episodes: int
               "terrain": base.terrain.kind, "profile": base.profile.name,
               "episode_seconds": base.episode_seconds}
     if out is not None:
-        out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "metrics.json").write_text(json.dumps(result, indent=2))
-        (out / "metrics.md").write_text(markdown_table([result]))
+        write_result(result, out)
     return result
+
+
+def evaluate_dataset(root: str | Path, masses=None, out: str | Path | None = None) -> dict:
+    """Table II metrics recomputed from a collected dataset's recorded frames.
+
+    The metrics are those of :func:`evaluate` (the same code on the same recorded features),
+    except that each episode's last step is left out: its response, the state after the last
+    step, is not stored in a dataset.
+
+    Args:
+        root: dataset directory.
+        masses: group episodes whose payload mass lies within 1 kg of each of these (kg); None
+            groups them by their recorded mass when the dataset holds at most 8 distinct
+            masses (``collect --mass``), else into Table II's 2 / 4 / 8 kg bins.
+        out: write ``metrics.json`` and ``metrics.md`` here.
+
+    Returns ``{"policy", "dataset", "per_mass", "per_mass_se", "episodes_per_mass"}``.
+    """
+    from paint_data.datasets.loader import episode_metadata
+
+    root = Path(root)
+    if not (root / "meta" / "info.json").exists():
+        raise ConfigError(f"--from-dataset {root} is not a dataset (no meta/info.json)")
+    meta = episode_metadata(root)
+    recorded = np.array([m.get("paint/payload_mass_kg", np.nan) for m in meta], dtype=float)
+    groups = {}
+    if masses is None and len(np.unique(recorded)) <= 8:
+        for mass in np.unique(recorded):
+            groups[mass_key(mass)] = np.flatnonzero(recorded == mass)
+    else:
+        for mass in (EVAL_MASSES_KG if masses is None else masses):
+            groups[mass_key(mass)] = np.flatnonzero(
+                np.abs(recorded - mass) <= MASS_BIN_HALF_WIDTH_KG)
+    per_mass, per_mass_se, counts = {}, {}, {}
+    for key, rows in groups.items():
+        counts[key] = int(rows.size)
+        if not rows.size:
+            continue
+        traj = trajectory_from_dataset(root, [meta[i]["episode_index"] for i in rows])
+        per_mass[key] = episode_metrics(traj)
+        per_mass_se[key] = episode_standard_errors(traj)
+    if not per_mass:
+        raise ConfigError(f"no episode of {root} has a payload mass near {list(groups)} kg")
+    policies = sorted({m.get("paint/policy", "?") for m in meta})
+    result = {"policy": ",".join(policies), "dataset": str(root), "per_mass": per_mass,
+              "per_mass_se": per_mass_se, "episodes_per_mass": counts}
+    if out is not None:
+        write_result(result, out)
+    return result
+
+
+def write_result(result: dict, out: str | Path) -> None:
+    """Write ``metrics.json`` and ``metrics.md`` (Table II layout) of ``result`` to ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(result, indent=2))
+    (out / "metrics.md").write_text(markdown_table([result]))
 
 
 def markdown_table(results: list[dict]) -> str:

@@ -19,7 +19,9 @@ All averages run over the steps an episode was alive; SI units throughout.
     torque_est_error     mean |tau_hat - tau| (when an estimator ran)            (N·m)
 
 The hold phase is every step whose intent wrench has been constant for at least
-``settle_s`` (for ``ramp-hold-ramp``: the plateau after its first second).
+``HOLD_SETTLE_S`` (:func:`paint_data.task.hold_mask`; for ``ramp-hold-ramp``: the plateau
+after its first second). Gains, the hold phase and the estimation error have their one home
+in :mod:`paint_data.task`.
 """
 
 from __future__ import annotations
@@ -27,27 +29,24 @@ from __future__ import annotations
 import numpy as np
 
 from paint_data.eval.rollout import Trajectory
+from paint_data.task import (
+    CONTROL_DT_S,
+    FORCE_GAIN_N_PER_M_S,
+    HOLD_SETTLE_S,
+    MIN_ALIGNMENT_FORCE_N,
+    TORQUE_GAIN_NM_PER_RAD_S,
+    estimation_error,
+    hold_mask,
+)
 
-__all__ = ["episode_metrics", "episode_standard_errors", "hold_mask", "METRIC_NAMES"]
+__all__ = ["episode_metrics", "episode_standard_errors", "METRIC_NAMES",
+           "ESTIMATION_METRIC_NAMES"]
 
 METRIC_NAMES = ("lin_tracking_error", "ang_tracking_error", "ee_force", "ee_torque",
                 "intent_alignment", "alignment_ceiling", "base_alignment", "fall_rate",
                 "payload_tilt_deg")
 ESTIMATION_METRIC_NAMES = ("force_est_error", "torque_est_error")
 FAILURES = ("fall", "payload_drop", "unstable")
-
-
-def hold_mask(wrench: np.ndarray, dt: float, settle_s: float = 1.0) -> np.ndarray:
-    """(T, n) True where the (T, n, 3) wrench has been constant for ``settle_s`` seconds and
-    is not zero."""
-    changed = np.zeros(wrench.shape[:2], bool)
-    changed[1:] = np.any(np.abs(np.diff(wrench, axis=0)) > 1e-9, axis=2)
-    changed[0] = True
-    steps = np.arange(wrench.shape[0])[:, None]
-    last_change = np.maximum.accumulate(np.where(changed, steps, 0), axis=0)
-    steps_since = steps - last_change
-    nonzero = np.any(np.abs(wrench) > 1e-9, axis=2)
-    return (steps_since * dt >= settle_s) & nonzero
 
 
 def _masked_mean(values: np.ndarray, mask: np.ndarray) -> float:
@@ -60,9 +59,11 @@ def _cosine(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.sum(a * b, axis=-1) / np.maximum(norms, 1e-9)
 
 
-def episode_metrics(traj: Trajectory, dt: float = 0.02, force_gain: float = 40.0,
-                    torque_gain: float = 10.0, min_force_n: float = 5.0,
-                    settle_s: float = 1.0, episodes: np.ndarray | None = None) -> dict:
+def episode_metrics(traj: Trajectory, dt: float = CONTROL_DT_S,
+                    force_gain: float = FORCE_GAIN_N_PER_M_S,
+                    torque_gain: float = TORQUE_GAIN_NM_PER_RAD_S,
+                    min_force_n: float = MIN_ALIGNMENT_FORCE_N, settle_s: float = HOLD_SETTLE_S,
+                    episodes: np.ndarray | None = None) -> dict:
     """Table II metrics over the episodes ``episodes`` (indices; all when None)."""
     select = np.arange(traj.alive.shape[1]) if episodes is None else np.asarray(episodes)
     alive = traj.alive[:, select]
@@ -93,13 +94,13 @@ def episode_metrics(traj: Trajectory, dt: float = 0.02, force_gain: float = 40.0
         "payload_tilt_deg": _masked_mean(traj.payload_tilt_deg[:, select], alive),
     }
     if traj.estimated_wrench is not None:
-        error = np.abs(traj.estimated_wrench[:, select] - wrench)
-        metrics["force_est_error"] = _masked_mean(error[..., :2].mean(axis=-1), alive)
-        metrics["torque_est_error"] = _masked_mean(error[..., 2], alive)
+        force_error, torque_error = estimation_error(traj.estimated_wrench[:, select], wrench)
+        metrics["force_est_error"] = _masked_mean(force_error, alive)
+        metrics["torque_est_error"] = _masked_mean(torque_error, alive)
     return metrics
 
 
-def episode_standard_errors(traj: Trajectory, dt: float = 0.02, **kwargs) -> dict:
+def episode_standard_errors(traj: Trajectory, dt: float = CONTROL_DT_S, **kwargs) -> dict:
     """Standard error over episodes of each :func:`episode_metrics` value.
 
     Each episode is scored on its own and the spread of those scores gives

@@ -10,12 +10,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from paint_data.eval.rollout import Trajectory  # noqa: E402
+from paint_data.task import FORCE_GAIN_N_PER_M_S, TORQUE_GAIN_NM_PER_RAD_S  # noqa: E402
 
 __all__ = ["plot_episode", "plot_loss_curve"]
 
 
 def plot_episode(traj: Trajectory, path: str | Path, episode: int = 0, title: str = "",
-                 force_gain: float = 40.0, torque_gain: float = 10.0) -> Path:
+                 force_gain: float = FORCE_GAIN_N_PER_M_S,
+                 torque_gain: float = TORQUE_GAIN_NM_PER_RAD_S) -> Path:
     """Write a 4-panel PNG of one episode: paths, linear velocity, yaw rate, intent wrench."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -1,35 +1,69 @@
-"""Closed-loop rollouts: run a policy in the environment and record what metrics and plots need.
+"""Closed-loop rollouts as :class:`Trajectory` arrays, from the one recorder's frames.
 
-Every environment of the batch runs exactly one episode (no auto-reset); an episode's frames
-after its termination are masked out by ``alive``.
+A trajectory is built from dataset frames (:func:`trajectory_from_frames`): the rollout of an
+evaluation records them with :func:`paint_data.collect.recorder.record_episodes`, exactly as
+``collect`` does, and :func:`trajectory_from_dataset` reads the same frames back from any
+collected dataset. Step t pairs what drove it (frame t: the intent, the command, the reward,
+the estimate) with the state it produced (frame t + 1: twist, grasp wrench, poses). A rollout
+also has each episode's terminal frame (the state after its last step); a dataset does not,
+so recomputed from a dataset an episode's last step is left out.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from paint_data.collect.recorder import OBSERVATION_KEYS, record_episodes
+from paint_data.datasets.loader import episode_frames
+from paint_data.datasets.schema import (
+    ACTION_KEY,
+    BASE_POSE_KEY,
+    BASE_TWIST_KEY,
+    EE_POSE_KEY,
+    EE_VELOCITY_KEY,
+    EE_WRENCH_KEY,
+    ESTIMATE_KEY,
+    MASS_KEY,
+    PARTNER_HANDLE_KEY,
+    PAYLOAD_POSE_KEY,
+    REWARD_KEY,
+    REWARD_TERMS_KEY,
+    STATE_KEY,
+    WRENCH_KEY,
+)
+from paint_data.datasets.schema import features as dataset_features
 from paint_data.policies.base import Policy
 from paint_data.sim.env import TERMINATION_REASONS, TransportEnv
 from paint_data.sim.math3d import world_to_heading, yaw_of
+from paint_data.sim.rewards import REWARD_TERMS
+from paint_data.task import CONTROL_DT_S
 
-__all__ = ["Trajectory", "rollout"]
+__all__ = ["Trajectory", "rollout", "trajectory_from_frames", "trajectory_from_dataset",
+           "TRAJECTORY_FEATURES"]
+
+# The dataset features a trajectory is built from.
+TRAJECTORY_FEATURES = (WRENCH_KEY, BASE_TWIST_KEY, BASE_POSE_KEY, EE_POSE_KEY,
+                       EE_VELOCITY_KEY, EE_WRENCH_KEY, PAYLOAD_POSE_KEY, PARTNER_HANDLE_KEY,
+                       ACTION_KEY, REWARD_KEY, REWARD_TERMS_KEY)
 
 
 @dataclass
 class Trajectory:
-    """Recorded episodes, arrays shaped (T, n, ...) over T control steps and n environments.
+    """Recorded episodes, arrays shaped (T, n, ...) over T control steps and n episodes.
 
     Attributes:
         time_s: (T,) episode time at each step (s).
-        alive: (T, n) the episode was running during the step.
-        base_xy: (T, n, 2) base position, world (m).
-        payload_xy: (T, n, 2) payload centre, world (m).
-        partner_xy: (T, n, 2) partner handle, world (m).
+        alive: (T, n) the episode was running during the step (and its result is known).
+        base_xy: (T, n, 2) base position after the step, world (m).
+        payload_xy: (T, n, 2) payload centre after the step, world (m).
+        partner_xy: (T, n, 2) partner handle after the step, world (m).
         base_command: (T, n, 3) LL command vx, vy (m/s), wz (rad/s), heading frame.
         base_twist: (T, n, 3) achieved vx, vy (m/s), yaw rate (rad/s), heading frame.
-        wrench: (T, n, 3) true intent Fx, Fy (N), tau_z (N·m), heading frame.
+        wrench: (T, n, 3) true intent applied during the step: Fx, Fy (N), tau_z (N·m),
+            heading frame.
         ee_force: (T, n, 3) force the gripper exerts on the payload, world (N).
         ee_torque: (T, n, 3) torque about the grip site, world (N·m).
         ee_velocity: (T, n, 3) gripper-site velocity, heading frame (m/s).
@@ -40,8 +74,8 @@ class Trajectory:
         mass_kg: (n,) payload masses.
         reason: (n,) termination reason names.
         episode_steps: (n,) steps each episode ran.
-        estimated_wrench: (T, n, 3) the policy's estimated intent, when it runs an estimator
-            (a ``last_estimate`` attribute, see ``policies.estimated``), else None.
+        estimated_wrench: (T, n, 3) the policy's estimated intent, when it ran an estimator,
+            else None.
     """
 
     time_s: np.ndarray
@@ -65,6 +99,85 @@ class Trajectory:
     estimated_wrench: np.ndarray | None = None
 
 
+def _stack(columns: list[np.ndarray], steps: int) -> np.ndarray:
+    """(T, n, ...) from n per-episode (T_i, ...) arrays, zero past each episode's end."""
+    out = np.zeros((steps, len(columns)) + columns[0].shape[1:])
+    for i, column in enumerate(columns):
+        out[:len(column), i] = column
+    return out
+
+
+def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
+                           terminal: list[dict[str, np.ndarray]] | None = None,
+                           reasons: list[str] | None = None,
+                           dt: float = CONTROL_DT_S) -> Trajectory:
+    """A :class:`Trajectory` from per-episode dataset frames.
+
+    Args:
+        episodes: per episode, feature -> (T_i, D) frames (``TRAJECTORY_FEATURES``, and
+            ``observation.estimated.wrench`` when an estimator ran; payload mass optional).
+        terminal: per episode, the observation frame after its last step; None (frames read
+            from a dataset) leaves each episode's last step out.
+        reasons: per episode, its termination reason name (None: unknown).
+        dt: step period (s).
+    """
+    if not episodes:
+        raise ValueError("no episodes to build a trajectory from")
+    responses, lengths = [], []
+    for k, frames in enumerate(episodes):
+        after = {key: np.asarray(frames[key])[1:] for key in OBSERVATION_KEYS if key in frames}
+        if terminal is not None:
+            after = {key: np.concatenate([value, np.reshape(terminal[k][key],
+                                                            (1,) + value.shape[1:])])
+                     for key, value in after.items()}
+        responses.append(after)
+        lengths.append(len(after[BASE_TWIST_KEY]))
+    steps = max(max(lengths), 1)
+    lengths = np.array(lengths)
+
+    def drive(key):
+        return _stack([np.asarray(f[key], dtype=np.float64)[:n] for f, n in
+                       zip(episodes, lengths)], steps)
+
+    def response(key):
+        return _stack([np.asarray(r[key], dtype=np.float64) for r in responses], steps)
+
+    base_pose, ee_pose = response(BASE_POSE_KEY), response(EE_POSE_KEY)
+    flat = lambda a: a.reshape(-1, a.shape[-1])  # noqa: E731 - (T, n, D) -> (T*n, D)
+    yaw = yaw_of(flat(base_pose[..., 3:7]))
+    grip_offset = world_to_heading(flat(ee_pose[..., :3] - base_pose[..., :3]), yaw)
+    ee_velocity = world_to_heading(flat(response(EE_VELOCITY_KEY)), yaw)
+    payload_pose = response(PAYLOAD_POSE_KEY)
+    pq = payload_pose[..., 3:7]
+    up_z = np.clip(1.0 - 2.0 * (pq[..., 1] ** 2 + pq[..., 2] ** 2), -1.0, 1.0)
+    grasp = response(EE_WRENCH_KEY)
+    terms = drive(REWARD_TERMS_KEY)
+    mass = np.array([float(np.asarray(f[MASS_KEY]).reshape(-1)[0]) if MASS_KEY in f else np.nan
+                     for f in episodes])
+    estimate = drive(ESTIMATE_KEY) if all(ESTIMATE_KEY in f for f in episodes) else None
+    return Trajectory(
+        time_s=np.arange(steps) * dt, alive=np.arange(steps)[:, None] < lengths[None, :],
+        base_xy=base_pose[..., :2], payload_xy=payload_pose[..., :2],
+        partner_xy=response(PARTNER_HANDLE_KEY)[..., :2],
+        base_command=drive(ACTION_KEY)[..., :3], base_twist=response(BASE_TWIST_KEY),
+        wrench=drive(WRENCH_KEY), ee_force=grasp[..., :3], ee_torque=grasp[..., 3:],
+        ee_velocity=ee_velocity.reshape(steps, -1, 3),
+        ee_offset=grip_offset.reshape(steps, -1, 3)[..., :2],
+        payload_tilt_deg=np.degrees(np.arccos(up_z)), reward=drive(REWARD_KEY),
+        reward_terms={name: terms[..., j] for j, name in enumerate(REWARD_TERMS)},
+        mass_kg=mass, reason=list(reasons) if reasons is not None else ["unknown"] * len(
+            episodes), episode_steps=lengths, estimated_wrench=estimate)
+
+
+def trajectory_from_dataset(root: str | Path, episodes=None) -> Trajectory:
+    """The :class:`Trajectory` of a collected dataset's episodes (all, or the indices given),
+    for metrics recomputed from what was recorded (each episode's last step is left out)."""
+    frames, meta = episode_frames(root, [*TRAJECTORY_FEATURES, MASS_KEY],
+                                  optional=[ESTIMATE_KEY], episodes=episodes)
+    return trajectory_from_frames(frames, reasons=[m.get("paint/termination", "unknown")
+                                                   for m in meta])
+
+
 def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
             progress=None) -> Trajectory:
     """Run one episode in each of ``env``'s environments with ``policy`` and record it.
@@ -75,58 +188,12 @@ def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
         seed: reset seed (environment i's episode is seeded by (seed, i)).
         progress: optional callable ``progress(step, total)`` for progress bars.
     """
-    if env.config.auto_reset:
-        raise ValueError("rollout needs an environment with auto_reset=False")
-    obs = env.reset(seed)
-    policy.reset(np.arange(env.n))
-    total = env.config.max_steps
-    keys = ("base_xy", "payload_xy", "partner_xy", "base_command", "base_twist", "wrench",
-            "ee_force", "ee_torque", "ee_velocity", "ee_offset", "payload_tilt_deg", "reward",
-            "alive")
-    rec = {k: [] for k in keys}
-    terms = {}
-    alive = np.ones(env.n, bool)
-    reason = np.zeros(env.n, int)
-    steps = np.zeros(env.n, int)
-    estimates = [] if hasattr(policy, "last_estimate") else None
-    for step in range(total):
-        action = policy.act(obs)
-        if estimates is not None:
-            estimates.append(np.array(policy.last_estimate, dtype=np.float64))
-        obs, reward, terminated, truncated, info = env.step(action)
-        rec["alive"].append(alive.copy())
-        qpos = env._qpos
-        base_quat = qpos[:, env._base_q + 3:env._base_q + 7]
-        rec["base_xy"].append(qpos[:, env._base_q:env._base_q + 2].copy())
-        rec["payload_xy"].append(env._site_xpos[:, env._site["payload/com"], :2].copy())
-        rec["partner_xy"].append(env._site_xpos[:, env._site["payload/partner"], :2].copy())
-        rec["base_command"].append(info["base_command"].copy())
-        rec["base_twist"].append(env._base_twist())
-        rec["wrench"].append(info["wrench"].copy())
-        grasp = env.grasp_wrench()
-        rec["ee_force"].append(grasp[:, :3])
-        rec["ee_torque"].append(grasp[:, 3:])
-        grip_vel = env._sensordata[:, env._sensor["r0/grip_linvel"]]
-        rec["ee_velocity"].append(world_to_heading(grip_vel, yaw_of(base_quat)))
-        (grip_offset, _), _ = env._kinematics  # relative to the base, heading frame
-        rec["ee_offset"].append(grip_offset[:, :2].copy())
-        pq = qpos[:, env._payload_q + 3:env._payload_q + 7]
-        up_z = np.clip(1.0 - 2.0 * (pq[:, 1] ** 2 + pq[:, 2] ** 2), -1.0, 1.0)
-        rec["payload_tilt_deg"].append(np.degrees(np.arccos(up_z)))
-        rec["reward"].append(reward)
-        for name, value in info["reward_terms"].items():
-            terms.setdefault(name, []).append(value)
-        done = (terminated | truncated) & alive
-        reason[done] = info["termination_reason"][done]
-        steps[alive] += 1
-        alive &= ~(terminated | truncated)
-        if progress is not None:
-            progress(step + 1, total)
-        if not alive.any():
-            break
-    arrays = {k: np.asarray(v) for k, v in rec.items()}
-    return Trajectory(
-        time_s=np.arange(arrays["alive"].shape[0]) * env.dt, reward_terms={
-            k: np.asarray(v) for k, v in terms.items()}, mass_kg=env.state.mass_kg.copy(),
-        reason=[TERMINATION_REASONS[r] for r in reason], episode_steps=steps,
-        estimated_wrench=None if estimates is None else np.asarray(estimates), **arrays)
+    specs = dataset_features(estimator=hasattr(policy, "last_estimate"))
+    dims = {k: specs[k]["shape"][0] for k in
+            [*TRAJECTORY_FEATURES, MASS_KEY, ESTIMATE_KEY, STATE_KEY] if k in specs}
+    batch = record_episodes(env, policy, dims, env.config.seed if seed is None else seed,
+                            default_dtype=np.float64, progress=progress)
+    traj = trajectory_from_frames(batch.episodes, batch.terminal,
+                                  [TERMINATION_REASONS[r] for r in batch.reasons], env.dt)
+    traj.mass_kg = batch.mass_kg
+    return traj

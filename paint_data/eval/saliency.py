@@ -25,7 +25,8 @@ from dataclasses import replace
 import numpy as np
 
 from paint_data.sim import spot_constants as spot
-from paint_data.sim.env import FRAME_DIM, EnvConfig, TransportEnv
+from paint_data.sim.embodiment import ARM
+from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.scene import PayloadConfig
 
@@ -58,7 +59,7 @@ def jacobian(estimator, o_trans: np.ndarray, relative_step: float = 1e-3,
 
 def _fold(jac: np.ndarray, history: int) -> np.ndarray:
     """(..., D = H*18) |gradient| summed over the window's frames -> (..., 3 groups, 6 joints)."""
-    frames = np.abs(jac).reshape(*jac.shape[:-1], history, FRAME_DIM).sum(axis=-2)
+    frames = np.abs(jac).reshape(*jac.shape[:-1], history, ARM.frame_dim).sum(axis=-2)
     return frames.reshape(*jac.shape[:-1], 3, 6)
 
 
@@ -88,7 +89,7 @@ def saliency_run(estimator, policy: str = "admittance", episodes: int = 8,
 
     class Recording(EstimatedIntentPolicy):
         def _estimated_obs(self, obs):
-            windows.append(obs["policy"][:, -h * FRAME_DIM:].astype(np.float64))
+            windows.append(env.embodiment.last_frames(obs["policy"], h).astype(np.float64))
             return super()._estimated_obs(obs)
 
     actor = Recording(make_policy(policy, env), estimator, env,

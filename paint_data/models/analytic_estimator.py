@@ -29,11 +29,12 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from paint_data.datasets.schema import BASE_POSE_KEY, STATE_KEY
 from paint_data.errors import ConfigError
-from paint_data.models.estimator_file import BASE_POSE_KEY, STATE_KEY
 from paint_data.sim import spot_constants as spot
-from paint_data.sim.env import FRAME_DIM
+from paint_data.sim.embodiment import ARM, check_history_length
 from paint_data.sim.math3d import quat_mul, world_to_heading, yaw_of
+from paint_data.task import CONTROL_DT_S
 
 __all__ = ["AnalyticEstimator"]
 
@@ -67,9 +68,8 @@ class AnalyticEstimator:
     kind = "analytic"
 
     def __init__(self, history: int = 8, link_mass_scale: float = 1.0,
-                 dt: float = spot.CONTROL_DT):
-        if history < 1:
-            raise ConfigError(f"history H must be >= 1, got {history}")
+                 dt: float = CONTROL_DT_S):
+        check_history_length(history)
         if link_mass_scale <= 0:
             raise ConfigError(f"link_mass_scale must be > 0, got {link_mass_scale}")
         self.history, self.link_mass_scale, self.dt = history, link_mass_scale, dt
@@ -139,8 +139,8 @@ class AnalyticEstimator:
         self._check_keys(windows)
         state = np.asarray(windows[STATE_KEY], dtype=np.float64)
         pose = np.asarray(windows[BASE_POSE_KEY], dtype=np.float64)
-        if state.ndim != 3 or state.shape[2] != FRAME_DIM or pose.shape[:2] != state.shape[:2]:
-            raise ConfigError(f"expected (n, H, {FRAME_DIM}) state and (n, H, 7) base pose "
+        if state.ndim != 3 or state.shape[2] != ARM.frame_dim or pose.shape[:2] != state.shape[:2]:
+            raise ConfigError(f"expected (n, H, {ARM.frame_dim}) state and (n, H, 7) base pose "
                               f"windows, got {state.shape} and {pose.shape}")
         return state, pose
 

@@ -19,15 +19,13 @@ from pathlib import Path
 import numpy as np
 
 from paint_data.datasets.loader import HistoryWindows
+from paint_data.datasets.schema import BASE_POSE_KEY, MASS_KEY, STATE_KEY, WRENCH_KEY
 from paint_data.datasets.writer import DatasetError
-from paint_data.models.estimator_file import BASE_POSE_KEY, STATE_KEY
+from paint_data.task import HOLD_SETTLE_S, hold_mask
 
 __all__ = ["EstimatorData", "WindowView", "phase_masks", "STATE_KEY", "WRENCH_KEY",
            "MASS_KEY", "BASE_POSE_KEY"]
 
-WRENCH_KEY = "observation.privileged.wrench"
-MASS_KEY = "observation.privileged.payload_mass"
-HOLD_SETTLE_S = 0.5
 
 
 class WindowView:
@@ -69,18 +67,13 @@ class WindowView:
 
 def phase_masks(wrench: np.ndarray, episode_index: np.ndarray, dt: float,
                 settle_s: float = HOLD_SETTLE_S) -> dict[str, np.ndarray]:
-    """Per-frame ``hold`` (intent constant and non-zero for >= settle_s) and ``ramp`` (intent
-    changing at this frame) masks of (N, 3) wrenches in episode order."""
-    n = len(wrench)
+    """Per-frame ``hold`` (:func:`paint_data.task.hold_mask`) and ``ramp`` (intent changing at
+    this frame) masks of (N, 3) wrenches of consecutive episodes."""
     start = np.r_[True, episode_index[1:] != episode_index[:-1]]
-    changing = np.zeros(n, bool)
+    changing = np.zeros(len(wrench), bool)
     changing[1:] = np.any(np.abs(np.diff(wrench, axis=0)) > 1e-6, axis=1)
     changing &= ~start
-    frames = np.arange(n)
-    last_change = np.maximum.accumulate(np.where(changing | start, frames, 0))
-    settled = (frames - last_change) * dt >= settle_s
-    nonzero = np.any(np.abs(wrench) > 1e-6, axis=1)
-    return {"hold": settled & nonzero & ~changing, "ramp": changing}
+    return {"hold": hold_mask(wrench, dt, settle_s, episode_start=start), "ramp": changing}
 
 
 class EstimatorData:

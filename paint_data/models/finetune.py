@@ -25,9 +25,19 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from rsl_rl.runners import OnPolicyRunner
 
 from paint_data.errors import ConfigError
-from paint_data.models.student import gaussian_kl
+from paint_data.eval.evaluate import evaluate
+from paint_data.formats.estimator_file import load_estimator
+from paint_data.formats.policy_file import read_spec
+from paint_data.models.teacher import export_teacher
+from paint_data.models.teacher_config import TeacherConfig, rsl_train_cfg
+from paint_data.networks.gaussian import gaussian_kl
+from paint_data.policies.exported import ExportedPolicy
+from paint_data.sim.env import EnvConfig, TransportEnv
+from paint_data.sim.vec_env import RslVecEnv
+from paint_data.task import EVAL_MASSES_KG
 
 __all__ = ["FinetuneConfig", "rl_finetune", "TeacherKLLoss"]
 
@@ -118,14 +128,6 @@ def _initialise_actor(actor, saved: dict) -> None:
 
 def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
     """Fine-tune the student with PPO plus lambda_KL * KL to the teacher; return a summary."""
-    from rsl_rl.runners import OnPolicyRunner
-
-    from paint_data.models.estimator_file import load_estimator
-    from paint_data.models.teacher import TeacherConfig, export_teacher, rsl_train_cfg
-    from paint_data.policies.exported import ExportedPolicy, read_spec
-    from paint_data.sim.env import TransportEnv
-    from paint_data.sim.vec_env import RslVecEnv
-
     torch.manual_seed(config.seed)
     torch.set_num_threads(1)
     out = Path(config.out)
@@ -165,11 +167,8 @@ def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
     summary = {"student_rl": str(path), "iterations": config.iterations, "seconds": seconds,
                "kl_weight": config.kl_weight, "final_mean_kl": penalty.last_mean_kl}
     if config.eval_episodes:
-        from paint_data.eval.evaluate import evaluate
-        from paint_data.sim.env import EnvConfig
-
         summary["closed_loop"] = evaluate(
-            f"student:{path}", EnvConfig(history=teacher_cfg.history), [2.0, 4.0, 8.0],
+            f"student:{path}", EnvConfig(history=teacher_cfg.history), list(EVAL_MASSES_KG),
             config.eval_episodes, config.seed)["per_mass"]
     (out / "finetune_summary.json").write_text(json.dumps(summary, indent=2))
     return summary

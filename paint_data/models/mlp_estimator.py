@@ -22,49 +22,20 @@ from collections.abc import Callable
 
 import numpy as np
 import torch
-from torch import nn
 
+from paint_data.datasets.schema import STATE_KEY
 from paint_data.errors import ConfigError
-from paint_data.models.early_stopping import EarlyStopping
-from paint_data.models.estimator_file import (
-    STATE_KEY,
+from paint_data.formats.estimator_file import (
     EstimatorSpec,
     export_estimator,
     flat_batches,
     state_windows,
 )
-from paint_data.sim.env import FRAME_DIM
+from paint_data.models.early_stopping import EarlyStopping
+from paint_data.networks.mlp import WrenchNet, mlp
+from paint_data.sim.embodiment import ARM, check_history_length
 
-__all__ = ["MLPEstimator", "WrenchNet", "WrenchNetEstimator", "input_statistics",
-           "predict_windows"]
-
-
-class WrenchNet(nn.Module):
-    """Standardise the flattened window, apply ``body``, scale the output to N and N·m."""
-
-    def __init__(self, body: nn.Module, in_mean, in_std, out_mean, out_std):
-        super().__init__()
-        self.body = body
-        for name, value in (("in_mean", in_mean), ("in_std", in_std),
-                            ("out_mean", out_mean), ("out_std", out_std)):
-            self.register_buffer(name, torch.tensor(np.array(value, dtype=np.float32)))
-
-    @property
-    def history(self) -> int:
-        """H, frames of o_trans the network reads."""
-        return self.in_mean.numel() // FRAME_DIM
-
-    def forward(self, o_trans: torch.Tensor) -> torch.Tensor:
-        return self.body((o_trans - self.in_mean) / self.in_std) * self.out_std + self.out_mean
-
-
-def mlp(in_dim: int, hidden: tuple[int, ...], out_dim: int = 3) -> nn.Sequential:
-    layers, width = [], in_dim
-    for size in hidden:
-        layers += [nn.Linear(width, size), nn.ELU()]
-        width = size
-    layers.append(nn.Linear(width, out_dim))
-    return nn.Sequential(*layers)
+__all__ = ["MLPEstimator", "WrenchNetEstimator", "input_statistics", "predict_windows"]
 
 
 def input_statistics(x, y: np.ndarray, max_samples: int = 50_000, seed: int = 0):
@@ -95,15 +66,16 @@ class WrenchNetEstimator:
     history: int
     input_keys = (STATE_KEY,)
 
+    embodiment = ARM
+
     @staticmethod
     def _check_history(history: int) -> None:
-        if history < 1:
-            raise ConfigError(f"history H must be >= 1, got {history}")
+        check_history_length(history)
 
     def _check_windows(self, x) -> None:
-        if x.shape[1:] != (self.history, FRAME_DIM):
-            raise ConfigError(f"expected (n, {self.history}, {FRAME_DIM}) windows, "
-                              f"got {x.shape}")
+        if x.shape[1:] != (self.history, self.embodiment.frame_dim):
+            raise ConfigError(f"expected (n, {self.history}, {self.embodiment.frame_dim}) "
+                              f"windows, got {x.shape}")
 
     def predict(self, windows) -> np.ndarray:
         """(n, 3) Fx, Fy (N), tau_z (N·m) for ``{"observation.state": (n, H, 18)}`` (or the
@@ -169,7 +141,8 @@ class MLPEstimator(WrenchNetEstimator):
         rng = np.random.default_rng(self.seed)
         y = np.asarray(y, dtype=np.float32)
         stats = input_statistics(x, y, seed=self.seed)
-        net = WrenchNet(mlp(self.history * FRAME_DIM, self.hidden), *stats)
+        net = WrenchNet(mlp(self.embodiment.o_trans_width(self.history), self.hidden), *stats,
+                        frame_dim=self.embodiment.frame_dim)
         optimiser = torch.optim.AdamW(net.parameters(), lr=self.learning_rate,
                                       weight_decay=self.weight_decay)
         schedule = torch.optim.lr_scheduler.CosineAnnealingLR(

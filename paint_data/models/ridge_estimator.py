@@ -1,7 +1,7 @@
 """Linear baseline: ridge regression (scikit-learn) from the same o_trans windows.
 
 Inputs are standardised with training statistics, targets regressed jointly; the fitted map is
-folded into a :class:`~paint_data.models.mlp_estimator.WrenchNet` with a linear body so the
+folded into a :class:`~paint_data.networks.mlp.WrenchNet` with a linear body so the
 exported file loads exactly like the MLP's.
 
     estimator = RidgeEstimator(history=8, alpha=1.0).fit(x_train, y_train)
@@ -14,7 +14,8 @@ import torch
 from sklearn.linear_model import Ridge
 
 from paint_data.errors import ConfigError
-from paint_data.models.mlp_estimator import WrenchNet, WrenchNetEstimator, input_statistics
+from paint_data.models.mlp_estimator import WrenchNetEstimator, input_statistics
+from paint_data.networks.mlp import WrenchNet
 
 __all__ = ["RidgeEstimator"]
 

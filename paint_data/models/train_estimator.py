@@ -23,6 +23,7 @@ from paint_data.errors import ConfigError
 from paint_data.eval.estimation import MASS_BIN_HALF_WIDTH_KG, estimation_report
 from paint_data.eval.paper import paper_estimation_errors
 from paint_data.models.estimator_data import BASE_POSE_KEY, EstimatorData
+from paint_data.sim.embodiment import check_history_length
 
 __all__ = ["EstimatorTrainConfig", "train_estimator", "make_estimator", "KINDS",
            "PAPER_PAINT8"]
@@ -75,8 +76,7 @@ class EstimatorTrainConfig:
         if self.kind not in KINDS:
             raise ConfigError(f"unknown estimator kind {self.kind!r}; choose one of "
                               f"{', '.join(KINDS)}")
-        if self.history < 1:
-            raise ConfigError(f"--history must be >= 1, got {self.history}")
+        check_history_length(self.history, "--history")
         if self.epochs < 1:
             raise ConfigError(f"--epochs must be >= 1, got {self.epochs}")
 

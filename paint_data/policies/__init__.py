@@ -7,7 +7,9 @@ policy file (see :mod:`paint_data.policies.exported`).
 from __future__ import annotations
 
 from paint_data.errors import ConfigError
+from paint_data.formats.policy_file import checked_spec
 from paint_data.policies.base import Policy
+from paint_data.policies.exported import ExportedPolicy
 from paint_data.policies.scripted import AdmittancePolicy, DampedArmPolicy, ZeroPolicy
 
 __all__ = ["Policy", "POLICIES", "make_policy", "check_policy_name"]
@@ -33,8 +35,6 @@ def check_policy_name(name: str, env_config=None) -> None:
     if parts is None:
         raise ConfigError(f"unknown policy {name!r}; choose one of {', '.join(POLICIES)}, "
                           "teacher:PATH or student:PATH")
-    from paint_data.policies.exported import checked_spec
-
     kind, path = parts
     checked_spec(path, kind, env_config)
 
@@ -46,7 +46,5 @@ def make_policy(name: str, env) -> Policy:
     parts = _split(name)
     if parts is None:
         check_policy_name(name)
-    from paint_data.policies.exported import ExportedPolicy
-
     kind, path = parts
     return ExportedPolicy(path, env, kind=kind)

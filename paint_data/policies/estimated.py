@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from paint_data.errors import ConfigError
+from paint_data.formats.estimator_file import checked_estimator_spec, load_estimator
+from paint_data.sim.embodiment import check_history_fits
 
 __all__ = ["EstimatedIntentPolicy", "with_estimator", "ESTIMATOR_MODES", "check_mode",
            "check_estimator", "estimator_label"]
@@ -33,13 +35,14 @@ def check_mode(mode: str) -> None:
         raise ConfigError(f"unknown --estimator-mode {mode!r}; choose drive or observe")
 
 
-def check_estimator(path: str | Path, mode: str, available_history: int) -> None:
-    """ConfigError unless ``path`` is an estimator file whose H fits in ``available_history``
-    frames and ``mode`` is an estimator mode (what ``--estimator`` / ``--estimator-mode`` need)."""
-    from paint_data.models.estimator_file import checked_estimator_spec
+def check_estimator(path: str | Path, mode: str, env_config) -> None:
+    """ConfigError unless ``path`` is an estimator file made for ``env_config``'s embodiment
+    whose H fits in its history, and ``mode`` is an estimator mode (what ``--estimator`` /
+    ``--estimator-mode`` need)."""
+    from paint_data.sim.embodiment import get_embodiment
 
     check_mode(mode)
-    checked_estimator_spec(path, available_history)
+    checked_estimator_spec(path, env_config.history, get_embodiment(env_config.embodiment))
 
 
 def estimator_label(policy_name: str, estimator_path, drive: bool = True) -> str:
@@ -62,9 +65,11 @@ class EstimatedIntentPolicy:
     """
 
     def __init__(self, policy, estimator, env, drive: bool = True):
-        from paint_data.models.estimator_file import check_history
-
-        check_history(estimator.history, env.config.history, estimator.path)
+        problems = env.embodiment.mismatches(estimator.spec.contract)
+        if problems:
+            raise ConfigError(f"estimator file {estimator.path} does not match the "
+                              "environment: " + "; ".join(problems))
+        check_history_fits(estimator.history, env.config.history, f"estimator {estimator.path}")
         self.policy, self.estimator, self.drive = policy, estimator, drive
         self.name = estimator_label(policy.name, estimator.path, drive)
         self.uses_privileged = policy.uses_privileged and not drive
@@ -91,7 +96,5 @@ def with_estimator(policy, estimator_path: str | Path | None, env, mode: str = "
     if estimator_path is None:
         return policy
     check_mode(mode)
-    from paint_data.models.estimator_file import load_estimator
-
     return EstimatedIntentPolicy(policy, load_estimator(estimator_path), env,
                                  drive=mode == "drive")

@@ -1,127 +1,16 @@
-"""Policy files: a self-contained ONNX actor plus the spec that says what it expects.
-
-A policy file is one ``.onnx`` file. Its graph takes observation groups by name (``policy``,
-and for teachers ``wrench``; float32, batch first) and returns ``action_mean`` and
-``action_std`` (n, 9) of a Gaussian over the normalised HL action; observation normalisation
-is baked into the graph. The metadata entry ``paint_data.policy_spec`` holds the
-:class:`PolicySpec` as JSON: kind, history H, input widths, the action scaling (LL envelope
-and arm scale) the actions were trained for, and how the file was produced. Loading checks
-the spec against the environment and refuses a file that does not match.
-
-    export_policy(actor, "teacher.onnx", PolicySpec.for_env(env.config, kind="teacher"))
-    policy = make_policy("teacher:teacher.onnx", env)     # via the registry
-"""
+"""A policy file behind the :class:`~paint_data.policies.base.Policy` interface (the file
+format and its spec live in :mod:`paint_data.formats.policy_file`)."""
 
 from __future__ import annotations
 
-import hashlib
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from paint_data.errors import ConfigError
-from paint_data.onnx_files import export_with_spec, read_spec_entry
-from paint_data.sim.env import FRAME_DIM
+from paint_data.formats.onnx_spec import runtime_session
+from paint_data.formats.policy_file import checked_spec, file_sha256
 
-__all__ = ["PolicySpec", "ExportedPolicy", "export_policy", "read_spec", "checked_spec",
-           "file_sha256"]
-
-SPEC_KEY = "paint_data.policy_spec"
-KINDS = ("teacher", "student")
-
-
-@dataclass
-class PolicySpec:
-    """What a policy file expects and produces.
-
-    Attributes:
-        kind: ``teacher`` (reads the privileged wrench) or ``student`` (proprioception only).
-        history: H, frames of o_trans in the ``policy`` input; the file runs in any
-            environment keeping at least H frames and reads the last H.
-        inputs: observation groups the graph takes, in order, with their widths.
-        action_dim: 9 (base command 3 + arm targets 6), normalised to [-1, 1].
-        envelope: the LL envelope (vx forward, vx backward, vy, wz, combined) actions scale to.
-        arm_scale_rad: arm action scale around the default pose (rad per unit).
-        produced_by: the command (or description) that made the file.
-        metrics: evaluation figures recorded with the file (free form).
-    """
-
-    kind: str
-    history: int
-    inputs: dict[str, int]
-    action_dim: int = 9
-    envelope: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 2.0)
-    arm_scale_rad: float = 0.5
-    produced_by: str = ""
-    metrics: dict = field(default_factory=dict)
-
-    @classmethod
-    def for_env(cls, config, kind: str, **extra) -> PolicySpec:
-        """The spec matching an ``EnvConfig``'s observations and action scaling."""
-        inputs = {"policy": config.history * FRAME_DIM}
-        if kind == "teacher":
-            inputs["wrench"] = 3
-        return cls(kind=kind, history=config.history, inputs=inputs,
-                   envelope=tuple(config.envelope), arm_scale_rad=config.arm_scale_rad,
-                   **extra)
-
-    def mismatches(self, config) -> list[str]:
-        """Differences between this spec and an ``EnvConfig`` (empty when usable)."""
-        problems = []
-        if self.history > config.history:
-            problems.append(f"history H={self.history}, the environment keeps only "
-                            f"H={config.history} (pass --history {self.history} or more)")
-        widths = {"policy": self.history * FRAME_DIM, "wrench": 3}
-        for group, width in self.inputs.items():
-            if group not in widths:
-                problems.append(f"input {group!r} is not an observation group")
-            elif widths[group] != width:
-                problems.append(f"input {group!r} has width {width}, expected {widths[group]}")
-        if tuple(self.envelope) != tuple(config.envelope):
-            problems.append(f"command envelope {tuple(self.envelope)}, the environment uses "
-                            f"{tuple(config.envelope)}")
-        if self.arm_scale_rad != config.arm_scale_rad:
-            problems.append(f"arm scale {self.arm_scale_rad} rad, the environment uses "
-                            f"{config.arm_scale_rad} rad")
-        if self.action_dim != 9:
-            problems.append(f"action_dim {self.action_dim}, expected 9")
-        return problems
-
-
-def file_sha256(path: str | Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def read_spec(path: str | Path) -> PolicySpec:
-    """The spec stored in policy file ``path``; ConfigError if it is not a policy file."""
-    data = read_spec_entry(path, SPEC_KEY, "policy file")
-    data["envelope"] = tuple(data["envelope"])
-    return PolicySpec(**data)
-
-
-def checked_spec(path: str | Path, kind: str | None = None, config=None) -> PolicySpec:
-    """``read_spec``, then ConfigError if the file is not of ``kind`` or does not match the
-    ``EnvConfig`` ``config`` (either check skipped when None)."""
-    spec = read_spec(path)
-    if kind is not None and spec.kind != kind:
-        raise ConfigError(f"{path} is a {spec.kind} policy, not a {kind}")
-    if config is not None and (problems := spec.mismatches(config)):
-        raise ConfigError(f"policy file {path} does not match the environment: "
-                          + "; ".join(problems))
-    return spec
-
-
-def export_policy(module, path: str | Path, spec: PolicySpec) -> Path:
-    """Export torch ``module`` (forward(*inputs) -> (mean, std)) with ``spec`` to ``path``."""
-    import torch
-
-    if spec.kind not in KINDS:
-        raise ConfigError(f"policy kind must be one of {KINDS}, got {spec.kind!r}")
-    names = list(spec.inputs)
-    example = tuple(torch.zeros(1, spec.inputs[n]) for n in names)
-    return export_with_spec(module, path, example, names, ["action_mean", "action_std"],
-                            SPEC_KEY, asdict(spec))
+__all__ = ["ExportedPolicy"]
 
 
 class ExportedPolicy:
@@ -137,15 +26,10 @@ class ExportedPolicy:
     """
 
     def __init__(self, path: str | Path, env, kind: str | None = None):
-        import onnxruntime as ort
-
         self.path = Path(path)
         self.spec = checked_spec(self.path, kind, env.config)
-        options = ort.SessionOptions()
-        options.intra_op_num_threads = 1
-        options.inter_op_num_threads = 1
-        self._session = ort.InferenceSession(str(self.path), options,
-                                             providers=["CPUExecutionProvider"])
+        self.embodiment = env.embodiment
+        self._session = runtime_session(self.path)
         self.name = f"{self.spec.kind}:{self.path.name}"
         self.uses_privileged = "wrench" in self.spec.inputs
         self.sha256 = file_sha256(self.path)
@@ -154,8 +38,9 @@ class ExportedPolicy:
         pass
 
     def distribution(self, obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        """(n, 9) mean and std of the action Gaussian (normalised action units)."""
-        feeds = {name: np.ascontiguousarray(obs[name][:, -width:], dtype=np.float32)
+        """(n, action_dim) mean and std of the action Gaussian (normalised action units)."""
+        feeds = {name: np.ascontiguousarray(obs[name][:, obs[name].shape[1] - width:],
+                                            dtype=np.float32)
                  for name, width in self.spec.inputs.items()}
         mean, std = self._session.run(["action_mean", "action_std"], feeds)
         return mean.astype(np.float64), std.astype(np.float64)

@@ -7,6 +7,7 @@ import numpy as np
 
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.env import TransportEnv
+from paint_data.task import FORCE_GAIN_N_PER_M_S, TORQUE_GAIN_NM_PER_RAD_S
 
 __all__ = ["ZeroPolicy", "AdmittancePolicy", "DampedArmPolicy"]
 
@@ -20,13 +21,13 @@ class ZeroPolicy:
     uses_privileged = False
 
     def __init__(self, env: TransportEnv):
-        self.n = env.n
+        self.n, self.action_dim = env.n, env.action_dim
 
     def reset(self, env_ids: np.ndarray) -> None:
         pass
 
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
-        return np.zeros((obs["policy"].shape[0], TransportEnv.action_dim))
+        return np.zeros((obs["policy"].shape[0], self.action_dim))
 
 
 class AdmittancePolicy:
@@ -44,8 +45,8 @@ class AdmittancePolicy:
     name = "admittance"
     uses_privileged = True
 
-    def __init__(self, env: TransportEnv, force_gain_n_per_mps: float = 40.0,
-                 torque_gain_nm_per_radps: float = 10.0):
+    def __init__(self, env: TransportEnv, force_gain_n_per_mps: float = FORCE_GAIN_N_PER_M_S,
+                 torque_gain_nm_per_radps: float = TORQUE_GAIN_NM_PER_RAD_S):
         self.env = env
         self.gains = np.array([force_gain_n_per_mps, force_gain_n_per_mps,
                                torque_gain_nm_per_radps])
@@ -103,7 +104,8 @@ class DampedArmPolicy:
         ee_pos = critic[:, self._slices["ee_pos"]]
         ee_vel = critic[:, self._slices["ee_vel"]]
         ee_yaw = critic[:, self._slices["ee_yaw"]][:, 0]
-        arm_q = obs["policy"][:, -18:-12].astype(np.float64)  # newest frame, measured q
+        newest = self.env.embodiment.newest_frame(obs["policy"])
+        arm_q = self.env.embodiment.frame_channel(newest, ".pos").astype(np.float64)
         # Displacement in polar coordinates about the shoulder: the arm swings about sh0, so a
         # lateral push must not read as a pull backwards.
         rel = ee_pos[:, :2] - SHOULDER_XY

@@ -4,6 +4,9 @@ One process steps N copies of the scene with ``mujoco.batch.Batch`` (one thread 
 the LL locomotion policy runs batched inside. Control is 50 Hz: each :meth:`TransportEnv.step`
 applies the HL action, runs the LL once and advances physics by 2 x 10 ms.
 
+The observation / action layout is the embodiment's contract (:mod:`paint_data.sim.embodiment`);
+for the ``arm`` embodiment:
+
 Action (n, 9), normalised to [-1, 1] and clipped there:
     [0:3] base command = a * the LL envelope's per-axis maxima (m/s, m/s, rad/s), heading
           frame, then clipped into the envelope (:class:`CommandEnvelope`);
@@ -19,6 +22,10 @@ Observation groups (dict of float32 arrays):
                acceleration (relative to the base, heading frame; m, m/s, m/s^2), EE yaw
                relative to the base (rad), payload mass (kg), payload height in the base
                frame (m).
+
+The physical state after each step is published as one read-only
+:class:`~paint_data.sim.state.TransportState` (``env.snapshot``); nothing outside ``sim/`` reads
+the env's private arrays.
 
 Derived quantities MuJoCo computes inside mj_step (site positions, sensors, grasp forces)
 describe the state at the start of the last substep, i.e. they lag ``qpos``/``qvel`` by 10 ms.
@@ -38,6 +45,7 @@ from mujoco import batch as mj_batch
 from paint_data.assets import ensure_assets
 from paint_data.errors import ConfigError
 from paint_data.sim import spot_constants as spot
+from paint_data.sim.embodiment import check_history_length, get_embodiment
 from paint_data.sim.locomotion import CommandEnvelope, Locomotion
 from paint_data.sim.math3d import (
     cross,
@@ -51,12 +59,13 @@ from paint_data.sim.partner import PartnerConfig, partner_xfrc
 from paint_data.sim.profiles import ProfileConfig, WrenchPlan, sample_plans, wrench_at
 from paint_data.sim.rewards import RewardConfig, RewardInputs, compute_rewards
 from paint_data.sim.scene import PayloadConfig, Scene, build_scene
+from paint_data.sim.state import TransportState, rotation_to_quat
 from paint_data.sim.terrain import TerrainConfig
+from paint_data.task import CONTROL_DT_S
 
 __all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS", "episode_seed"]
 
 TERMINATION_REASONS = ("none", "fall", "payload_drop", "unstable", "timeout")
-FRAME_DIM = 18  # arm q, qd, previous arm command
 CRITIC_EXTRA_DIM = 3 + 3 + 9 + 9 + 3
 BAD_STATE_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
                       int(mujoco.mjtWarning.mjWARN_BADQACC)]
@@ -111,6 +120,8 @@ class EnvConfig:
         seed: base seed; environment i's first episode is episode i of this seed.
         auto_reset: reset finished environments inside :meth:`TransportEnv.step`.
         nthread: threads of the physics batch (1 keeps the env on one core).
+        embodiment: the robot's observation / action contract (``arm``; see
+            :mod:`paint_data.sim.embodiment`).
     """
 
     num_envs: int = 16
@@ -133,12 +144,13 @@ class EnvConfig:
     seed: int = 0
     auto_reset: bool = True
     nthread: int = 1
+    embodiment: str = "arm"
 
     def __post_init__(self) -> None:
         if self.num_envs < 1:
             raise ConfigError(f"num_envs must be >= 1, got {self.num_envs}")
-        if self.history < 1:
-            raise ConfigError(f"history H must be >= 1, got {self.history}")
+        check_history_length(self.history)
+        get_embodiment(self.embodiment)
         if self.episode_seconds <= 0:
             raise ConfigError(f"episode_seconds must be > 0, got {self.episode_seconds}")
         if self.mass_range_kg is not None:
@@ -149,7 +161,7 @@ class EnvConfig:
 
     @property
     def max_steps(self) -> int:
-        return int(round(self.episode_seconds / spot.CONTROL_DT))
+        return int(round(self.episode_seconds / CONTROL_DT_S))
 
 
 @dataclass
@@ -162,9 +174,9 @@ class EnvState:
     mass_kg: np.ndarray  # (n,) simulated payload mass
     plan: WrenchPlan
     noise: np.ndarray  # (n, max_steps + 1, 21) standard-normal draws for the episode
-    history: np.ndarray  # (n, H, 18) noise-free proprioceptive frames
-    noisy_history: np.ndarray  # (n, H, 18) the same with observation noise
-    action: np.ndarray  # (n, 9) last normalised HL action
+    history: np.ndarray  # (n, H, frame_dim) noise-free proprioceptive frames
+    noisy_history: np.ndarray  # (n, H, frame_dim) the same with observation noise
+    action: np.ndarray  # (n, action_dim) last normalised HL action
     arm_command: np.ndarray  # (n, 6) last arm joint targets (rad)
     prev_vel: np.ndarray  # (n, 2, 3) last EE and payload velocities, heading frame
     acc: np.ndarray  # (n, 2, 3) EE and payload accelerations over the last step
@@ -173,17 +185,27 @@ class EnvState:
 
 
 class TransportEnv:
-    """N cooperative-transport simulations with the LL inside; see the module docstring."""
+    """N cooperative-transport simulations with the LL inside; see the module docstring.
 
-    action_dim = 9
+    Attributes:
+        config: the :class:`EnvConfig`.
+        embodiment: the observation / action contract (:mod:`paint_data.sim.embodiment`).
+        n: environments.
+        dt: control period (s).
+        scene: the compiled scene (model, initial pose, terrain).
+        state: the per-episode bookkeeping (seeds, wrench plans, histories); read the
+            physical state through :attr:`snapshot`.
+    """
 
     def __init__(self, config: EnvConfig | None = None, scene: Scene | None = None):
         self.config = config = config or EnvConfig()
+        self.embodiment = get_embodiment(config.embodiment)
+        self.action_dim = self.embodiment.action_dim
         assets = ensure_assets()
         self.scene = scene or build_scene(config.payload, config.terrain, assets=assets)
         self.model = model = self.scene.model
         self.n = n = config.num_envs
-        self.dt = spot.CONTROL_DT
+        self.dt = CONTROL_DT_S
         self.envelope = CommandEnvelope(*config.envelope)
         self.base_scale = self.envelope.scale
         self.locomotion = Locomotion(assets.locomotion_onnx, n)
@@ -230,20 +252,25 @@ class TransportEnv:
         self._twist = np.zeros((n, 3))
         self._kinematics = ((np.zeros((n, 3)),) * 2,) * 2
         self._payload_height = np.zeros(n)
+        self._snapshot: TransportState | None = None  # built on first read after a change
 
     # ------------------------------------------------------------------ actions
     def decode_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Map (n, 9) normalised actions to (base command (n, 3), arm targets (n, 6) rad)."""
+        """Map (n, action_dim) normalised actions to (base command (n, 3), arm targets (n, 6)
+        rad)."""
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
-        base = self.envelope.clip(a[:, :3] * self.base_scale)
-        arm = np.clip(spot.ARM_DEFAULT + a[:, 3:9] * self.config.arm_scale_rad, *self._arm_limits)
+        body = self.embodiment
+        base = self.envelope.clip(a[:, body.base_command_slice] * self.base_scale)
+        arm = np.clip(spot.ARM_DEFAULT + a[:, body.arm_target_slice] * self.config.arm_scale_rad,
+                      *self._arm_limits)
         return base, arm
 
     def encode_action(self, base_command: np.ndarray, arm_targets: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`decode_action` (before clipping): physical commands to actions."""
-        a = np.empty((base_command.shape[0], 9))
-        a[:, :3] = base_command / self.base_scale
-        a[:, 3:9] = (arm_targets - spot.ARM_DEFAULT) / self.config.arm_scale_rad
+        a = np.empty((base_command.shape[0], self.action_dim))
+        body = self.embodiment
+        a[:, body.base_command_slice] = base_command / self.base_scale
+        a[:, body.arm_target_slice] = (arm_targets - spot.ARM_DEFAULT) / self.config.arm_scale_rad
         return np.clip(a, -1.0, 1.0)
 
     # ------------------------------------------------------------------ reset
@@ -262,8 +289,9 @@ class TransportEnv:
             episode_seed=np.array(seeds),
             mass_kg=np.zeros(n), plan=_tile_plan(plan, n),
             noise=np.zeros((n, self.config.max_steps + 1, 21)),
-            history=np.zeros((n, h, FRAME_DIM)), noisy_history=np.zeros((n, h, FRAME_DIM)),
-            action=np.zeros((n, 9)), arm_command=np.tile(spot.ARM_DEFAULT, (n, 1)),
+            history=np.zeros((n, h, self.embodiment.frame_dim)),
+            noisy_history=np.zeros((n, h, self.embodiment.frame_dim)),
+            action=np.zeros((n, self.action_dim)), arm_command=np.tile(spot.ARM_DEFAULT, (n, 1)),
             prev_vel=np.zeros((n, 2, 3)), acc=np.zeros((n, 2, 3)), prev_qvel=np.zeros((n, 6)),
             target_z=np.zeros(n))
         self.reset_envs(np.arange(n))
@@ -319,6 +347,7 @@ class TransportEnv:
         frame, noisy = self._proprio_frame(ids)
         st.history[ids] = frame[:, None, :]  # padded with the first frame, like lerobot
         st.noisy_history[ids] = noisy[:, None, :]
+        self._snapshot = None
 
     # ------------------------------------------------------------------ step
     def step(self, action: np.ndarray, active: np.ndarray | None = None):
@@ -396,6 +425,7 @@ class TransportEnv:
         info = {"reward_terms": terms, "termination_reason": reasons, "wrench": wrench,
                 "base_command": base_cmd, "arm_command": arm_cmd,
                 "episode_step": st.step.copy(), "mass_kg": st.mass_kg.copy()}
+        self._snapshot = None
         done = np.flatnonzero(terminated | truncated)
         if cfg.auto_reset and done.size:
             self.reset_envs(done)
@@ -434,11 +464,6 @@ class TransportEnv:
         pl_vel = world_to_heading(sensors[:, self._sensor["payload/linvel"]] - base_vel, yaw)
         return (ee_pos, ee_vel), (pl_pos, pl_vel)
 
-    def _base_twist(self) -> np.ndarray:
-        """(n, 3) base vx, vy in the heading frame (m/s) and yaw rate (rad/s), as of the
-        last step or reset."""
-        return self._twist
-
     def _compute_base_twist(self) -> np.ndarray:
         quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
         vel = world_to_heading(self._qvel[:, self._base_qd:self._base_qd + 3], yaw_of(quat))
@@ -447,18 +472,13 @@ class TransportEnv:
         yaw_rate = np.einsum("nj,nj->n", rot[:, 2, :], omega_body)  # world z of R @ omega
         return np.concatenate([vel[:, :2], yaw_rate[:, None]], axis=1)
 
-    def payload_height_in_base(self) -> np.ndarray:
-        """(n,) payload centre height above the base origin along the base z axis (m), as of
-        the last step or reset."""
-        return self._payload_height
-
     def _compute_payload_height(self) -> np.ndarray:
         quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
         rel = self._site_xpos[:, self._site["payload/com"]] - self._qpos[:, self._base_q:
                                                                           self._base_q + 3]
         return quat_rotate_inverse(quat, rel)[:, 2]
 
-    def grasp_wrench(self) -> np.ndarray:
+    def _grasp_wrench(self) -> np.ndarray:
         """(n, 6) force (N) and torque about the grip site (N·m) the gripper exerts on the
         payload, world frame (from the weld constraint, via ``cfrc_ext``)."""
         cfrc = self._cfrc_ext[:, self._gripper_body]  # on the gripper: [torque, force] at com
@@ -484,13 +504,13 @@ class TransportEnv:
                    | (payload_up < np.cos(np.deg2rad(cfg.drop_tilt_deg))))
         reasons = np.select([unstable, fell, dropped], [3, 1, 2], default=0)
 
-        twist = self._base_twist().copy()  # copies: the NaN guard below writes into them
+        twist = self._twist.copy()  # copies: the NaN guard below writes into them
         arm_qvel = qvel[:, self._arm_qd]  # joint penalties cover the arm (rewards.py)
         joint_acc = (arm_qvel - st.prev_qvel) / self.dt
         st.prev_qvel[:] = arm_qvel
         inputs = RewardInputs(
             wrench=wrench, base_lin_vel=twist[:, :2], base_yaw_rate=twist[:, 2],
-            payload_height=self.payload_height_in_base().copy(),
+            payload_height=self._payload_height.copy(),
             joint_torque=self._act_force[:, self._arm_actuators], joint_vel=arm_qvel,
             joint_acc=joint_acc, action=action, prev_action=prev_action,
             terminated=reasons != 0, arm_q=qpos[:, self._arm_q], arm_default=spot.ARM_DEFAULT)
@@ -508,7 +528,7 @@ class TransportEnv:
         st, nc = self.state, self.config.noise
         n = self.n
         step = np.minimum(st.step, self.config.max_steps)
-        true_wrench = wrench_at(st.plan, step * self.dt)  # the wrench the next step applies
+        true_wrench = self._next_intent()
         eps = st.noise[np.arange(n), step, 18:21]
         noisy_wrench = true_wrench + eps * np.array([nc.force_std_n, nc.force_std_n,
                                                      nc.torque_std_nm])
@@ -518,16 +538,65 @@ class TransportEnv:
         base_yaw = yaw_of(self._qpos[:, self._base_q + 3:self._base_q + 7])
         ee_yaw = wrap_angle(np.arctan2(grip_rot[:, 1, 0], grip_rot[:, 0, 0]) - base_yaw)
         critic = np.concatenate([
-            st.history.reshape(n, -1), true_wrench, self._base_twist(), ee_pos, ee_vel, ee_acc,
+            st.history.reshape(n, -1), true_wrench, self._twist, ee_pos, ee_vel, ee_acc,
             pl_pos, pl_vel, pl_acc, ee_yaw[:, None], st.mass_kg[:, None],
-            self.payload_height_in_base()[:, None]], axis=1)
+            self._payload_height[:, None]], axis=1)
         obs = {"policy": st.noisy_history.reshape(n, -1), "wrench": noisy_wrench,
                "critic": critic}
         return {k: np.nan_to_num(v).astype(np.float32) for k, v in obs.items()}
 
+    def _next_intent(self) -> np.ndarray:
+        """(n, 3) the intent the next step applies (heading frame, N and N·m)."""
+        st = self.state
+        return wrench_at(st.plan, np.minimum(st.step, self.config.max_steps) * self.dt)
+
+    @property
+    def snapshot(self) -> TransportState:
+        """The public, read-only :class:`~paint_data.sim.state.TransportState` after the last
+        step or reset (built once per step, on first read)."""
+        if self.state is None:
+            raise RuntimeError("call reset() before reading the snapshot")
+        if self._snapshot is None:
+            self._snapshot = self._build_snapshot()
+        return self._snapshot
+
+    def _build_snapshot(self) -> TransportState:
+        st, n = self.state, self.n
+        qpos, qvel = self._qpos, self._qvel
+        base_pos = qpos[:, self._base_q:self._base_q + 3].copy()
+        base_quat = qpos[:, self._base_q + 3:self._base_q + 7].copy()
+        yaw = yaw_of(base_quat)
+        grip = self._site["r0/grip"]
+        grip_rot = self._site_xmat[:, grip].reshape(n, 3, 3)
+        payload_quat = qpos[:, self._payload_q + 3:self._payload_q + 7].copy()
+        up_z = np.clip(1.0 - 2.0 * (payload_quat[:, 1] ** 2 + payload_quat[:, 2] ** 2), -1, 1)
+        (ee_pos, ee_vel), (pl_pos, pl_vel) = self._kinematics
+        one = lambda a: np.ascontiguousarray(a)[:, None]  # noqa: E731 - (n, ...) -> (n, 1, ...)
+        return TransportState(
+            episode_step=st.step.copy(), time_s=st.step * self.dt,
+            episode_seed=st.episode_seed.copy(), mass_kg=st.mass_kg.copy(),
+            intent=self._next_intent(),
+            base_pos=one(base_pos), base_quat=one(base_quat), base_yaw=one(yaw),
+            base_twist=one(self._twist.copy()),
+            grip_pos=one(self._site_xpos[:, grip].copy()),
+            grip_quat=one(rotation_to_quat(grip_rot)),
+            grip_vel=one(self._sensordata[:, self._sensor["r0/grip_linvel"]].copy()),
+            grip_offset=one(ee_pos.copy()), grip_rel_vel=one(ee_vel.copy()),
+            grip_yaw=one(wrap_angle(np.arctan2(grip_rot[:, 1, 0], grip_rot[:, 0, 0]) - yaw)),
+            grasp_wrench=one(self._grasp_wrench()), hl_frame=one(st.history[:, -1].copy()),
+            joint_pos=one(qpos[:, self._joint_q]), joint_vel=one(qvel[:, self._joint_qd]),
+            payload_offset=one(pl_pos.copy()), payload_rel_vel=one(pl_vel.copy()),
+            payload_height_in_base=one(self._payload_height.copy()),
+            payload_pos=self._site_xpos[:, self._site["payload/com"]].copy(),
+            payload_quat=payload_quat,
+            payload_vel=self._sensordata[:, self._sensor["payload/linvel"]].copy(),
+            payload_tilt_deg=np.degrees(np.arccos(up_z)),
+            handle_pos=self._site_xpos[:, self._site["payload/partner"]].copy(),
+            partner_wrench=self._xfrc[:, self._payload_body].copy())
+
     def critic_slices(self) -> dict[str, slice]:
         """Named column ranges of the ``critic`` observation."""
-        o = self.config.history * FRAME_DIM
+        o = self.embodiment.o_trans_width(self.config.history)
         names = [("o_trans", o), ("wrench", 3), ("base_twist", 3), ("ee_pos", 3),
                  ("ee_vel", 3), ("ee_acc", 3), ("payload_pos", 3), ("payload_vel", 3),
                  ("payload_acc", 3), ("ee_yaw", 1), ("payload_mass", 1), ("payload_height", 1)]

@@ -14,7 +14,9 @@ from dataclasses import replace
 
 import numpy as np
 
+from paint_data.sim import spot_constants as spot
 from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv
+from paint_data.sim.locomotion import CommandEnvelope
 from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.scene import PayloadConfig
 
@@ -47,8 +49,8 @@ def measure_envelope(masses_kg=(0.0, 5.0, 10.0), grid: dict | None = None,
             config = replace(config, terrain=terrain)
         env = TransportEnv(config)
         env.reset()
-        action = env.encode_action(commands, np.tile(env.scene.init_qpos[env._arm_q],
-                                                     (len(commands), 1)))
+        arm_pose = env.scene.init_qpos[env.scene.qpos_indices(0, spot.ARM_JOINTS)]
+        action = env.encode_action(commands, np.tile(arm_pose, (len(commands), 1)))
         alive = np.ones(len(commands), bool)
         reason = np.zeros(len(commands), int)
         twists = []
@@ -58,7 +60,7 @@ def measure_envelope(masses_kg=(0.0, 5.0, 10.0), grid: dict | None = None,
             reason[newly] = info["termination_reason"][newly]
             alive &= ~terminated
             if step >= config.max_steps // 2:
-                twists.append(env._base_twist())
+                twists.append(env.snapshot.base_twist[:, 0])
         twist = np.mean(twists, axis=0)
         speed = np.linalg.norm(commands[:, :2], axis=1)
         for i, (vx, vy, wz) in enumerate(commands):
@@ -74,10 +76,6 @@ def measure_envelope(masses_kg=(0.0, 5.0, 10.0), grid: dict | None = None,
 
 def envelope_summary(rows: list[dict], masses: list[float]) -> dict:
     """Per mass: falls overall and inside the default envelope, and the worst tracking there."""
-    import numpy as np
-
-    from paint_data.sim.locomotion import CommandEnvelope
-
     clip = CommandEnvelope(*EnvConfig().envelope).clip
     summary = {}
     for mass in masses:
@@ -87,8 +85,10 @@ def envelope_summary(rows: list[dict], masses: list[float]) -> dict:
         summary[str(mass)] = {
             "commands": len(mine), "falls": sum(r["fell"] for r in mine),
             "commands_inside": len(inside), "falls_inside": sum(r["fell"] for r in inside),
-            "min_speed_ratio_inside": min(r["speed_ratio"] for r in inside if r["speed_ratio"]),
-            "min_yaw_ratio_inside": min(r["yaw_ratio"] for r in inside if r["yaw_ratio"]),
+            "min_speed_ratio_inside": min(r["speed_ratio"] for r in inside
+                                          if r["speed_ratio"] is not None),
+            "min_yaw_ratio_inside": min(r["yaw_ratio"] for r in inside
+                                        if r["yaw_ratio"] is not None),
             "falling_commands": [[r["vx"], r["vy"], r["wz"]] for r in mine if r["fell"]],
         }
     return summary

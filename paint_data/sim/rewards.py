@@ -19,6 +19,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from paint_data.task import CONTROL_DT_S, FORCE_GAIN_N_PER_M_S, TORQUE_GAIN_NM_PER_RAD_S
+
 __all__ = ["RewardConfig", "RewardInputs", "REWARD_TERMS", "compute_rewards"]
 
 
@@ -50,10 +52,10 @@ class RewardConfig:
     joint_torque: float = -2.0e-9
     joint_dof: float = -2.0e-4
     action: float = -2.0e-4
-    termination: float = -50.0 / 0.02
+    termination: float = -50.0 / CONTROL_DT_S
     arm_posture: float = -3.0e-3
-    force_gain_n_per_mps: float = 40.0
-    torque_gain_nm_per_radps: float = 10.0
+    force_gain_n_per_mps: float = FORCE_GAIN_N_PER_M_S
+    torque_gain_nm_per_radps: float = TORQUE_GAIN_NM_PER_RAD_S
     sigma_force: float = 0.25
     sigma_torque: float = 0.25
     height_min_m: float = 0.05

@@ -31,7 +31,7 @@ class RslVecEnv(VecEnv):
             raise ValueError("RslVecEnv needs at least one auto-resetting TransportEnv")
         self.envs = envs
         self.num_envs = sum(env.n for env in envs)
-        self.num_actions = TransportEnv.action_dim
+        self.num_actions = envs[0].action_dim
         self.max_episode_length = envs[0].config.max_steps
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long)
         self.device = "cpu"

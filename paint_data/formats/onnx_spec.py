@@ -9,7 +9,7 @@ from pathlib import Path
 
 from paint_data.errors import ConfigError
 
-__all__ = ["export_with_spec", "read_spec_entry"]
+__all__ = ["export_with_spec", "read_spec_entry", "runtime_session"]
 
 
 def export_with_spec(module, path: str | Path, example: tuple, input_names: list[str],
@@ -50,3 +50,13 @@ def read_spec_entry(path: str | Path, spec_key: str, what: str, missing_hint: st
     if spec_key not in entries:
         raise ConfigError(f"{path} has no {spec_key} metadata: not a paint-data {what}")
     return json.loads(entries[spec_key])
+
+
+def runtime_session(path: str | Path, threads: int = 1):
+    """An onnxruntime CPU session of ``path`` using ``threads`` intra-op threads."""
+    import onnxruntime as ort
+
+    options = ort.SessionOptions()
+    options.intra_op_num_threads = threads
+    options.inter_op_num_threads = 1
+    return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])

@@ -1,0 +1,94 @@
+"""The configuration of a student distillation run (offline, then DAgger rounds)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from paint_data.errors import ConfigError
+from paint_data.formats.estimator_file import checked_estimator_spec
+from paint_data.formats.policy_file import checked_spec
+from paint_data.sim.embodiment import check_history_length
+from paint_data.sim.env import EnvConfig
+from paint_data.task import EVAL_MASSES_KG
+
+__all__ = ["StudentConfig", "OBJECTIVES"]
+
+OBJECTIVES = ("kl", "mse")
+"""``kl``: closed-form KL to the teacher's Gaussian (PAINT); ``mse``: squared error of the
+means (the BC-distillation baseline)."""
+
+
+@dataclass
+class StudentConfig:
+    """One student training run (offline distillation, then optional DAgger rounds).
+
+    Attributes:
+        dataset: dataset(s) with teacher labels (teacher acting or ``--label-teacher``).
+        out: run directory.
+        history: H of o_trans the student reads (the environment's ``--history``).
+        objective: ``kl`` (PAINT) or ``mse`` (BC distillation of the teacher's mean).
+        use_estimator: give the actor beta_est (False for the BC baseline).
+        estimator: a frozen estimator file, or None to train one jointly (Eq. 8).
+        estimator_history: H of the jointly trained estimator (None: ``history``).
+        estimator_weight: weight of Eq. 8 (N², (N·m)²) beside the KL when trained jointly.
+        teacher: the teacher policy file that labels DAgger rounds (needed when
+            ``dagger_rounds`` > 0).
+        epochs: most epochs of the offline phase.
+        round_epochs: most epochs after each DAgger round.
+        batch_size: frames per gradient step.
+        learning_rate: Adam step size.
+        patience: epochs without a better validation loss before stopping.
+        dagger_rounds: DAgger rounds after the offline phase.
+        dagger_episodes: episodes collected per round.
+        workers: collection worker processes.
+        eval_episodes: closed-loop evaluation episodes per mass after each phase (0: none).
+        eval_masses: masses (kg) of those evaluations.
+        seed: split, training, collection and evaluation seed.
+        threads: torch CPU threads (None: torch's default).
+        env: the environment DAgger rounds and evaluations run in (its ``history`` is raised
+            to the student's H if shorter).
+    """
+
+    dataset: str | list[str]
+    out: str = "runs/student"
+    history: int = 8
+    objective: str = "kl"
+    use_estimator: bool = True
+    estimator: str | None = None
+    estimator_history: int | None = None
+    estimator_weight: float = 0.01
+    teacher: str | None = None
+    epochs: int = 40
+    round_epochs: int = 15
+    batch_size: int = 1024
+    learning_rate: float = 1e-3
+    patience: int = 6
+    dagger_rounds: int = 0
+    dagger_episodes: int = 128
+    workers: int = 2
+    eval_episodes: int = 8
+    eval_masses: tuple[float, ...] = EVAL_MASSES_KG
+    seed: int = 0
+    threads: int | None = None
+    env: EnvConfig = field(default_factory=EnvConfig)
+
+    def __post_init__(self) -> None:
+        if self.objective not in OBJECTIVES:
+            raise ConfigError(f"unknown objective {self.objective!r}; choose kl or mse")
+        check_history_length(self.history, "--history")
+        if self.dagger_rounds < 0 or self.epochs < 1 or self.round_epochs < 1:
+            raise ConfigError("--dagger-rounds must be >= 0 and epochs >= 1")
+        if self.dagger_rounds and not self.teacher:
+            raise ConfigError("DAgger rounds need --teacher PATH to label the student's data")
+        if self.teacher is not None:
+            checked_spec(self.teacher, "teacher")
+        if self.estimator is not None:
+            if not self.use_estimator:
+                raise ConfigError("--estimator given but the student uses no estimator")
+            checked_estimator_spec(self.estimator, self.history)
+
+    @property
+    def env_config(self) -> EnvConfig:
+        """The environment of DAgger rounds and evaluations: it keeps at least the student's
+        H frames (policy files read the last H frames they need)."""
+        return replace(self.env, history=max(self.history, self.env.history))

@@ -1,0 +1,151 @@
+"""The configuration of a teacher training run: the environments it trains in and the plain
+rsl_rl training dict (PPO, asymmetric actor-critic MLPs with observation normalisation)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from paint_data.errors import ConfigError
+from paint_data.sim.embodiment import check_history_length
+from paint_data.sim.env import EnvConfig
+from paint_data.sim.rewards import RewardConfig
+from paint_data.sim.terrain import TerrainConfig
+from paint_data.task import CONTROL_DT_S
+
+__all__ = ["TeacherConfig", "rsl_train_cfg"]
+
+
+@dataclass
+class TeacherConfig:
+    """A teacher training run.
+
+    Attributes:
+        out: run directory (TensorBoard logs, checkpoints, ``teacher.onnx``, curves).
+        iterations: PPO iterations (each ``steps_per_env`` steps of every environment).
+        envs: environments in total.
+        rough_share: share of the environments on rough terrain (5 cm).
+        history: H of the o_trans observation.
+        episode_seconds: episode length (s).
+        seed: seed of the environments and of torch.
+        resume: continue from the newest checkpoint in ``out``.
+        bc_steps: admittance steps per environment for the behaviour-cloning warm start
+            (0 skips the warm start).
+        bc_epochs: epochs of the warm start.
+        steps_per_env: rollout length per iteration.
+        learning_rate: PPO learning rate (adaptive schedule on the KL).
+        init_std: initial action standard deviation (normalised units).
+        entropy_coef: PPO entropy bonus.
+        save_interval: iterations between checkpoints.
+        force_tracking_weight: training weight of the force-tracking term (Table I: 2e-2).
+        torque_tracking_weight: training weight of the torque-tracking term (Table I: 1e-2).
+        termination_penalty: training penalty per termination (Table I: 50).
+        arm_posture_weight: training weight of the arm posture penalty (Table I: -3e-3).
+        payload_height_weight: training weight of the payload height penalty (Table I: -3e-3).
+        privileged: the actor reads the true wrench (the teacher). False trains the paper's
+            Pure RL baseline instead: the same PPO on o_trans alone, no wrench, no teacher, no
+            behaviour-cloning warm start; it is exported as a proprioceptive ``student`` kind
+            policy file ``pure_rl.onnx``.
+        estimator: an intent estimator file: the paper's Force-Estimator baseline, PPO whose
+            actor reads o_trans and this estimator's output instead of the true wrench (no
+            teacher, no KL); exported with the estimator inside as a ``student`` kind file
+            ``force_estimator.onnx``.
+
+    Why the training weights differ from Table I: with the printed weights a fall costs -50
+    while perfect force tracking earns 4e-4 per step, so PPO's advantages are all about not
+    falling and tracking drifts (measured: the force-tracking term fell from 3.6e-4 to 3.0e-4
+    per step over 1,500 iterations). Training on 1.0 / 0.5 / 5 keeps the same terms and
+    signs with tracking as the main signal; evaluation always reports the paper's metrics.
+    Posture and payload height keep their Table I weights by default. Measured trade-off: the
+    shipped teacher (these defaults) tilts the payload by 16-18 degrees; weighting posture
+    -0.5 and payload height -20 brought the tilt to 3-4 degrees but raised the 8 kg fall rate
+    to 0.12-0.19 (runs of 3,000 iterations, 16 evaluation episodes per mass).
+    """
+
+    out: str
+    iterations: int = 1000
+    envs: int = 64
+    rough_share: float = 0.25
+    history: int = 8
+    episode_seconds: float = 20.0
+    seed: int = 0
+    resume: bool = False
+    bc_steps: int = 200
+    bc_epochs: int = 40
+    steps_per_env: int = 24
+    learning_rate: float = 3e-4
+    init_std: float = 0.15
+    entropy_coef: float = 0.0
+    save_interval: int = 100
+    force_tracking_weight: float = 1.0
+    torque_tracking_weight: float = 0.5
+    termination_penalty: float = 5.0
+    arm_posture_weight: float = -3.0e-3
+    payload_height_weight: float = -3.0e-3
+    privileged: bool = True
+    estimator: str | None = None
+
+    @property
+    def policy_file(self) -> str:
+        """Name of the exported policy file in ``out``."""
+        if self.estimator:
+            return "force_estimator.onnx"
+        return "teacher.onnx" if self.privileged else "pure_rl.onnx"
+
+    @property
+    def actor_groups(self) -> list[str]:
+        """Observation groups the actor reads (rsl_rl ``obs_groups``)."""
+        if self.estimator:
+            return ["policy", "estimated_wrench"]
+        return ["policy", "wrench"] if self.privileged else ["policy"]
+
+    def __post_init__(self) -> None:
+        if self.iterations < 1:
+            raise ConfigError(f"--iterations must be >= 1, got {self.iterations}")
+        if self.envs < 1:
+            raise ConfigError(f"--envs must be >= 1, got {self.envs}")
+        if not 0.0 <= self.rough_share <= 1.0:
+            raise ConfigError(f"rough_share must be in [0, 1], got {self.rough_share}")
+        check_history_length(self.history, "--history")
+
+    def env_configs(self) -> list[EnvConfig]:
+        """The run's environments: the flat ones, then the rough ones (seed + 1); payloads of
+        0-10 kg and the training reward weights. The termination penalty is per termination,
+        so it is divided by the control period (reward weights are per second, times dt)."""
+        rough = int(round(self.envs * self.rough_share))
+        flat = self.envs - rough
+        rewards = RewardConfig(force_tracking=self.force_tracking_weight,
+                               torque_tracking=self.torque_tracking_weight,
+                               termination=-self.termination_penalty / CONTROL_DT_S,
+                               arm_posture=self.arm_posture_weight,
+                               payload_height=self.payload_height_weight)
+        base = EnvConfig(history=self.history, episode_seconds=self.episode_seconds,
+                         seed=self.seed, mass_range_kg=(0.0, 10.0), rewards=rewards)
+        configs = []
+        if flat:
+            configs.append(replace(base, num_envs=flat))
+        if rough:
+            configs.append(replace(base, num_envs=rough, seed=self.seed + 1,
+                                   terrain=TerrainConfig(kind="rough", rough_amplitude_m=0.05)))
+        return configs
+
+
+def rsl_train_cfg(config: TeacherConfig) -> dict:
+    """The plain rsl_rl 5.x training dict for ``config``."""
+    mlp = {"hidden_dims": [128, 128, 128], "activation": "elu", "obs_normalization": True}
+    return {
+        "num_steps_per_env": config.steps_per_env,
+        "save_interval": config.save_interval,
+        "obs_groups": {"actor": config.actor_groups, "critic": ["critic"]},
+        "logger": "tensorboard",
+        "multi_gpu": None,
+        "check_for_nan": True,
+        "algorithm": {"class_name": "PPO", "num_learning_epochs": 5, "num_mini_batches": 4,
+                      "clip_param": 0.2, "gamma": 0.99, "lam": 0.95, "value_loss_coef": 1.0,
+                      "entropy_coef": config.entropy_coef,
+                      "learning_rate": config.learning_rate, "max_grad_norm": 1.0,
+                      "schedule": "adaptive", "desired_kl": 0.01},
+        "actor": {"class_name": "MLPModel", **mlp, "distribution_cfg": {
+            "class_name": "GaussianDistribution", "init_std": config.init_std,
+            "std_type": "log"}},
+        "critic": {"class_name": "MLPModel", **mlp},
+    }

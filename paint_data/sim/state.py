@@ -1,0 +1,132 @@
+"""The environment's public, read-only view of its state: one :class:`TransportState` per step.
+
+:class:`~paint_data.sim.env.TransportEnv` computes it once after every step and reset
+(``env.snapshot``); the recorder, the evaluation, the benchmarks and the envelope read only
+this. Per-robot arrays are shaped ``(n_envs, n_robots, ...)`` (n_robots = 1 today), per-scene
+arrays ``(n_envs, ...)``. Frames: "world" is MuJoCo's; "heading" is the robot's yaw-only
+frame (x forward, z up); quaternions are wxyz.
+
+MuJoCo's derived quantities (site poses, sensors, contact and constraint forces) describe the
+state at the start of the last physics substep, i.e. they lag ``qpos``/``qvel`` by 10 ms.
+
+Arrays are views marked read-only: copy one before changing it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+__all__ = ["TransportState", "rotation_to_quat"]
+
+
+@dataclass(frozen=True)
+class TransportState:
+    """The state after the last step (or reset), batched over environments and robots.
+
+    Episode:
+        episode_step: (n,) control steps taken in the current episode.
+        time_s: (n,) episode time (s).
+        episode_seed: (n,) seed of the current episode.
+        mass_kg: (n,) simulated payload mass (kg).
+        intent: (n, 3) the partner's true intent Fx, Fy (N), tau_z (N·m) that the *next* step
+            applies, heading frame of robot 0, expressed at its grasp (what observations show).
+
+    Robots (n, R, ...):
+        base_pos: base position, world (m).
+        base_quat: base orientation, world.
+        base_yaw: heading (rad).
+        base_twist: vx, vy (m/s, heading frame) and yaw rate (rad/s).
+        grip_pos: grip-site position, world (m).
+        grip_quat: grip-site orientation, world.
+        grip_vel: grip-site linear velocity, world (m/s).
+        grip_offset: grip site relative to the base, heading frame (m).
+        grip_rel_vel: grip-site velocity relative to the base, heading frame (m/s).
+        grip_yaw: grip-site yaw relative to the base heading (rad).
+        grasp_wrench: force (N) and torque about the grip site (N·m) the gripper exerts on the
+            payload, world frame (from the grasp weld).
+        hl_frame: the newest noise-free o_trans frame (the embodiment's channels).
+        joint_pos: the 19 actuated joint positions (legs, arm, gripper; MuJoCo order; rad),
+            what the LL reads.
+        joint_vel: their velocities (rad/s).
+        payload_offset: payload centre relative to the base, heading frame (m).
+        payload_rel_vel: payload-centre velocity relative to the base, heading frame (m/s).
+        payload_height_in_base: payload centre above the base origin along the base z (m).
+
+    Payload and partner (n, ...):
+        payload_pos: payload centre, world (m).
+        payload_quat: payload orientation, world.
+        payload_vel: payload-centre linear velocity, world (m/s).
+        payload_tilt_deg: angle between the payload's z axis and the vertical (deg).
+        handle_pos: the partner's handle, world (m).
+        partner_wrench: force (N) and torque (N·m) the partner applied during the last step, at
+            the payload's centre of mass, world frame (MuJoCo ``xfrc_applied``).
+    """
+
+    episode_step: np.ndarray
+    time_s: np.ndarray
+    episode_seed: np.ndarray
+    mass_kg: np.ndarray
+    intent: np.ndarray
+    base_pos: np.ndarray
+    base_quat: np.ndarray
+    base_yaw: np.ndarray
+    base_twist: np.ndarray
+    grip_pos: np.ndarray
+    grip_quat: np.ndarray
+    grip_vel: np.ndarray
+    grip_offset: np.ndarray
+    grip_rel_vel: np.ndarray
+    grip_yaw: np.ndarray
+    grasp_wrench: np.ndarray
+    hl_frame: np.ndarray
+    joint_pos: np.ndarray
+    joint_vel: np.ndarray
+    payload_offset: np.ndarray
+    payload_rel_vel: np.ndarray
+    payload_height_in_base: np.ndarray
+    payload_pos: np.ndarray
+    payload_quat: np.ndarray
+    payload_vel: np.ndarray
+    payload_tilt_deg: np.ndarray
+    handle_pos: np.ndarray
+    partner_wrench: np.ndarray
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            getattr(self, f.name).flags.writeable = False
+
+    @property
+    def n_envs(self) -> int:
+        return self.base_pos.shape[0]
+
+    @property
+    def n_robots(self) -> int:
+        return self.base_pos.shape[1]
+
+
+def rotation_to_quat(rot: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) rotation matrices to (n, 4) unit quaternions wxyz, w >= 0.
+
+    Evaluates the four standard formulas and keeps, per row, the one whose pivot (the
+    largest of 1 + trace and the diagonal terms) keeps it well conditioned.
+    """
+    r = rot
+    t0 = 1.0 + r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2]
+    t1 = 1.0 + r[:, 0, 0] - r[:, 1, 1] - r[:, 2, 2]
+    t2 = 1.0 - r[:, 0, 0] + r[:, 1, 1] - r[:, 2, 2]
+    t3 = 1.0 - r[:, 0, 0] - r[:, 1, 1] + r[:, 2, 2]
+    pivots = np.stack([t0, t1, t2, t3], axis=1)
+    best = np.argmax(pivots, axis=1)
+    s = 0.5 / np.sqrt(np.maximum(pivots[np.arange(len(r)), best], 1e-12))
+    d21, d02, d10 = r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]
+    s21, s02, s10 = r[:, 2, 1] + r[:, 1, 2], r[:, 0, 2] + r[:, 2, 0], r[:, 1, 0] + r[:, 0, 1]
+    candidates = np.stack([
+        np.stack([t0, d21, d02, d10], axis=1),
+        np.stack([d21, t1, s10, s02], axis=1),
+        np.stack([d02, s10, t2, s21], axis=1),
+        np.stack([d10, s02, s21, t3], axis=1)], axis=1)  # (n, 4 branches, 4)
+    quat = candidates[np.arange(len(r)), best] * s[:, None]
+    quat *= np.where(quat[:, :1] < 0, -1.0, 1.0)
+    return quat / np.linalg.norm(quat, axis=1, keepdims=True)
