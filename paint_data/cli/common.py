@@ -9,7 +9,23 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
+from paint_data.cli.options import (
+    CONFIG_FILE,
+    DURATION,
+    ESTIMATOR_FILE,
+    ESTIMATOR_MODE,
+    HISTORY,
+    MASS,
+    MASS_RANGE,
+    PAYLOAD,
+    POLICY,
+    PROFILE,
+    SEED,
+    TERRAIN,
+    option,
+)
 from paint_data.errors import ConfigError
+from paint_data.validation import check_mass_range, parse_numbers
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="PAINT cooperative-transport data pipeline: simulate, collect, train, "
@@ -18,29 +34,30 @@ bench_app = typer.Typer(no_args_is_help=True, help="Throughput benchmarks (ratio
 app.add_typer(bench_app, name="bench", rich_help_panel="Benchmarks")
 console = Console(stderr=True)
 
-# Scene options: the same names on every command that builds an environment.
-Terrain = Annotated[str, typer.Option(help="Ground: flat, rough or steps.")]
-Payload = Annotated[str, typer.Option(help="Payload preset: short (0.8 m) or long (1.6 m).")]
-Mass = Annotated[float | None, typer.Option(help="Fixed payload mass (kg).")]
-MassRange = Annotated[str | None, typer.Option(
-    "--mass-range", help="Payload mass drawn per episode from LO,HI (kg); default 0,10.")]
-Profile = Annotated[str, typer.Option(
-    help="Partner intent: ramp-hold-ramp, sequential-steps or random-steps.")]
-EpisodeSeconds = Annotated[float, typer.Option(help="Episode length T (s).")]
-History = Annotated[int, typer.Option(help="H, frames of arm proprioception in o_trans.")]
-Seed = Annotated[int, typer.Option(help="Seed; the same seed repeats a run exactly.")]
-ConfigFile = Annotated[Path | None, typer.Option(
-    "--config", help="YAML file of EnvConfig fields; command-line options override it.")]
+# Scene options: the same names on every command that builds an environment. Each option is
+# declared with its kind (paint_data.cli.options), which checks it while the line is parsed.
+Terrain = Annotated[str, option(TERRAIN, "Ground: flat, rough or steps.")]
+Payload = Annotated[str, option(PAYLOAD, "Payload preset: short (0.8 m) or long (1.6 m).")]
+Mass = Annotated[float | None, option(MASS, "Fixed payload mass (kg).")]
+MassRange = Annotated[str | None, option(
+    MASS_RANGE, "Payload mass drawn per episode from LO,HI (kg); default 0,10.", "--mass-range")]
+Profile = Annotated[str, option(
+    PROFILE, "Partner intent: ramp-hold-ramp, sequential-steps or random-steps.")]
+EpisodeSeconds = Annotated[float, option(DURATION, "Episode length T (s).")]
+History = Annotated[int, option(HISTORY, "H, frames of arm proprioception in o_trans.")]
+Seed = Annotated[int, option(SEED, "Seed; the same seed repeats a run exactly.")]
+ConfigFile = Annotated[Path | None, option(
+    CONFIG_FILE, "YAML file of EnvConfig fields; command-line options override it.",
+    "--config")]
 Json = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
-EstimatorFile = Annotated[Path | None, typer.Option(
-    "--estimator", help="Intent estimator file (.onnx from train-estimator): the policy sees "
-                        "its estimate instead of the true wrench.")]
-EstimatorMode = Annotated[str, typer.Option(
-    "--estimator-mode", help="drive: the policy acts on the estimate; observe: it keeps the "
-                             "true wrench and the estimate is only recorded.")]
-PolicyName = Annotated[str, typer.Option("--policy", help="Acting policy: zero, admittance, "
-                                                        "damped-arm, teacher:PATH or "
-                                                        "student:PATH.")]
+EstimatorFile = Annotated[Path | None, option(
+    ESTIMATOR_FILE, "Intent estimator file (.onnx from train-estimator): the policy sees its "
+                    "estimate instead of the true wrench.", "--estimator")]
+EstimatorMode = Annotated[str, option(
+    ESTIMATOR_MODE, "drive: the policy acts on the estimate; observe: it keeps the true wrench "
+                    "and the estimate is only recorded.", "--estimator-mode")]
+PolicyName = Annotated[str, option(POLICY, "Acting policy: zero, admittance, damped-arm, "
+                                           "teacher:PATH or student:PATH.", "--policy")]
 
 
 def _parse_range(text: str) -> tuple[float, float]:
@@ -48,7 +65,7 @@ def _parse_range(text: str) -> tuple[float, float]:
         low, high = (float(v) for v in text.split(","))
     except ValueError:
         raise ConfigError(f"--mass-range must be LO,HI in kg, got {text!r}") from None
-    return low, high
+    return check_mass_range((low, high), "--mass-range")
 
 
 def env_config(*, terrain: str, payload: str, mass: float | None, mass_range: str | None,
@@ -91,13 +108,22 @@ def progress_bar() -> Progress:
 
 
 def parse_list(text: str, option: str, kind=float, minimum: float | None = None) -> list:
-    """Comma-separated numbers of an option; ConfigError naming the option if malformed."""
-    try:
-        values = [kind(v) for v in text.split(",")]
-    except ValueError:
-        raise ConfigError(f"{option} must be {'integers' if kind is int else 'numbers'} "
-                          f"separated by commas, got {text!r}") from None
+    """Comma-separated finite numbers of an option; ConfigError naming the option if
+    malformed (see :func:`paint_data.validation.parse_numbers`)."""
+    values = parse_numbers(text, option, kind)
     if minimum is not None and any(v < minimum for v in values):
         raise ConfigError(f"{option} values must be >= {minimum:g}, got {text!r}")
     return values
 
+
+
+def parse_size(text: str, option: str) -> tuple[int, int]:
+    """``WIDTHxHEIGHT`` (pixels) as (height, width); ConfigError naming the option if not."""
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ConfigError(f"{option} must be WIDTHxHEIGHT in pixels, e.g. 640x480, got "
+                          f"{text!r}") from None
+    if min(width, height) < 16 or max(width, height) > 4096:
+        raise ConfigError(f"{option} must be between 16 and 4096 pixels per side, got {text!r}")
+    return height, width

@@ -50,6 +50,14 @@ def collect(
         help="Teacher policy file whose action distribution is stored per frame.")] = None,
     estimator: EstimatorFile = None,
     estimator_mode: EstimatorMode = "drive",
+    sim_state: Annotated[bool, typer.Option(
+        "--sim-state", help="Record the simulator state of every frame (sim.*, float64) "
+                            "for `paint-data replay` and `render`.")] = False,
+    video: Annotated[str | None, typer.Option(
+        "--video", help="Add a rendered camera as the video feature observation.images."
+                        "CAMERA: follow, top or side (needs MUJOCO_GL=egl headless).")] = None,
+    video_size: Annotated[str, typer.Option(
+        "--video-size", help="Video feature size WIDTHxHEIGHT (pixels).")] = "320x240",
     terrain: Terrain = "flat",
     payload: Payload = "short",
     mass: Mass = None,
@@ -61,6 +69,8 @@ def collect(
     json_out: Json = False,
 ) -> None:
     """Record rollouts of a policy as a LeRobot v3.0 dataset (and MCAP logs)."""
+    from paint_data.cli.common import parse_size
+
     from paint_data.collect.run import CollectConfig
     from paint_data.collect.run import collect as run_collect
 
@@ -72,7 +82,8 @@ def collect(
                         resume=resume, formats=tuple(f for f in formats.split(",") if f),
                         batch_size=batch_size, label_teacher=label_teacher,
                         estimator=None if estimator is None else str(estimator),
-                        estimator_mode=estimator_mode)
+                        estimator_mode=estimator_mode, sim_state=sim_state, video=video,
+                        video_size=parse_size(video_size, "--video-size"))
     progress = Progress(TextColumn("[bold]collect"), BarColumn(),
                         TextColumn("{task.completed}/{task.total} episodes"),
                         TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),

@@ -33,6 +33,7 @@ from paint_data.datasets.schema import (
     PAYLOAD_POSE_KEY,
     REWARD_KEY,
     REWARD_TERMS_KEY,
+    SIM_STATE_FIELDS,
     STATE_KEY,
     TEACHER_MEAN_KEY,
     TEACHER_STD_KEY,
@@ -68,6 +69,8 @@ def observation_frame(state: TransportState, obs: dict[str, np.ndarray],
         EE_WRENCH_KEY: state.grasp_wrench[:, robot],
         PAYLOAD_POSE_KEY: np.concatenate([state.payload_pos, state.payload_quat], axis=1),
         PARTNER_HANDLE_KEY: state.handle_pos,
+        **{f"sim.{name}": getattr(state, name).reshape(state.n_envs, -1)
+           for name in SIM_STATE_FIELDS},
     }
 
 

@@ -19,9 +19,16 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from paint_data.collect.recorder import record_episodes
+from paint_data.collect.video import render_episode
 from paint_data.config import dump_config, from_dict
 from paint_data.datasets.mcap_log import encode_episode_mcap
-from paint_data.datasets.schema import DEFAULT_COLUMNS, DONE_KEY, REWARD_KEY
+from paint_data.datasets.schema import (
+    DEFAULT_COLUMNS,
+    DONE_KEY,
+    IMAGE_PREFIX,
+    REWARD_KEY,
+    sim_state_dims,
+)
 from paint_data.datasets.schema import features as dataset_features
 from paint_data.datasets.writer import DatasetWriter, Episode
 from paint_data.errors import ConfigError
@@ -29,6 +36,8 @@ from paint_data.formats.policy_file import file_sha256
 from paint_data.policies import check_policy_name, make_policy
 from paint_data.policies.estimated import check_estimator, with_estimator
 from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv, episode_seed
+from paint_data.sim.render import CAMERAS, SceneRenderer
+from paint_data.sim.scene import build_scene
 
 __all__ = ["CollectConfig", "collect", "run_task", "episode_seed"]
 
@@ -59,6 +68,12 @@ class CollectConfig:
             (teacher labels still use the true wrench); or None.
         estimator_mode: ``drive`` (the policy acts on the estimate) or ``observe`` (it keeps
             the true wrench; the estimate is only recorded).
+        sim_state: record the simulator state of every frame (``sim.*``, float64) for exact
+            replay and rendering (``paint-data replay`` / ``render``).
+        video: a camera (``follow``, ``top``, ``side``) to add as the video feature
+            ``observation.images.<camera>`` (rendered from the recorded states, encoded as
+            lerobot encodes), or None.
+        video_size: (height, width) of the video feature (pixels).
     """
 
     out: str
@@ -75,6 +90,9 @@ class CollectConfig:
     label_teacher: str | None = None
     estimator: str | None = None
     estimator_mode: str = "drive"
+    sim_state: bool = False
+    video: str | None = None
+    video_size: tuple[int, int] = (240, 320)
 
     def __post_init__(self) -> None:
         if self.episodes < 1:
@@ -94,6 +112,12 @@ class CollectConfig:
         check_policy_name(self.policy, self.env)
         if self.label_teacher is not None:
             check_policy_name(f"teacher:{self.label_teacher}", self.env)
+        if self.video is not None and self.video not in CAMERAS:
+            raise ConfigError(f"unknown --video camera {self.video!r}; choose one of "
+                              f"{', '.join(CAMERAS)}")
+        if min(self.video_size) < 16:
+            raise ConfigError(f"--video-size must be at least 16x16 pixels, got "
+                              f"{self.video_size[1]}x{self.video_size[0]}")
         if self.estimator is not None:
             check_estimator(self.estimator, self.estimator_mode, self.env)
 
@@ -121,7 +145,11 @@ class CollectConfig:
                 "policy_files": files, "seed": self.seed, "env": env,
                 "formats": list(self.formats), "episodes": self.episodes,
                 "workers": self.workers, "backend": self.backend,
-                "commit": _git_commit(), "simulator": _simulator()}
+                "commit": _git_commit(), "simulator": _simulator(),
+                # only when set, so datasets collected before these options still resume
+                **({"sim_state": True} if self.sim_state else {}),
+                **({"video": self.video, "video_size": list(self.video_size)}
+                   if self.video else {})}
 
 
 # ---------------------------------------------------------------- worker side
@@ -152,11 +180,19 @@ def run_task(task: dict) -> list[Episode]:
         teacher = acting  # labels read the true wrench even when an estimator drives it
     policy = with_estimator(acting, task.get("estimator"), env,
                             task.get("estimator_mode", "drive"))
-    specs = dataset_features(teacher=teacher is not None,
-                             estimator=task.get("estimator") is not None)
-    dims = {k: v["shape"][0] for k, v in specs.items() if k not in DEFAULT_COLUMNS}
+    camera, keep_state = task.get("video"), task.get("sim_state", False)
+    specs = task_features(task, env.model)
+    dims = {k: v["shape"][0] for k, v in specs.items()
+            if k not in DEFAULT_COLUMNS and v["dtype"] != "video"}
+    sim_dims = sim_state_dims(env.model)
+    if camera:
+        dims.update(sim_dims)  # the images are rendered from the recorded states
     batch = record_episodes(env, policy, dims, task["seed"], task["first"], teacher,
-                            dtypes={DONE_KEY: "bool"})
+                            dtypes={DONE_KEY: "bool", **dict.fromkeys(sim_dims, "float64")})
+    renderer = None
+    if camera:
+        height, width = task.get("video_size", (240, 320))
+        renderer = SceneRenderer(env.model, width, height, camera)
     episodes = []
     for slot, index in enumerate(range(task["first"], task["first"] + task["count"])):
         frames = batch.episodes[slot]
@@ -167,10 +203,26 @@ def run_task(task: dict) -> list[Episode]:
                 "policy": task["policy"],
                 "termination": TERMINATION_REASONS[batch.reasons[slot]],
                 "return": float(frames[REWARD_KEY].sum())}
+        videos = {} if renderer is None else {IMAGE_PREFIX + camera: render_episode(
+            renderer, frames, float(batch.mass_kg[slot]))}
+        if not keep_state:
+            frames = {k: v for k, v in frames.items() if k not in sim_dims}
         blob = encode_episode_mcap(frames, {"episode_index": int(index), **meta}) \
             if "mcap" in task["formats"] else None
-        episodes.append(Episode(frames, meta, blob))
+        episodes.append(Episode(frames, meta, blob, videos))
+    if renderer is not None:
+        renderer.close()
     return episodes
+
+
+def task_features(task: dict, model) -> dict[str, dict]:
+    """The dataset features a collection task records (``model``: its compiled scene)."""
+    camera = task.get("video")
+    return dataset_features(
+        teacher=bool(task.get("label_teacher")) or task["policy"].startswith("teacher:"),
+        estimator=task.get("estimator") is not None,
+        sim_dims=sim_state_dims(model) if task.get("sim_state") else None,
+        videos={camera: tuple(task.get("video_size", (240, 320)))} if camera else None)
 
 
 # ---------------------------------------------------------------- parent side
@@ -179,7 +231,9 @@ def _tasks(config: CollectConfig, start: int) -> list[dict]:
     return [{"env": env, "policy": config.policy, "seed": config.seed, "first": first,
              "count": min(config.batch_size, config.episodes - first),
              "formats": list(config.formats), "label_teacher": config.label_teacher,
-             "estimator": config.estimator, "estimator_mode": config.estimator_mode}
+             "estimator": config.estimator, "estimator_mode": config.estimator_mode,
+             "sim_state": config.sim_state, "video": config.video,
+             "video_size": list(config.video_size)}
             for first in range(start, config.episodes, config.batch_size)]
 
 
@@ -215,8 +269,8 @@ def collect(config: CollectConfig, progress=None) -> dict:
     called after each commit."""
     out = Path(config.out)
     run = config.run_record()
-    specs = dataset_features(teacher=config.records_teacher,
-                             estimator=config.estimator is not None)
+    specs = task_features(_tasks(config, 0)[0],
+                          build_scene(config.env.payload, config.env.terrain).model)
     if config.resume:
         writer = DatasetWriter.open(out, run)
     else:

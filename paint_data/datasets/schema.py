@@ -16,7 +16,7 @@ __all__ = ["FPS", "TASK", "ROBOT_TYPE", "features", "EPISODE_META", "DEFAULT_COL
            "EE_POSE_KEY", "EE_VELOCITY_KEY", "EE_WRENCH_KEY", "PAYLOAD_POSE_KEY",
            "PARTNER_HANDLE_KEY", "ACTION_KEY", "ACTION_NORMALIZED_KEY", "REWARD_KEY",
            "REWARD_TERMS_KEY", "DONE_KEY", "TEACHER_MEAN_KEY", "TEACHER_STD_KEY",
-           "ESTIMATE_KEY"]
+           "ESTIMATE_KEY", "SIM_STATE_FIELDS", "sim_state_dims", "IMAGE_PREFIX"]
 
 TASK = "carry the payload with the partner, following the partner's intent wrench"
 ROBOT_TYPE = ARM.robot_type
@@ -98,20 +98,62 @@ EPISODE_META = {
 }
 
 
-def descriptions(teacher: bool = False, estimator: bool = False) -> dict[str, str]:
-    table = {**_BASE_FEATURES, **(_TEACHER_FEATURES if teacher else {}),
-             **(_ESTIMATOR_FEATURES if estimator else {})}
-    return {name: desc for name, (_, _, desc) in table.items()}
+SIM_STATE_FIELDS = ("qpos", "qvel", "substep_qpos", "substep_qvel", "substep_qacc_warmstart",
+                    "substep_ctrl", "substep_payload_xfrc", "substep_time")
+_SIM_DESCRIPTIONS = {
+    "qpos": "MuJoCo qpos at this frame (float64; exact replay)",
+    "qvel": "MuJoCo qvel at this frame",
+    "substep_qpos": "qpos at the start of the last physics substep (what MuJoCo's derived "
+                    "quantities of this frame were computed from)",
+    "substep_qvel": "qvel at the start of the last physics substep",
+    "substep_qacc_warmstart": "the constraint solver's warm start then",
+    "substep_ctrl": "actuator controls then",
+    "substep_payload_xfrc": "the partner's xfrc_applied row of the payload then (N, N·m)",
+    "substep_time": "simulation time then (s)",
+}
+IMAGE_PREFIX = "observation.images."
 
 
-def features(teacher: bool = False, estimator: bool = False) -> dict[str, dict]:
-    """LeRobot feature dict (with the five default columns) for a collection run."""
+def sim_state_dims(model) -> dict[str, int]:
+    """Widths of the ``sim.*`` features for a compiled MuJoCo model."""
+    widths = {"qpos": model.nq, "qvel": model.nv, "substep_qpos": model.nq,
+              "substep_qvel": model.nv, "substep_qacc_warmstart": model.nv,
+              "substep_ctrl": model.nu, "substep_payload_xfrc": 6, "substep_time": 1}
+    return {f"sim.{name}": widths[name] for name in SIM_STATE_FIELDS}
+
+
+def _table(teacher: bool, estimator: bool, sim_dims: dict | None) -> dict:
     table = {**_BASE_FEATURES, **(_TEACHER_FEATURES if teacher else {}),
              **(_ESTIMATOR_FEATURES if estimator else {})}
+    for key, width in (sim_dims or {}).items():
+        table[key] = (width, None, _SIM_DESCRIPTIONS[key.removeprefix("sim.")])
+    return table
+
+
+def descriptions(teacher: bool = False, estimator: bool = False,
+                 sim_dims: dict | None = None) -> dict[str, str]:
+    return {name: desc for name, (_, _, desc) in _table(teacher, estimator, sim_dims).items()}
+
+
+def features(teacher: bool = False, estimator: bool = False, sim_dims: dict | None = None,
+             videos: dict[str, tuple[int, int]] | None = None) -> dict[str, dict]:
+    """LeRobot feature dict (with the five default columns) for a collection run.
+
+    Args:
+        teacher: frames carry the teacher's Gaussian.
+        estimator: frames carry the estimator's output.
+        sim_dims: ``sim.*`` feature widths (:func:`sim_state_dims`) to record the simulator
+            state for exact replay (float64), or None.
+        videos: camera -> (height, width) of ``observation.images.<camera>`` video features.
+    """
     out = {}
-    for name, (dim, names, _) in table.items():
-        dtype = "bool" if name == "next.done" else "float32"
+    for name, (dim, names, _) in _table(teacher, estimator, sim_dims).items():
+        dtype = "bool" if name == "next.done" else (
+            "float64" if name.startswith("sim.") else "float32")
         out[name] = {"dtype": dtype, "shape": (dim,), "names": names}
+    for camera, (height, width) in (videos or {}).items():
+        out[IMAGE_PREFIX + camera] = {"dtype": "video", "shape": (height, width, 3),
+                                      "names": ["height", "width", "channels"]}
     out["timestamp"] = {"dtype": "float32", "shape": (1,), "names": None}
     for name in DEFAULT_COLUMNS[1:]:
         out[name] = {"dtype": "int64", "shape": (1,), "names": None}

@@ -49,11 +49,14 @@ class Episode:
         frames: feature name -> (T, D) array (or (T,) for scalars), non-default features only.
         meta: the ``paint/*`` episode metadata (see ``schema.EPISODE_META``), without prefix.
         mcap: the episode's MCAP log as bytes, or None.
+        videos: video feature name -> (T, H, W, 3) uint8 frames (the dataset's video
+            features), encoded into the commit's MP4 files.
     """
 
     frames: dict[str, np.ndarray]
     meta: dict
     mcap: bytes | None = field(default=None, repr=False)
+    videos: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     @property
     def length(self) -> int:
@@ -118,6 +121,8 @@ def arrow_schema(features: dict) -> pa.Schema:
     """The data files' Arrow schema, with the ``huggingface`` metadata lerobot writes."""
     fields, hf = [], {}
     for name, spec in features.items():
+        if spec["dtype"] == "video":  # stored as MP4 files, not in the data files
+            continue
         value = {"dtype": spec["dtype"], "_type": "Value"}
         kind = pa.bool_() if spec["dtype"] == "bool" else pa.from_numpy_dtype(
             np.dtype(spec["dtype"]))
@@ -158,7 +163,9 @@ class DatasetWriter:
         self.stats = stats
         self._next_file = next_file
         self._schema = arrow_schema(features)
-        self._data_keys = [k for k in features if k not in DEFAULT_COLUMNS]
+        self._video_keys = [k for k, v in features.items() if v["dtype"] == "video"]
+        self._data_keys = [k for k in features
+                           if k not in DEFAULT_COLUMNS and k not in self._video_keys]
 
     # --------------------------------------------------------------- construction
     @classmethod
@@ -174,7 +181,9 @@ class DatasetWriter:
             "total_episodes": 0, "total_frames": 0, "total_tasks": 1,
             "chunks_size": CHUNKS_SIZE, "data_files_size_in_mb": DATA_FILE_MB,
             "video_files_size_in_mb": 200, "data_path": "data/" + "chunk-{chunk_index:03d}/"
-            "file-{file_index:03d}.parquet", "video_path": None, "robot_type": ROBOT_TYPE,
+            "file-{file_index:03d}.parquet", "video_path": VIDEO_PATH if any(
+                v["dtype"] == "video" for v in features.values()) else None,
+            "robot_type": ROBOT_TYPE,
             "splits": {},
         }
         import pandas as pd
@@ -219,6 +228,10 @@ class DatasetWriter:
                 path.unlink()
             else:
                 last = max(last, (chunk, file))
+        for path in sorted((root / "videos").glob("*/*/*.mp4")):
+            chunk, file = int(path.parent.name[6:]), int(path.stem[5:])
+            if (chunk, file) not in keep_files:
+                path.unlink()
         for path in list((root / "mcap").glob("episode_*.mcap")) if (root / "mcap").exists() \
                 else []:
             if int(path.stem.split("_")[1]) >= total:
@@ -270,6 +283,8 @@ class DatasetWriter:
                                   lambda tmp, blob=blob: tmp.write_bytes(blob))
                 ep_index += 1
                 frame_index += episode.length
+            self._write_videos(group, chunk, file, rows[len(rows) - len(group):], new_stats[
+                len(new_stats) - len(group):])
             _write_atomic(self.root / "data" / _chunk_file(chunk, file),
                           lambda tmp, tables=tables: _write_row_groups(tables, tmp))
             self._next_file = _after((chunk, file))
@@ -287,6 +302,34 @@ class DatasetWriter:
         _write_json(self.root / "meta" / "info.json", self.info)
 
     # --------------------------------------------------------------- internals
+    def _write_videos(self, group: list[Episode], chunk: int, file: int, rows: list[dict],
+                      stats: list[dict]) -> None:
+        """Encode each video feature of ``group`` into one MP4 (as lerobot concatenates
+        episodes in a file) and add the episodes' ``videos/*`` columns and image stats."""
+        from paint_data.datasets.video import encode_lerobot_video, lerobot_video_info, video_stats
+
+        for key in self._video_keys:
+            missing = [e for e in group if key not in e.videos]
+            if missing:
+                raise ValueError(f"episode has no frames for the video feature {key!r}")
+            path = self.root / VIDEO_PATH.format(video_key=key, chunk_index=chunk,
+                                                 file_index=file)
+            frames = np.concatenate([e.videos[key] for e in group])
+            _write_atomic(path, lambda tmp, frames=frames: encode_lerobot_video(frames, tmp, FPS))
+            if "info" not in self.info["features"][key]:
+                self.info["features"][key]["info"] = lerobot_video_info(path)
+            start = 0.0
+            for episode, row, episode_stats_ in zip(group, rows, stats):
+                length = episode.videos[key].shape[0] / FPS
+                row.update({f"videos/{key}/chunk_index": chunk, f"videos/{key}/file_index": file,
+                            f"videos/{key}/from_timestamp": start,
+                            f"videos/{key}/to_timestamp": start + length})
+                image = video_stats(episode.videos[key])
+                episode_stats_[key] = image
+                for stat, value in image.items():
+                    row[f"stats/{key}/{stat}"] = np.asarray(value).reshape(-1).tolist()
+                start += length
+
     def _columns(self, episode: Episode, ep_index: int, start: int) -> dict[str, np.ndarray]:
         missing = [k for k in self._data_keys if k not in episode.frames]
         extra = [k for k in episode.frames if k not in self.features]
@@ -325,6 +368,11 @@ class DatasetWriter:
                          "q99"):
                 kind = pa.int64() if stat == "count" else pa.float64()
                 fields.append((f"stats/{name}/{stat}", pa.list_(kind)))
+        for name in self._video_keys:
+            fields += [(f"videos/{name}/chunk_index", pa.int64()),
+                       (f"videos/{name}/file_index", pa.int64()),
+                       (f"videos/{name}/from_timestamp", pa.float64()),
+                       (f"videos/{name}/to_timestamp", pa.float64())]
         fields += [("meta/episodes/chunk_index", pa.int64()),
                    ("meta/episodes/file_index", pa.int64())]
         fields += [(k, pa.string() if v == "string" else getattr(pa, v)())
@@ -353,10 +401,19 @@ class DatasetWriter:
             table = pq.read_table(path)
             for row in table.to_pylist():
                 per_episode.append({
-                    name: {stat: np.asarray(row[f"stats/{name}/{stat}"]) for stat in (
+                    name: {stat: _stat_shape(np.asarray(row[f"stats/{name}/{stat}"]), stat,
+                                             name in self._video_keys) for stat in (
                         "min", "max", "mean", "std", "count", "q01", "q10", "q50", "q90",
                         "q99")} for name in self.features})
         return aggregate_stats(per_episode)
+
+
+VIDEO_PATH = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.mp4"
+
+
+def _stat_shape(value: np.ndarray, stat: str, video: bool) -> np.ndarray:
+    """Image statistics are stored flat in the episodes table and kept as (3, 1, 1)."""
+    return value.reshape(3, 1, 1) if video and stat != "count" else value
 
 
 RESUME_FREE_KEYS = {"episodes", "workers", "backend", "ray_address", "commit"}

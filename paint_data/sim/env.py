@@ -43,7 +43,7 @@ import numpy as np
 from mujoco import batch as mj_batch
 
 from paint_data.assets import ensure_assets
-from paint_data.errors import ConfigError
+from paint_data.errors import ConfigError, SimulationError
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.embodiment import check_history_length, get_embodiment
 from paint_data.sim.locomotion import CommandEnvelope, Locomotion
@@ -253,6 +253,9 @@ class TransportEnv:
         self._kinematics = ((np.zeros((n, 3)),) * 2,) * 2
         self._payload_height = np.zeros(n)
         self._snapshot: TransportState | None = None  # built on first read after a change
+        self._substep = {name: np.zeros((n,) + getattr(self, f"_{name}")[0].shape) for name in
+                         ("qpos", "qvel", "qacc_warmstart", "ctrl", "time")}
+        self._substep["payload_xfrc"] = np.zeros((n, 6))
 
     # ------------------------------------------------------------------ actions
     def decode_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -334,6 +337,7 @@ class TransportEnv:
         self._ctrl[np.ix_(ids, self._actuators)] = targets
         self.batch.set_const(ids)
         self.batch.forward(ids)
+        self._keep_substep_state(ids)
         self.locomotion.reset(ids)
 
         st.action[ids] = 0.0
@@ -392,10 +396,15 @@ class TransportEnv:
 
         unstable = np.zeros(self.n, bool)
         ids = None if active is None else np.flatnonzero(active)
-        try:
-            self.batch.step(ids=ids, nstep=spot.N_SUBSTEPS)
-        except mj_batch.SimulationError as error:
-            unstable[error.ids] = True
+        # Two calls instead of one, to keep the state MuJoCo derives the published quantities
+        # from (the start of the last substep) for exact replay; the same mj_step calls.
+        for substeps in (spot.N_SUBSTEPS - 1, 1):
+            if substeps == 1:
+                self._keep_substep_state(ids)
+            try:
+                self.batch.step(ids=ids, nstep=substeps)
+            except mj_batch.SimulationError as error:
+                unstable[error.ids] = True
         # MuJoCo resets a simulation whose state blew up (NaN, Inf, huge values) and counts a
         # warning: catch those silent resets too.
         bad_counts = self.batch.warning[:, BAD_STATE_WARNINGS, 1].sum(axis=1)
@@ -545,6 +554,56 @@ class TransportEnv:
                "critic": critic}
         return {k: np.nan_to_num(v).astype(np.float32) for k, v in obs.items()}
 
+    def restore(self, sim: dict[str, np.ndarray], mass_kg: np.ndarray) -> None:
+        """Put environments ``0 .. k-1`` into ``k`` recorded simulator states, simulating
+        nothing (exact replay): afterwards :attr:`snapshot` holds the physical state each had.
+
+        Args:
+            sim: the snapshot's simulator fields of the recorded frames, (k, ...) each:
+                ``qpos``, ``qvel``, ``substep_qpos``, ``substep_qvel``,
+                ``substep_qacc_warmstart``, ``substep_ctrl``, ``substep_payload_xfrc``,
+                ``substep_time``.
+            mass_kg: (k,) the payload mass of each frame's episode.
+
+        The episode bookkeeping (intent plan, histories) is not restored: the snapshot's
+        ``intent`` and ``hl_frame`` are meaningless after a restore.
+        """
+        if self.state is None:
+            self.reset()
+        k = len(mass_kg)
+        if k > self.n:
+            raise SimulationError(f"cannot restore {k} states into {self.n} environments")
+        ids = np.arange(k)
+        mass = np.asarray(mass_kg, dtype=np.float64)
+        self.state.mass_kg[ids] = mass
+        self._mass[ids, self._payload_body] = mass
+        self._inertia[ids, self._payload_body] = mass[:, None] * self._unit_inertia
+        self.batch.set_const(ids)
+        self._qpos[ids] = sim["substep_qpos"]
+        self._qvel[ids] = sim["substep_qvel"]
+        self._qacc_warmstart[ids] = sim["substep_qacc_warmstart"]
+        self._ctrl[ids] = sim["substep_ctrl"]
+        self._xfrc[ids] = 0.0
+        self._xfrc[ids, self._payload_body] = sim["substep_payload_xfrc"]
+        self._time[ids] = np.reshape(sim["substep_time"], -1)
+        self.batch.forward(ids)  # the derived quantities of the last substep's start
+        self._keep_substep_state(ids)
+        self._qpos[ids] = sim["qpos"]
+        self._qvel[ids] = sim["qvel"]
+        self._refresh_derived()
+        self._snapshot = None
+
+    def _keep_substep_state(self, ids) -> None:
+        """Copy the state the next derived quantities will be computed from."""
+        rows = slice(None) if ids is None else ids
+        sub = self._substep
+        sub["qpos"][rows] = self._qpos[rows]
+        sub["qvel"][rows] = self._qvel[rows]
+        sub["qacc_warmstart"][rows] = self._qacc_warmstart[rows]
+        sub["ctrl"][rows] = self._ctrl[rows]
+        sub["payload_xfrc"][rows] = self._xfrc[rows, self._payload_body]
+        sub["time"][rows] = self._time[rows]
+
     def _next_intent(self) -> np.ndarray:
         """(n, 3) the intent the next step applies (heading frame, N and N·m)."""
         st = self.state
@@ -592,7 +651,9 @@ class TransportEnv:
             payload_vel=self._sensordata[:, self._sensor["payload/linvel"]].copy(),
             payload_tilt_deg=np.degrees(np.arccos(up_z)),
             handle_pos=self._site_xpos[:, self._site["payload/partner"]].copy(),
-            partner_wrench=self._xfrc[:, self._payload_body].copy())
+            partner_wrench=self._xfrc[:, self._payload_body].copy(),
+            qpos=qpos.copy(), qvel=qvel.copy(),
+            **{f"substep_{name}": value.copy() for name, value in self._substep.items()})
 
     def critic_slices(self) -> dict[str, slice]:
         """Named column ranges of the ``critic`` observation."""

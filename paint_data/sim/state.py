@@ -62,6 +62,13 @@ class TransportState:
         handle_pos: the partner's handle, world (m).
         partner_wrench: force (N) and torque (N·m) the partner applied during the last step, at
             the payload's centre of mass, world frame (MuJoCo ``xfrc_applied``).
+
+    Simulator state (n, ...), what exact replay restores (:mod:`paint_data.sim.replay`):
+        qpos, qvel: MuJoCo's generalized positions and velocities now.
+        substep_qpos, substep_qvel, substep_qacc_warmstart, substep_ctrl,
+        substep_payload_xfrc, substep_time: the state at the start of the last physics
+            substep, with its controls, the partner's payload ``xfrc_applied`` row and the
+            solver warm start: ``mj_forward`` on it reproduces every derived quantity above.
     """
 
     episode_step: np.ndarray
@@ -92,6 +99,14 @@ class TransportState:
     payload_tilt_deg: np.ndarray
     handle_pos: np.ndarray
     partner_wrench: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    substep_qpos: np.ndarray
+    substep_qvel: np.ndarray
+    substep_qacc_warmstart: np.ndarray
+    substep_ctrl: np.ndarray
+    substep_payload_xfrc: np.ndarray
+    substep_time: np.ndarray
 
     def __post_init__(self) -> None:
         for f in fields(self):

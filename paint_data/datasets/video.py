@@ -1,0 +1,77 @@
+"""Video streams as lerobot writes them: MP4 files encoded with lerobot's own RGB encoder
+settings (``lerobot.configs.video.rgb_encoder_defaults``: AV1 via libsvtav1, yuv420p, GOP 2)
+and described by lerobot's ``get_video_info``, so ``LeRobotDataset`` decodes them.
+
+Also H.264 clips for people (:func:`encode_mp4`, any player and browser).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["encode_lerobot_video", "lerobot_video_info", "encode_mp4", "video_stats"]
+
+
+def _write(frames: np.ndarray, path: Path, fps: int, codec: str, pix_fmt: str,
+           options: dict) -> None:
+    import av  # PyAV comes with lerobot
+
+    os.environ.setdefault("SVT_LOG", "1")  # SVT-AV1 prints its configuration otherwise
+
+    with av.open(str(path), "w", format="mp4") as container:
+        stream = container.add_stream(codec, rate=fps, options=options)
+        stream.pix_fmt = pix_fmt
+        stream.height, stream.width = frames.shape[1:3]
+        for image in frames:
+            for packet in stream.encode(av.VideoFrame.from_ndarray(image, format="rgb24")):
+                container.mux(packet)
+        for packet in stream.encode():
+            container.mux(packet)
+
+
+def encode_lerobot_video(frames: np.ndarray, path: str | Path, fps: int) -> None:
+    """Encode (T, H, W, 3) uint8 frames into ``path`` exactly as lerobot's recorder does."""
+    from lerobot.configs.video import rgb_encoder_defaults  # heavy (torch): only with videos
+
+    encoder = rgb_encoder_defaults()
+    _write(np.asarray(frames, np.uint8), Path(path), fps, encoder.vcodec, encoder.pix_fmt,
+           encoder.get_codec_options(as_strings=True))
+
+
+def lerobot_video_info(path: str | Path) -> dict:
+    """The ``info`` entry of a video feature in ``info.json``, as lerobot writes it."""
+    from lerobot.configs.video import rgb_encoder_defaults
+    from lerobot.datasets.video_utils import get_video_info
+
+    return get_video_info(path, video_encoder=rgb_encoder_defaults())
+
+
+def encode_mp4(frames: np.ndarray, path: str | Path, fps: int) -> Path:
+    """Encode (T, H, W, 3) uint8 frames as an H.264 MP4 (yuv420p; even sizes are padded)."""
+    frames = np.asarray(frames, np.uint8)
+    pad_h, pad_w = frames.shape[1] % 2, frames.shape[2] % 2
+    if pad_h or pad_w:
+        frames = np.pad(frames, ((0, 0), (0, pad_h), (0, pad_w), (0, 0)), mode="edge")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _write(frames, path, fps, "libx264", "yuv420p", {"crf": "23", "preset": "veryfast"})
+    return path
+
+
+def video_stats(frames: np.ndarray, max_frames: int = 100) -> dict[str, np.ndarray]:
+    """lerobot's image statistics of (T, H, W, 3) uint8 frames: per channel, values scaled to
+    [0, 1], shaped (3, 1, 1) (``count``: frames sampled)."""
+    frames = np.asarray(frames)
+    pick = np.linspace(0, len(frames) - 1, min(len(frames), max_frames)).round().astype(int)
+    values = frames[pick].reshape(-1, 3).astype(np.float64) / 255.0
+    shape = (3, 1, 1)
+    stats = {"min": values.min(0), "max": values.max(0), "mean": values.mean(0),
+             "std": values.std(0)}
+    for q in (0.01, 0.10, 0.50, 0.90, 0.99):
+        stats[f"q{int(q * 100):02d}"] = np.quantile(values, q, axis=0)
+    out = {k: v.reshape(shape) for k, v in stats.items()}
+    out["count"] = np.array([len(pick)])
+    return out

@@ -1,0 +1,95 @@
+"""Seeing episodes: exact replay of recorded states, rendered MP4s, video features in datasets
+that lerobot decodes (paint_data/eval/replay.py, collect --sim-state / --video)."""
+
+import os
+import subprocess
+import sys
+
+import av
+import numpy as np
+import pytest
+from cli_run import one_error_line, run
+from small_data import SHORT, collect_small
+
+from paint_data.collect.video import render_episode
+from paint_data.datasets.loader import episode_frames
+from paint_data.eval.replay import REPLAYED_KEYS, render_episodes, replay_episode
+from paint_data.sim.render import RenderError, SceneRenderer
+from paint_data.sim.scene import build_scene
+
+VIDEO_KEY = "observation.images.follow"
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """2 admittance episodes of 1 s with the simulator state and a 64 x 48 video feature."""
+    path = tmp_path_factory.mktemp("replay") / "ds"
+    collect_small(path, episodes=2, batch_size=2, formats=("lerobot",), sim_state=True,
+                  video="follow", video_size=(48, 64))
+    return path
+
+
+def test_restored_states_derive_exactly_what_was_recorded(recorded):
+    result = replay_episode(recorded, 1)
+    assert result["frames"] == 50 and set(result["max_abs_difference"]) == set(REPLAYED_KEYS)
+    for key, value in result["max_abs_difference"].items():
+        # the grasp wrench comes from the constraint solver: equal to float32 round-off
+        assert value <= (1e-4 if key == "observation.ee.wrench" else 0.0), (key, value)
+
+
+def test_lerobot_decodes_the_video_feature_as_a_fresh_render_of_the_state(recorded):
+    from lerobot.datasets import LeRobotDataset
+
+    dataset = LeRobotDataset("paint/replay", root=recorded)
+    assert dataset.meta.video_keys == [VIDEO_KEY] and len(dataset) == 100
+    item = dataset[75]  # episode 1, frame 25
+    image = item[VIDEO_KEY]
+    assert tuple(image.shape) == (3, 48, 64) and int(item["frame_index"]) == 25
+    frames, meta = episode_frames(recorded, ["sim.qpos", "observation.base.pose",
+                                             "observation.privileged.wrench",
+                                             "observation.partner.handle"], episodes=[1])
+    renderer = SceneRenderer(build_scene(SHORT.payload, SHORT.terrain).model, 64, 48)
+    fresh = render_episode(renderer, frames[0], meta[0]["paint/payload_mass_kg"])[25]
+    decoded = image.numpy().transpose(1, 2, 0) * 255.0
+    assert np.abs(fresh.astype(float) - decoded).mean() < 6.0  # AV1 at lerobot's crf 30
+    other = render_episode(renderer, frames[0], meta[0]["paint/payload_mass_kg"])[0]
+    assert np.abs(other.astype(float) - decoded).mean() > np.abs(
+        fresh.astype(float) - decoded).mean()  # it is that frame, not any frame
+
+
+def test_render_writes_an_mp4_per_episode_with_every_frame(recorded, tmp_path):
+    results = render_episodes(recorded, [0, 1], tmp_path, fps=25, size=(96, 128))
+    assert [r["episode"] for r in results] == [0, 1]
+    for r in results:
+        with av.open(r["path"]) as container:
+            stream = container.streams.video[0]
+            decoded = sum(1 for _ in container.decode(stream))
+            assert (stream.width, stream.height, decoded) == (128, 96, 25)
+            assert float(stream.duration * stream.time_base) == pytest.approx(1.0, abs=0.05)
+        assert r["frames"] == 25 and r["duration_s"] == pytest.approx(1.0)
+
+
+def test_replay_and_render_bad_input_is_one_line(recorded, tmp_path):
+    plain = tmp_path / "plain"
+    collect_small(plain, episodes=1, batch_size=1, formats=("lerobot",))
+    for args, needle in ((["replay", str(plain)], "--sim-state"),
+                         (["replay", str(recorded), "--episode", "5"], "--episode 5"),
+                         (["render", str(recorded), "--out", str(tmp_path / "r"), "--fps", "7"],
+                          "--fps"),
+                         (["render", str(recorded), "--out", str(tmp_path / "r"), "--camera",
+                           "drone"], "drone"),
+                         (["render", str(recorded), "--out", str(tmp_path / "r"), "--size",
+                           "big"], "--size")):
+        one_error_line(run(*args), needle)
+
+
+def test_without_an_opengl_back_end_rendering_fails_naming_mujoco_gl(recorded, tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY")}
+    done = subprocess.run([sys.executable, "-c", "import sys; from paint_data.cli import main;"
+                           "sys.argv = ['paint-data', *sys.argv[1:]]; main()", "render",
+                           str(recorded), "--out", str(tmp_path / "r")], env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "MUJOCO_GL" in done.stderr
+    assert "Traceback" not in done.stderr
+    with pytest.raises(RenderError, match="unknown --camera"):
+        SceneRenderer(build_scene(SHORT.payload, SHORT.terrain).model, camera="drone")
