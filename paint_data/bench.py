@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import tempfile
 import time
+from dataclasses import replace as replace_env
 from pathlib import Path
 
 import mujoco
@@ -207,3 +208,42 @@ def bench_collect(episodes: int = 256, batch_size: int = 64, episode_seconds: fl
             "physics_steps_per_s": physics, "per_worker_frames_per_s": rates[1],
             "per_worker_ratio": rates[1] / physics, "two_workers_frames_per_s": rates[2],
             "two_worker_speedup": rates[2] / rates[1]}
+
+
+def bench_collect_video(camera: str = "follow", episodes: int = 8, episode_seconds: float = 4.0,
+                        size: tuple[int, int] = (240, 320)) -> dict:
+    """What ``collect --video`` costs, in one run: collection frames/s (one worker, lerobot
+    only) without and with the video feature, the renderer's own frames/s on the same
+    states, and rendering's share of the time of the collection with video."""
+    from paint_data.collect.video import render_episode
+    from paint_data.datasets.loader import episode_frames
+    from paint_data.sim.render import SceneRenderer
+
+    env_config = EnvConfig(episode_seconds=episode_seconds)
+    rates, seconds = {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, kwargs in (("plain", {"sim_state": True}),
+                             ("video", {"sim_state": True, "video": camera,
+                                        "video_size": size})):
+            config = CollectConfig(out=str(Path(tmp) / name), episodes=episodes,
+                                   batch_size=episodes, env=env_config, formats=("lerobot",),
+                                   **kwargs)
+            start = time.perf_counter()
+            summary = collect(config)
+            seconds[name] = time.perf_counter() - start
+            rates[name] = summary["frames"] / seconds[name]
+        frames, meta = episode_frames(Path(tmp) / "plain", [
+            "sim.qpos", "observation.base.pose", "observation.privileged.wrench",
+            "observation.partner.handle"], episodes=[0])
+        env = TransportEnv(replace_env(env_config, num_envs=1))
+        renderer = SceneRenderer(env.model, size[1], size[0], camera)
+        start = time.perf_counter()
+        images = render_episode(renderer, frames[0], meta[0]["paint/payload_mass_kg"])
+        render_rate = len(images) / (time.perf_counter() - start)
+        renderer.close()
+    total_frames = summary["frames"]
+    return {"camera": camera, "size": list(size), "frames": total_frames,
+            "plain_frames_per_s": rates["plain"], "video_frames_per_s": rates["video"],
+            "render_frames_per_s": render_rate,
+            "render_share": (total_frames / render_rate) / seconds["video"],
+            "slowdown": rates["plain"] / rates["video"]}

@@ -4,7 +4,7 @@ Every error a user can cause derives from :class:`PaintDataError`; the CLI maps 
 line on stderr and exit status 2.
 """
 
-__all__ = ["PaintDataError", "ConfigError", "AssetError", "SimulationError"]
+__all__ = ["PaintDataError", "ConfigError", "AssetError", "SimulationError", "ClusterError"]
 
 
 class PaintDataError(Exception):
@@ -21,3 +21,7 @@ class AssetError(PaintDataError):
 
 class SimulationError(PaintDataError):
     """The simulation could not be set up (not raised for per-episode blow-ups)."""
+
+
+class ClusterError(PaintDataError):
+    """The Ray cluster cannot be reached, or went away during a run."""

@@ -42,6 +42,7 @@ from paint_data.eval.evaluate import UNITS, evaluate
 from paint_data.eval.paper import PAPER_METHOD_NAMES, PAPER_TABLE2
 from paint_data.eval.report import markdown_tables_to_html
 from paint_data.sim.env import EnvConfig
+from paint_data.threads import available_cpus
 
 METHODS = ("damped_arm", "pure_rl_4", "bc_4", "force_est_4", "paint_1", "paint_4", "paint_8",
            "teacher")
@@ -68,7 +69,8 @@ def _train(method: str, run: Path, args) -> tuple[str, str | None]:
     if method == "pure_rl_4":
         if not (run / "pure_rl.onnx").exists():
             train_teacher(TeacherConfig(out=str(run), privileged=False, history=4,
-                                        iterations=args.rl_iterations, seed=args.seed),
+                                        iterations=args.rl_iterations, seed=args.seed,
+                                        threads=args.threads),
                           command=f"pipelines/table2.py pure_rl_4 ({args.rl_iterations} it)")
         return f"student:{run / 'pure_rl.onnx'}", None
     if method == "force_est_4":
@@ -80,7 +82,7 @@ def _train(method: str, run: Path, args) -> tuple[str, str | None]:
             dataset=args.dataset, out=str(run), history=history,
             objective="mse" if bc else "kl", use_estimator=not bc, teacher=args.teacher,
             dagger_rounds=0 if bc else args.dagger_rounds, eval_episodes=0, seed=args.seed,
-            threads=1),
+            threads=args.threads),
             command=f"pipelines/table2.py {method}")
     return f"student:{run / 'student.onnx'}", None if bc else str(run / "estimator.onnx")
 
@@ -100,12 +102,14 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
     estimator = run / "estimator" / "estimator.onnx"
     if not estimator.exists():
         train_estimator(EstimatorTrainConfig(dataset=args.dataset, history=4,
-                                             out=str(estimator.parent), seed=args.seed),
+                                             out=str(estimator.parent), seed=args.seed,
+                                             threads=args.threads),
                         command="pipelines/table2.py force_est_4 estimator")
     policy = run / "force_estimator.onnx"
     if not policy.exists():
         train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(estimator),
-                                    iterations=args.rl_iterations, seed=args.seed),
+                                    iterations=args.rl_iterations, seed=args.seed,
+                                    threads=args.threads),
                       command=f"pipelines/table2.py force_est_4 ({args.rl_iterations} it)")
     if not (run / "force_estimator_refit_0.onnx").exists():
         shutil.copyfile(policy, run / "force_estimator_refit_0.onnx")
@@ -122,11 +126,12 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
                                   seed=args.seed * 1000 + k, workers=2, formats=("lerobot",),
                                   resume=(rollouts / "meta" / "info.json").exists()))
             train_estimator(EstimatorTrainConfig(dataset=list(datasets), history=4,
-                                                 out=str(refit.parent), seed=args.seed),
+                                                 out=str(refit.parent), seed=args.seed,
+                                                 threads=args.threads),
                             command=f"pipelines/table2.py force_est_4 estimator refit {k}")
             train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(refit),
                                         iterations=args.refit_iterations, seed=args.seed,
-                                        resume=True),
+                                        resume=True, threads=args.threads),
                           command=f"pipelines/table2.py force_est_4 refit {k} "
                                   f"(+{args.refit_iterations} it)")
             shutil.copyfile(policy, done)
@@ -146,7 +151,7 @@ def _stage_files(run: Path) -> list[tuple[str, Path]]:
 def run(args) -> dict:
     out = Path(args.out)
     results = {}
-    base = EnvConfig(episode_seconds=20.0)
+    base = EnvConfig(episode_seconds=20.0, nthread=args.threads)
     masses = [float(m) for m in MASSES]
     for method in args.methods:
         started = time.perf_counter()
@@ -286,6 +291,10 @@ def main() -> None:
     parser.add_argument("--refit-episodes", type=int, default=256)
     parser.add_argument("--refit-iterations", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--threads", type=int, default=available_cpus(),
+                        help="CPU threads of each training, collection and evaluation "
+                             "(default: every CPU available; results are the same at any "
+                             "count)")
     args = parser.parse_args()
     args.methods = [m for m in args.methods.split(",") if m]
     unknown = [m for m in args.methods if m not in METHODS]

@@ -3,11 +3,26 @@ small estimator trained on one. Session-scoped: tests must not modify what they 
 a dataset before writing into it). Fixtures import what they need when they run, so a module
 that does not import fails only the tests that use it."""
 
+import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Every Ray node the tests start binds to the loopback address, not this machine's network
+# address (Ray uses loopback for node IPs when "clusters" are disabled): test traffic stays on
+# 127.0.0.1. Set before any Ray process starts; Ray's child processes inherit it.
+os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
 
 from paint_data.assets import ensure_assets
+
+# Property-based tests (hypothesis). `ci`, the default, is derandomized: every run, CI's
+# included, draws the same few examples. `pytest --hypothesis-profile deep` draws many more,
+# randomised (run it locally; failures are shrunk and printed with a reproducing blob).
+settings.register_profile("ci", derandomize=True, max_examples=3, deadline=None,
+                          database=None, print_blob=True)
+settings.register_profile("deep", max_examples=200, deadline=None, print_blob=True)
+settings.load_profile("ci")  # the plugin's --hypothesis-profile, if given, overrides it
 
 TEACHER = Path(__file__).resolve().parents[1] / "artifacts" / "teacher" / "teacher.onnx"
 

@@ -9,7 +9,10 @@ import math
 import multiprocessing as mp
 import time
 
+import pytest
+
 from paint_data.bench import bench_env, bench_load, bench_write
+from paint_data.bench_threads import bench_env_threads, bench_train
 
 
 def _bench(queue):
@@ -61,3 +64,36 @@ def test_io_benchmarks_time_the_work_they_report():
     # ours reads every frame's window (3 * 60) at least once, lerobot 20 items, inside the call
     assert 3 * 60 / load["ours_per_s"] <= load_wall, (load, load_wall)
     assert 20 / load["lerobot_per_s"] <= load_wall, (load, load_wall)
+
+
+def test_thread_benchmarks_report_rates_speedups_and_identity_without_pinning():
+    import json
+    import os
+
+    from cli_run import run
+
+    cpus = os.sched_getaffinity(0)
+    start = time.perf_counter()
+    env = bench_env_threads((1, 2), n_envs=8, seconds=0.2, rounds=2)
+    wall = time.perf_counter() - start
+    assert os.sched_getaffinity(0) == cpus  # not pinned: the threads need the cores
+    assert env["n_envs"] == 8 and env["rounds"] == 2 and env["identical"] is True
+    assert set(env["per_threads"]) == {"1", "2"} == set(env["speedup"])
+    assert env["speedup"]["1"] == 1.0 and _finite_positive(env["speedup"]["2"])
+    assert all(_finite_positive(e["env_steps_per_s"]) for e in env["per_threads"].values())
+    assert env["cpus"] == len(cpus)
+    assert 2 * 0.2 <= wall  # each count is timed for 2 rounds of 0.1 s inside the call
+
+    train = bench_train((1, 2), envs=4, iterations=1, steps_per_env=8, rounds=1)
+    assert train["envs"] == 4 and train["identical"] is True
+    for count, entry in train["per_threads"].items():
+        assert set(entry) == {"iterations_per_s", "env_steps_per_s", "update_share"}, count
+        assert _finite_positive(entry["iterations_per_s"]) and 0 < entry["update_share"] < 1
+        # env steps/s counts every env step of an iteration, updates included
+        assert entry["env_steps_per_s"] == pytest.approx(entry["iterations_per_s"] * 8 * 4)
+    assert train["speedup"]["1"] == 1.0
+
+    result = run("bench", "train", "--threads", "1", "--envs", "2", "--iterations", "1",
+                 "--json")
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert set(json.loads(result.stdout)["per_threads"]) == {"1"}  # one JSON object only

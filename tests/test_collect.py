@@ -9,7 +9,6 @@ import time
 
 import numpy as np
 import pytest
-import ray
 from small_data import collect_small as _collect
 from small_data import episode_meta
 from small_data import read_data as _data
@@ -77,11 +76,9 @@ def test_one_and_two_workers_write_identical_datasets(tmp_path, dataset):
 
 
 def test_ray_backend_writes_the_same_dataset(tmp_path, dataset):
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    try:
-        _collect(tmp_path / "ray", episodes=3, batch_size=2, workers=2, backend="ray")
-    finally:
-        ray.shutdown()
+    summary = _collect(tmp_path / "ray", episodes=3, batch_size=2, workers=2, backend="ray")
+    assert summary["ray"]["address"] is None and len(summary["ray"]["nodes"]) == 1  # local
+    assert sum(summary["ray"]["tasks_per_node"].values()) == 2
     one, other = _data(dataset), _data(tmp_path / "ray")
     for name in one:
         np.testing.assert_array_equal(one[name], other[name], err_msg=name)

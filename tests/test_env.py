@@ -134,7 +134,8 @@ def test_damped_arm_does_not_read_the_wrench(env):
 
 
 def test_config_rejects_bad_history_and_mass_range():
-    with pytest.raises(ConfigError, match="history H must be a whole number of frames >= 1, got 0"):
+    with pytest.raises(ConfigError,
+                       match="history H must be a whole number of frames from 1 to 500, got 0"):
         EnvConfig(history=0)
     with pytest.raises(ConfigError, match="mass range"):
         EnvConfig(mass_range_kg=(5.0, 1.0))

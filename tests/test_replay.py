@@ -93,3 +93,29 @@ def test_without_an_opengl_back_end_rendering_fails_naming_mujoco_gl(recorded, t
     assert "Traceback" not in done.stderr
     with pytest.raises(RenderError, match="unknown --camera"):
         SceneRenderer(build_scene(SHORT.payload, SHORT.terrain).model, camera="drone")
+
+
+def test_bench_collect_video_reports_rendering_cost():
+    from paint_data.bench import bench_collect_video
+
+    result = bench_collect_video("top", episodes=1, episode_seconds=0.5, size=(48, 64))
+    assert result["frames"] == 25 and result["size"] == [48, 64]
+    for key in ("plain_frames_per_s", "video_frames_per_s", "render_frames_per_s"):
+        assert np.isfinite(result[key]) and result[key] > 0
+    # rendering is part of the collection with video: its share of that time is below 1
+    assert 0 < result["render_share"] < 1
+
+
+def test_lerobot_dataset_tools_accept_a_dataset_with_video(recorded, tmp_path):
+    from lerobot.datasets import LeRobotDataset
+    from lerobot.datasets.dataset_tools import delete_episodes, merge_datasets
+
+    dataset = LeRobotDataset("paint/replay", root=recorded)
+    kept = delete_episodes(dataset, episode_indices=[0], output_dir=tmp_path / "kept",
+                           repo_id="paint/kept")
+    assert kept.meta.total_episodes == 1 and len(kept) == 50
+    merged = merge_datasets([dataset, kept], output_repo_id="paint/merged",
+                            output_dir=tmp_path / "merged")
+    assert merged.meta.total_episodes == 3
+    last = merged[len(merged) - 1][VIDEO_KEY].numpy()
+    assert np.abs(last - dataset[len(dataset) - 1][VIDEO_KEY].numpy()).mean() < 0.01

@@ -34,7 +34,7 @@ def test_long_preset_and_payload_validation(assets):
     scene = build_scene(PayloadConfig(preset="long"), assets=assets)
     size = scene.model.geom_size[scene.model.geom("payload").id]
     assert abs(2 * size[0] - 1.6) < 1e-12
-    with pytest.raises(ConfigError, match="payload mass must be >= 0 kg, got -1"):
+    with pytest.raises(ConfigError, match="payload mass must be a finite mass from 0 to 1000 kg"):
         PayloadConfig(mass_kg=-1.0)
     with pytest.raises(ConfigError, match="unknown payload preset 'huge'"):
         PayloadConfig(preset="huge")

@@ -1,19 +1,19 @@
-"""Benchmark commands: bench env, write, load, collect."""
+"""Benchmark commands: bench env, write, load, collect, train."""
 
 from __future__ import annotations
 
 import json
 from typing import Annotated
 
-import typer
 from rich.console import Console
 
 from paint_data.cli.common import Json, bench_app, parse_list
+from paint_data.cli.options import CAMERA, COUNT, DURATION, ENVS, ENVS_LIST, HISTORY, option
 
 
 @bench_app.command("write")
 def bench_write_command(
-    episodes: Annotated[int, typer.Option(help="Episodes of 1,000 frames.")] = 8,
+    episodes: Annotated[int, option(COUNT, "Episodes of 1,000 frames.")] = 8,
     json_out: Json = False,
 ) -> None:
     """Our episode writer vs lerobot's add_frame/save_episode on the same frames."""
@@ -24,7 +24,7 @@ def bench_write_command(
 
 @bench_app.command("load")
 def bench_load_command(
-    history: Annotated[int, typer.Option(help="H, frames per window.")] = 8,
+    history: Annotated[int, option(HISTORY, "H, frames per window.")] = 8,
     json_out: Json = False,
 ) -> None:
     """Our window loader vs LeRobotDataset with delta_timestamps."""
@@ -35,12 +35,26 @@ def bench_load_command(
 
 @bench_app.command("collect")
 def bench_collect_command(
-    episodes: Annotated[int, typer.Option(help="Episodes per measurement.")] = 256,
+    episodes: Annotated[int, option(COUNT, "Episodes per measurement.")] = 256,
+    video: Annotated[str | None, option(
+        CAMERA, "Instead: the cost of collect --video CAMERA (one worker, 8 x 4 s episodes, "
+                "320x240): frames/s with and without it, rendering frames/s and its share of "
+                "collection time.", "--video")] = None,
     json_out: Json = False,
 ) -> None:
     """End-to-end collect frames/s with 1 and 2 workers vs bare physics."""
-    from paint_data.bench import bench_collect
+    from paint_data.bench import bench_collect, bench_collect_video
 
+    if video is not None:
+        result = bench_collect_video(video)
+        if json_out:
+            print(json.dumps(result))
+            return
+        Console().print(f"collect {result['plain_frames_per_s']:,.0f} frames/s, with --video "
+                        f"{result['video_frames_per_s']:,.0f} frames/s; rendering "
+                        f"{result['render_frames_per_s']:,.0f} frames/s, "
+                        f"{result['render_share']:.0%} of collection time with --video")
+        return
     result = bench_collect(episodes)
     if json_out:
         print(json.dumps(result))
@@ -61,14 +75,25 @@ def _print_ratio(result: dict, json_out: bool, unit: str) -> None:
 
 @bench_app.command("env")
 def bench_env_command(
-    seconds: Annotated[float, typer.Option(help="Seconds of timing per measurement.")] = 3.0,
-    envs: Annotated[str, typer.Option(help="Batch sizes N, comma separated.")] = "1,64",
+    seconds: Annotated[float, option(DURATION, "Seconds of timing per measurement.")] = 3.0,
+    envs: Annotated[str, option(ENVS_LIST, "Batch sizes N, comma separated.")] = "1,64",
+    threads: Annotated[str | None, option(
+        ENVS_LIST, "Instead: env steps/s at the largest N on each of these thread counts "
+                   "(e.g. 1,2), alternating, not pinned; speed-ups and a bit-identity check.",
+        "--threads")] = None,
     json_out: Json = False,
 ) -> None:
     """Env control steps/s (physics + LL + admittance) vs bare mj_step, on one core."""
     from paint_data.bench import bench_env
 
     sizes = tuple(parse_list(envs, "--envs", kind=int, minimum=1))
+    if threads is not None:
+        from paint_data.bench_threads import bench_env_threads
+
+        counts = parse_list(threads, "--threads", kind=int, minimum=1)
+        _print_threads(bench_env_threads(counts, max(sizes), seconds), json_out,
+                       f"N={max(sizes)}", "env_steps_per_s", "env steps/s")
+        return
     result = bench_env(sizes, seconds)
     if json_out:
         print(json.dumps(result))
@@ -78,3 +103,34 @@ def bench_env_command(
                         f"ratio {entry['ratio']:.2f} to bare physics")
     Console().print(f"bare physics: {result['physics_steps_per_s']:.0f} control steps/s "
                     f"({result['mj_step_per_s']:.0f} mj_step/s)")
+
+
+@bench_app.command("train")
+def bench_train_command(
+    threads: Annotated[str | None, option(
+        ENVS_LIST, "Thread counts, comma separated (default: 1 and every CPU this process "
+                   "may use).", "--threads")] = None,
+    envs: Annotated[int, option(ENVS, "Environments (a quarter on rough terrain).")] = 64,
+    iterations: Annotated[int, option(COUNT, "PPO iterations per timed round.")] = 3,
+    json_out: Json = False,
+) -> None:
+    """PPO iterations/s and env steps/s including updates, 1 thread vs more, in one run."""
+    from paint_data.bench_threads import bench_train
+
+    counts = None if threads is None else parse_list(threads, "--threads", kind=int, minimum=1)
+    _print_threads(bench_train(counts, envs, iterations), json_out, f"{envs} envs",
+                   "env_steps_per_s", "env steps/s incl. updates")
+
+
+def _print_threads(result: dict, json_out: bool, what: str, key: str, unit: str) -> None:
+    if json_out:
+        print(json.dumps(result))
+        return
+    for count, entry in result["per_threads"].items():
+        extra = "" if "iterations_per_s" not in entry else (
+            f", {entry['iterations_per_s']:.2f} iterations/s, updates "
+            f"{entry['update_share']:.0%} of the time")
+        Console().print(f"{what}, {count} threads: {entry[key]:,.0f} {unit}{extra}, "
+                        f"{result['speedup'][count]:.2f}x")
+    Console().print(f"bit-identical across thread counts: {result['identical']} "
+                    f"({result['cpus']} CPUs available)")

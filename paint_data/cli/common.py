@@ -22,6 +22,7 @@ from paint_data.cli.options import (
     PROFILE,
     SEED,
     TERRAIN,
+    WORKERS,
     option,
 )
 from paint_data.errors import ConfigError
@@ -58,6 +59,9 @@ EstimatorMode = Annotated[str, option(
                     "and the estimate is only recorded.", "--estimator-mode")]
 PolicyName = Annotated[str, option(POLICY, "Acting policy: zero, admittance, damped-arm, "
                                            "teacher:PATH or student:PATH.", "--policy")]
+Threads = Annotated[int | None, option(
+    WORKERS, "CPU threads of the physics batch, the LL and torch (default: every CPU this "
+             "process may use); results are the same at any count.", "--threads")]
 
 
 def _parse_range(text: str) -> tuple[float, float]:
@@ -65,7 +69,7 @@ def _parse_range(text: str) -> tuple[float, float]:
         low, high = (float(v) for v in text.split(","))
     except ValueError:
         raise ConfigError(f"--mass-range must be LO,HI in kg, got {text!r}") from None
-    return check_mass_range((low, high), "--mass-range")
+    return check_mass_range((low, high), "--mass-range", repr(text))
 
 
 def env_config(*, terrain: str, payload: str, mass: float | None, mass_range: str | None,

@@ -28,36 +28,57 @@ from paint_data.cli.common import (
     console,
     env_config,
 )
+from paint_data.cli.options import (
+    BACKEND,
+    CAMERA,
+    COUNT,
+    DATASET,
+    DATASET_OUT,
+    ENVS,
+    FORMATS,
+    FRAME_SIZE,
+    INPUT_DIR,
+    POLICY_FILE,
+    REPO_ID,
+    WORKERS,
+    argument,
+    option,
+)
 
 
 @app.command(rich_help_panel="Datasets")
 def collect(
-    out: Annotated[Path, typer.Option(help="Dataset directory (LeRobot v3.0).")],
+    out: Annotated[Path, option(DATASET_OUT, "Dataset directory (LeRobot v3.0).")],
     policy: PolicyName = "admittance",
-    episodes: Annotated[int, typer.Option(help="Episodes the dataset should hold.")] = 16,
-    workers: Annotated[int, typer.Option(help="Worker processes (or concurrent Ray tasks).")] = 1,
+    episodes: Annotated[int, option(COUNT, "Episodes the dataset should hold.")] = 16,
+    workers: Annotated[int, option(WORKERS, "Worker processes (or concurrent Ray tasks).")] = 1,
+    threads: Annotated[int | None, option(
+        WORKERS, "CPU threads per worker or Ray task, its physics batch and LL (default: the "
+                 "CPUs this process may use / --workers, at least 1; 1 per Ray task); the "
+                 "dataset is the same at any count.", "--threads")] = None,
     seed: Seed = 0,
-    backend: Annotated[str, typer.Option(help="local or ray.")] = "local",
+    backend: Annotated[str, option(BACKEND, "local or ray.")] = "local",
     ray_address: Annotated[str | None, typer.Option(
-        help="Ray cluster address; default starts a local Ray instance.")] = None,
+        help="Ray cluster address HOST:PORT (the head's GCS port), ray://HOST:PORT or auto; "
+             "default starts a local Ray instance.")] = None,
     resume: Annotated[bool, typer.Option(
         "--resume", help="Complete an interrupted run in --out.")] = False,
-    formats: Annotated[str, typer.Option(help="lerobot and/or mcap, comma separated.")] =
+    formats: Annotated[str, option(FORMATS, "lerobot and/or mcap, comma separated.")] =
         "lerobot,mcap",
-    batch_size: Annotated[int, typer.Option(
-        help="Episodes simulated side by side per task.")] = 64,
-    label_teacher: Annotated[str | None, typer.Option(
-        help="Teacher policy file whose action distribution is stored per frame.")] = None,
+    batch_size: Annotated[int, option(ENVS, "Episodes simulated side by side per task.")] = 64,
+    label_teacher: Annotated[Path | None, option(
+        POLICY_FILE, "Teacher policy file whose action distribution is stored per frame.")] =
+        None,
     estimator: EstimatorFile = None,
     estimator_mode: EstimatorMode = "drive",
     sim_state: Annotated[bool, typer.Option(
         "--sim-state", help="Record the simulator state of every frame (sim.*, float64) "
                             "for `paint-data replay` and `render`.")] = False,
-    video: Annotated[str | None, typer.Option(
-        "--video", help="Add a rendered camera as the video feature observation.images."
-                        "CAMERA: follow, top or side (needs MUJOCO_GL=egl headless).")] = None,
-    video_size: Annotated[str, typer.Option(
-        "--video-size", help="Video feature size WIDTHxHEIGHT (pixels).")] = "320x240",
+    video: Annotated[str | None, option(
+        CAMERA, "Add a rendered camera as the video feature observation.images.CAMERA: "
+                "follow, top or side (needs MUJOCO_GL=egl headless).", "--video")] = None,
+    video_size: Annotated[str, option(
+        FRAME_SIZE, "Video feature size WIDTHxHEIGHT (pixels).", "--video-size")] = "320x240",
     terrain: Terrain = "flat",
     payload: Payload = "short",
     mass: Mass = None,
@@ -70,7 +91,6 @@ def collect(
 ) -> None:
     """Record rollouts of a policy as a LeRobot v3.0 dataset (and MCAP logs)."""
     from paint_data.cli.common import parse_size
-
     from paint_data.collect.run import CollectConfig
     from paint_data.collect.run import collect as run_collect
 
@@ -78,9 +98,11 @@ def collect(
                      profile=profile, episode_seconds=episode_seconds, history=history,
                      seed=seed, num_envs=1, config_file=config)
     cfg = CollectConfig(out=str(out), policy=policy, episodes=episodes, env=env, seed=seed,
-                        workers=workers, backend=backend, ray_address=ray_address,
+                        workers=workers, threads=threads, backend=backend,
+                        ray_address=ray_address,
                         resume=resume, formats=tuple(f for f in formats.split(",") if f),
-                        batch_size=batch_size, label_teacher=label_teacher,
+                        batch_size=batch_size,
+                        label_teacher=None if label_teacher is None else str(label_teacher),
                         estimator=None if estimator is None else str(estimator),
                         estimator_mode=estimator_mode, sim_state=sim_state, video=video,
                         video_size=parse_size(video_size, "--video-size"))
@@ -106,11 +128,19 @@ def collect(
     Console().print(f"{summary['out']}: {summary['episodes']} episodes, {summary['frames']} "
                     f"frames ({summary['new_episodes']} new, "
                     f"{summary['frames_per_s']:,.0f} frames/s)")
+    if summary.get("ray", {}).get("nodes"):
+        report = summary["ray"]
+        Console().print(f"ray: {len(report['nodes'])} nodes, tasks per node "
+                        + ", ".join(f"{node[:8]} {count}" for node, count in
+                                    report["tasks_per_node"].items())
+                        + f"; {len(report['retried_tasks'])} tasks retried"
+                        + "".join(f" (first episode {task['first']}: {len(task['nodes'])} "
+                                  f"attempts)" for task in report["retried_tasks"]))
 
 
 @app.command(rich_help_panel="Datasets")
 def inspect(
-    path: Annotated[Path, typer.Argument(help="Dataset directory.")],
+    path: Annotated[Path, argument(INPUT_DIR, "Dataset directory.")],
     json_out: Json = False,
 ) -> None:
     """Summarise a dataset and validate its layout; exit 2 naming every problem found."""
@@ -138,8 +168,8 @@ def inspect(
 
 @app.command(rich_help_panel="Datasets")
 def publish(
-    path: Annotated[Path, typer.Argument(help="Dataset directory.")],
-    repo_id: Annotated[str, typer.Option(help="Hub dataset id, ORG/NAME.")],
+    path: Annotated[Path, argument(DATASET, "Dataset directory.")],
+    repo_id: Annotated[str, option(REPO_ID, "Hub dataset id, ORG/NAME.")],
     private: Annotated[bool, typer.Option("--private", help="Create a private repo.")] = False,
     dry_run: Annotated[bool, typer.Option(
         "--dry-run", help="Validate and list what would be uploaded.")] = False,

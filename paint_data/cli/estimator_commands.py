@@ -15,37 +15,56 @@ from paint_data.cli.common import (
     Json,
     PolicyName,
     Seed,
+    Threads,
     app,
     console,
     invocation,
+)
+from paint_data.cli.options import (
+    CONFIG_FILE,
+    COUNT,
+    COUNT_OR_ZERO,
+    DATASET,
+    ENVS,
+    ENVS_OR_ZERO,
+    ESTIMATOR_FILE,
+    ESTIMATOR_KIND,
+    HISTORY,
+    KL_WEIGHT,
+    LINK_MASS_SCALE,
+    MASS,
+    OBJECTIVE,
+    OUTPUT_DIR,
+    POLICY_FILE,
+    SALIENCY_DURATION,
+    SEED,
+    option,
 )
 
 
 @app.command("train-estimator", rich_help_panel="Simulate, train, evaluate")
 def train_estimator_command(
-    dataset: Annotated[list[Path], typer.Option(
-        help="Training dataset (from `collect`); repeat to train on several as one (DAgger "
-             "rounds).")],
-    out: Annotated[Path, typer.Option(help="Run directory: estimator.onnx, metrics.json, "
-                                           "summary.md, loss.png.")],
-    history: Annotated[int | None, typer.Option(
-        help="H, frames of o_trans per window [default: 8].")] = None,
-    kind: Annotated[str | None, typer.Option(
-        help="mlp (the paper's estimator), ridge, or analytic (Eq. 3-4, no training) "
-             "[default: mlp].")] = None,
-    epochs: Annotated[int | None, typer.Option(help="Most MLP epochs; early stopping on the "
-                                                    "validation episodes [default: 60].")] =
-        None,
-    seed: Annotated[int | None, typer.Option(help="Split and training seed [default: 0].")] =
-        None,
-    test_dataset: Annotated[Path | None, typer.Option(
-        help="Another dataset evaluated in full, e.g. a random-steps collection.")] = None,
-    link_mass_scale: Annotated[float | None, typer.Option(
-        help="analytic: factor on the model's arm link masses [default: 1.0, exact].")] =
-        None,
-    config: Annotated[Path | None, typer.Option(
-        "--config", help="YAML file of EstimatorTrainConfig fields; options override it.")] =
-        None,
+    dataset: Annotated[list[Path], option(
+        DATASET, "Training dataset (from `collect`); repeat to train on several as one "
+                 "(DAgger rounds).")],
+    out: Annotated[Path, option(OUTPUT_DIR, "Run directory: estimator.onnx, metrics.json, "
+                                            "summary.md, loss.png.")],
+    history: Annotated[int | None, option(
+        HISTORY, "H, frames of o_trans per window [default: 8].")] = None,
+    kind: Annotated[str | None, option(
+        ESTIMATOR_KIND, "mlp (the paper's estimator), ridge, or analytic (Eq. 3-4, no "
+                        "training) [default: mlp].")] = None,
+    epochs: Annotated[int | None, option(COUNT, "Most MLP epochs; early stopping on the "
+                                                "validation episodes [default: 60].")] = None,
+    seed: Annotated[int | None, option(SEED, "Split and training seed [default: 0].")] = None,
+    test_dataset: Annotated[Path | None, option(
+        DATASET, "Another dataset evaluated in full, e.g. a random-steps collection.")] = None,
+    link_mass_scale: Annotated[float | None, option(
+        LINK_MASS_SCALE, "analytic: factor on the model's arm link masses [default: 1.0, "
+                         "exact].")] = None,
+    config: Annotated[Path | None, option(
+        CONFIG_FILE, "YAML file of EstimatorTrainConfig fields; options override it.",
+        "--config")] = None,
     json_out: Json = False,
 ) -> None:
     """Train an intent estimator on o_trans histories; report its errors per mass and phase.
@@ -87,13 +106,15 @@ def train_estimator_command(
 
 @app.command("saliency", rich_help_panel="Simulate, train, evaluate")
 def saliency_command(
-    estimator: Annotated[Path, typer.Option(help="Estimator file (.onnx).")],
-    out: Annotated[Path, typer.Option(help="Output folder: saliency.png, components.png, "
-                                           "saliency.json, saliency.md.")],
+    estimator: Annotated[Path, option(ESTIMATOR_FILE, "Estimator file (.onnx).")],
+    out: Annotated[Path, option(OUTPUT_DIR, "Output folder: saliency.png, components.png, "
+                                            "saliency.json, saliency.md.")],
     policy: PolicyName = "admittance",
-    episodes: Annotated[int, typer.Option(help="Episodes averaged.")] = 8,
-    mass: Annotated[float, typer.Option(help="Payload mass (kg).")] = 4.0,
-    episode_seconds: Annotated[float, typer.Option(help="Episode length (s).")] = 12.0,
+    episodes: Annotated[int, option(ENVS, "Episodes averaged.")] = 8,
+    mass: Annotated[float, option(MASS, "Payload mass (kg).")] = 4.0,
+    episode_seconds: Annotated[float, option(
+        SALIENCY_DURATION, "Episode length (s), at least 3 s (one sequential-steps "
+                           "schedule).")] = 12.0,
     estimator_mode: EstimatorMode = "observe",
     seed: Seed = 0,
     json_out: Json = False,
@@ -102,14 +123,10 @@ def saliency_command(
 
     Gradient saliency over a sequential-steps schedule.
     """
-    from paint_data.errors import ConfigError
     from paint_data.eval.saliency import markdown, plot_components, plot_saliency, saliency_run
     from paint_data.formats.estimator_file import load_estimator
     from paint_data.policies import check_policy_name
 
-    if episodes < 1 or mass < 0 or episode_seconds < 3:
-        raise ConfigError("need --episodes >= 1, --mass >= 0 and --episode-seconds >= 3 "
-                          f"(got {episodes}, {mass}, {episode_seconds})")
     model = load_estimator(estimator)
     check_policy_name(policy)
     with console.status("saliency: simulating and differentiating"):
@@ -131,30 +148,31 @@ def saliency_command(
 
 @app.command("train-student", rich_help_panel="Simulate, train, evaluate")
 def train_student_command(
-    dataset: Annotated[list[Path], typer.Option(
-        help="Dataset(s) with teacher labels (a teacher acted, or --label-teacher).")],
-    out: Annotated[Path, typer.Option(help="Run directory: student.onnx, metrics.json, "
-                                           "curve.png, DAgger rounds.")],
-    history: Annotated[int, typer.Option(help="H of o_trans the student reads.")] = 8,
-    estimator: Annotated[Path | None, typer.Option(
-        help="Frozen estimator file; default trains one jointly (Eq. 8).")] = None,
-    objective: Annotated[str, typer.Option(
-        help="kl (PAINT) or mse (BC distillation of the teacher's mean).")] = "kl",
+    dataset: Annotated[list[Path], option(
+        DATASET, "Dataset(s) with teacher labels (a teacher acted, or --label-teacher).")],
+    out: Annotated[Path, option(OUTPUT_DIR, "Run directory: student.onnx, metrics.json, "
+                                            "curve.png, DAgger rounds.")],
+    history: Annotated[int, option(HISTORY, "H of o_trans the student reads.")] = 8,
+    estimator: Annotated[Path | None, option(
+        ESTIMATOR_FILE, "Frozen estimator file; default trains one jointly (Eq. 8).")] = None,
+    objective: Annotated[str, option(
+        OBJECTIVE, "kl (PAINT) or mse (BC distillation of the teacher's mean).")] = "kl",
     no_estimator: Annotated[bool, typer.Option(
         "--no-estimator", help="No beta_est input (the BC baseline).")] = False,
-    teacher: Annotated[Path | None, typer.Option(
-        help="Teacher policy file labelling the DAgger rounds.")] = None,
-    dagger_rounds: Annotated[int, typer.Option(help="DAgger rounds after offline KL.")] = 0,
-    dagger_episodes: Annotated[int, typer.Option(help="Episodes collected per round.")] = 128,
-    epochs: Annotated[int, typer.Option(help="Most offline epochs.")] = 40,
-    eval_episodes: Annotated[int, typer.Option(
-        help="Closed-loop episodes per mass after each phase (0: skip).")] = 8,
+    teacher: Annotated[Path | None, option(
+        POLICY_FILE, "Teacher policy file labelling the DAgger rounds.")] = None,
+    dagger_rounds: Annotated[int, option(COUNT_OR_ZERO, "DAgger rounds after offline KL.")] = 0,
+    dagger_episodes: Annotated[int, option(COUNT, "Episodes collected per round.")] = 128,
+    epochs: Annotated[int, option(COUNT, "Most offline epochs.")] = 40,
+    eval_episodes: Annotated[int, option(
+        ENVS_OR_ZERO, "Closed-loop episodes per mass after each phase (0: skip).")] = 8,
     rl_finetune: Annotated[bool, typer.Option(
         "--rl-finetune", help="Then continue with PPO plus lambda_KL * KL to the teacher "
                               "in the loss (Eq. 9); needs --teacher.")] = False,
-    rl_iterations: Annotated[int, typer.Option(help="PPO iterations of --rl-finetune.")] = 300,
-    kl_weight: Annotated[float, typer.Option(help="lambda_KL of --rl-finetune.")] = 1.0,
+    rl_iterations: Annotated[int, option(COUNT, "PPO iterations of --rl-finetune.")] = 300,
+    kl_weight: Annotated[float, option(KL_WEIGHT, "lambda_KL of --rl-finetune.")] = 1.0,
     seed: Seed = 0,
+    threads: Threads = None,
     json_out: Json = False,
 ) -> None:
     """Distil the deployable student pi_S(o_trans, beta_est) from the teacher (KL, DAgger).
@@ -165,6 +183,7 @@ def train_student_command(
     from paint_data.errors import ConfigError
     from paint_data.models.student import train_student
     from paint_data.models.student_config import StudentConfig
+    from paint_data.threads import resolve_threads
 
     if rl_finetune and (teacher is None or no_estimator):
         raise ConfigError("--rl-finetune needs --teacher PATH and a student with an estimator")
@@ -175,7 +194,8 @@ def train_student_command(
                         objective=objective, use_estimator=not no_estimator,
                         teacher=None if teacher is None else str(teacher),
                         dagger_rounds=dagger_rounds, dagger_episodes=dagger_episodes,
-                        epochs=epochs, eval_episodes=eval_episodes, seed=seed)
+                        epochs=epochs, eval_episodes=eval_episodes, seed=seed,
+                        threads=resolve_threads(threads))
     command = invocation()
     with console.status("train-student") as status:
         def update(phase: str, epoch: int, record: dict) -> None:
@@ -191,7 +211,7 @@ def train_student_command(
             result["rl_finetune"] = run_finetune(FinetuneConfig(
                 student=str(out), teacher=str(teacher), out=str(out / "rl_finetune"),
                 iterations=rl_iterations, kl_weight=kl_weight, seed=seed,
-                eval_episodes=eval_episodes), command=command)
+                eval_episodes=eval_episodes, threads=cfg.threads), command=command)
     if json_out:
         print(json.dumps({"student": result["student"], "phases": result["phases"],
                           "rl_finetune": result.get("rl_finetune")}))

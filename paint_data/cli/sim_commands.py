@@ -24,16 +24,34 @@ from paint_data.cli.common import (
     Profile,
     Seed,
     Terrain,
+    Threads,
     app,
     console,
     env_config,
     invocation,
-    parse_list,
     progress_bar,
 )
-from paint_data.errors import ConfigError
+from paint_data.cli.options import (
+    CONFIG_FILE,
+    COUNT,
+    DATASET,
+    DURATION,
+    ENVS,
+    ESTIMATOR_FILE,
+    HISTORY,
+    INPUT_DIR,
+    MASS_LIST,
+    OUTPUT_DIR,
+    OUTPUT_FILE,
+    SEED,
+    TEXT,
+    argument,
+    option,
+)
 from paint_data.policies import check_policy_name
 from paint_data.policies.estimated import check_estimator
+from paint_data.threads import resolve_threads
+from paint_data.validation import parse_masses
 
 
 @app.command(rich_help_panel="Simulate, train, evaluate")
@@ -49,7 +67,7 @@ def assets(check: Annotated[bool, typer.Option(
 @app.command(rich_help_panel="Simulate, train, evaluate")
 def demo(
     policy: PolicyName = "admittance",
-    episodes: Annotated[int, typer.Option(help="Episodes, simulated side by side.")] = 4,
+    episodes: Annotated[int, option(ENVS, "Episodes, simulated side by side.")] = 4,
     terrain: Terrain = "flat",
     payload: Payload = "short",
     mass: Mass = None,
@@ -58,7 +76,7 @@ def demo(
     episode_seconds: EpisodeSeconds = 10.0,
     history: History = 8,
     seed: Seed = 0,
-    out: Annotated[Path, typer.Option(help="Output folder for episode.png, metrics.json.")] =
+    out: Annotated[Path, option(OUTPUT_DIR, "Output folder for episode.png, metrics.json.")] =
         Path("runs/demo"),
     config: ConfigFile = None,
     json_out: Json = False,
@@ -67,8 +85,6 @@ def demo(
     from paint_data.eval.demo import run_demo
     from paint_data.eval.evaluate import UNITS
 
-    if episodes < 1:
-        raise ConfigError(f"--episodes must be >= 1, got {episodes}")
     cfg = env_config(terrain=terrain, payload=payload, mass=mass, mass_range=mass_range,
                      profile=profile, episode_seconds=episode_seconds, history=history,
                      seed=seed, num_envs=episodes, config_file=config)
@@ -95,18 +111,18 @@ def demo(
 
 @app.command(rich_help_panel="Simulate, train, evaluate")
 def envelope(
-    masses: Annotated[str, typer.Option(help="Payload masses (kg), comma separated.")] =
+    masses: Annotated[str, option(MASS_LIST, "Payload masses (kg), comma separated.")] =
         "0,5,10",
-    seconds: Annotated[float, typer.Option(help="Seconds each command is held.")] = 8.0,
+    seconds: Annotated[float, option(DURATION, "Seconds each command is held.")] = 8.0,
     terrain: Terrain = "flat",
-    out: Annotated[Path | None, typer.Option(help="Write every row as JSON here.")] = None,
+    out: Annotated[Path | None, option(OUTPUT_FILE, "Write every row as JSON here.")] = None,
     json_out: Json = False,
 ) -> None:
     """Measure which constant base commands the LL follows without falling."""
     from paint_data.sim.envelope import envelope_summary, measure_envelope
     from paint_data.sim.terrain import TerrainConfig
 
-    mass_list = parse_list(masses, "--masses", minimum=0.0)
+    mass_list = parse_masses(masses, "--masses")
     from paint_data.sim.envelope import DEFAULT_GRID
 
     count = len(DEFAULT_GRID["vx"]) * len(DEFAULT_GRID["vy"]) * len(DEFAULT_GRID["wz"])
@@ -135,24 +151,25 @@ def envelope(
 @app.command("eval", rich_help_panel="Simulate, train, evaluate")
 def eval_command(
     policy: PolicyName = "admittance",
-    masses: Annotated[str, typer.Option(help="Payload masses (kg), comma separated.")] =
+    masses: Annotated[str, option(MASS_LIST, "Payload masses (kg), comma separated.")] =
         "2,4,8",
-    episodes: Annotated[int, typer.Option(help="Episodes per mass.")] = 8,
+    episodes: Annotated[int, option(ENVS, "Episodes per mass.")] = 8,
     terrain: Terrain = "flat",
     payload: Payload = "short",
     profile: Profile = "ramp-hold-ramp",
     episode_seconds: EpisodeSeconds = 20.0,
     history: History = 8,
     seed: Seed = 0,
-    out: Annotated[Path | None, typer.Option(help="Write metrics.json and metrics.md here.")] =
+    out: Annotated[Path | None, option(OUTPUT_DIR, "Write metrics.json and metrics.md here.")] =
         None,
     estimator: EstimatorFile = None,
     estimator_mode: EstimatorMode = "drive",
     config: ConfigFile = None,
+    threads: Threads = None,
     json_out: Json = False,
-    from_dataset: Annotated[Path | None, typer.Option(
-        "--from-dataset", help="Recompute the metrics from a collected dataset's recorded "
-        "frames instead of simulating (episodes grouped by payload mass).")] = None,
+    from_dataset: Annotated[Path | None, option(
+        DATASET, "Recompute the metrics from a collected dataset's recorded frames instead "
+        "of simulating (episodes grouped by payload mass).", "--from-dataset")] = None,
 ) -> None:
     """Closed-loop Table II metrics per payload mass (same episode seeds for every policy).
 
@@ -170,10 +187,11 @@ def eval_command(
         else:
             Console().print(markdown_table([result]))
         return
-    mass_list = parse_list(masses, "--masses", minimum=0.0)
+    mass_list = parse_masses(masses, "--masses")
     base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
                       profile=profile, episode_seconds=episode_seconds, history=history,
-                      seed=seed, num_envs=1, config_file=config)
+                      seed=seed, num_envs=1, config_file=config,
+                      nthread=resolve_threads(threads))
     check_policy_name(policy, base)
     if estimator is not None:
         check_estimator(estimator, estimator_mode, base)
@@ -193,24 +211,25 @@ def eval_command(
 
 @app.command("train-teacher", rich_help_panel="Simulate, train, evaluate")
 def train_teacher_command(
-    out: Annotated[Path, typer.Option(help="Run directory.")],
-    iterations: Annotated[int | None, typer.Option(
-        help="PPO iterations [default: 1000].")] = None,
-    envs: Annotated[int | None, typer.Option(
-        help="Environments, a quarter on rough terrain [default: 64].")] = None,
-    seed: Annotated[int | None, typer.Option(help="Seed [default: 0].")] = None,
+    out: Annotated[Path, option(OUTPUT_DIR, "Run directory.")],
+    iterations: Annotated[int | None, option(COUNT, "PPO iterations [default: 1000].")] = None,
+    envs: Annotated[int | None, option(
+        ENVS, "Environments, a quarter on rough terrain [default: 64].")] = None,
+    seed: Annotated[int | None, option(SEED, "Seed [default: 0].")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue from the newest "
                                                          "checkpoint in --out.")] = False,
-    history: Annotated[int | None, typer.Option(help="H of o_trans [default: 8].")] = None,
+    history: Annotated[int | None, option(HISTORY, "H of o_trans [default: 8].")] = None,
     pure_rl: Annotated[bool, typer.Option(
         "--pure-rl", help="Train the Pure RL baseline instead: PPO on o_trans alone (no "
                           "wrench); exports pure_rl.onnx, a student-kind policy file.")] = False,
-    estimator: Annotated[Path | None, typer.Option(
-        "--estimator", help="Train the Force-Estimator baseline: the actor reads this "
-                            "estimator's output instead of the true wrench; exports "
-                            "force_estimator.onnx (estimator inside).")] = None,
-    config: Annotated[Path | None, typer.Option(
-        "--config", help="YAML file of TeacherConfig fields; options override it.")] = None,
+    estimator: Annotated[Path | None, option(
+        ESTIMATOR_FILE, "Train the Force-Estimator baseline: the actor reads this estimator's "
+                        "output instead of the true wrench; exports force_estimator.onnx "
+                        "(estimator inside).", "--estimator")] = None,
+    config: Annotated[Path | None, option(
+        CONFIG_FILE, "YAML file of TeacherConfig fields; options override it.",
+        "--config")] = None,
+    threads: Threads = None,
     json_out: Json = False,
 ) -> None:
     """Train the privileged teacher with PPO (rsl_rl); export teacher.onnx."""
@@ -220,7 +239,8 @@ def train_teacher_command(
 
     options = {"iterations": iterations, "envs": envs, "seed": seed, "history": history,
                "privileged": False if pure_rl else None,
-               "estimator": None if estimator is None else str(estimator)}
+               "estimator": None if estimator is None else str(estimator),
+               "threads": resolve_threads(threads)}
     config = config_with_overrides(TeacherConfig, config, options,
                                    {"out": str(out), "resume": resume})
     summary = train_teacher(config, command=invocation())
@@ -229,16 +249,17 @@ def train_teacher_command(
         return
     Console().print(f"policy: {summary['teacher']} ({summary['iterations']} iterations, "
                     f"{summary['env_steps']:,} env steps, {summary['env_steps_per_s']:,.0f} "
-                    f"steps/s, {summary['total_seconds'] / 60:.1f} min)")
+                    f"steps/s on {summary['threads']} threads, "
+                    f"{summary['total_seconds'] / 60:.1f} min)")
 
 
 @app.command("report", rich_help_panel="Simulate, train, evaluate")
 def report_command(
-    runs: Annotated[list[Path], typer.Argument(help="Run directories (eval --out, "
+    runs: Annotated[list[Path], argument(INPUT_DIR, "Run directories (eval --out, "
                                                     "train-estimator, train-student, "
                                                     "train-teacher, saliency, pipelines).")],
-    out: Annotated[Path, typer.Option(help="HTML file to write.")] = Path("report.html"),
-    title: Annotated[str, typer.Option(help="Report title.")] = "paint-data report",
+    out: Annotated[Path, option(OUTPUT_FILE, "HTML file to write.")] = Path("report.html"),
+    title: Annotated[str, option(TEXT, "Report title.")] = "paint-data report",
 ) -> None:
     """One self-contained HTML report of run directories; opens without a server.
 

@@ -6,19 +6,29 @@ import json
 from pathlib import Path
 from typing import Annotated
 
-import typer
 from rich.console import Console
 from rich.table import Table
 
 from paint_data.cli.common import Json, app, parse_list, parse_size, progress_bar
+from paint_data.cli.options import (
+    CAMERA,
+    DATASET,
+    EPISODE_INDEX,
+    EPISODE_LIST,
+    FRAME_RATE,
+    FRAME_SIZE,
+    OUTPUT_DIR,
+    argument,
+    option,
+)
 
-DatasetDir = Annotated[Path, typer.Argument(help="Dataset collected with --sim-state.")]
+DatasetDir = Annotated[Path, argument(DATASET, "Dataset collected with --sim-state.")]
 
 
 @app.command(rich_help_panel="Datasets")
 def replay(
     dataset: DatasetDir,
-    episode: Annotated[int, typer.Option(help="Episode index.")] = 0,
+    episode: Annotated[int, option(EPISODE_INDEX, "Episode index.")] = 0,
     json_out: Json = False,
 ) -> None:
     """Restore every frame of an episode from its recorded simulator state (no simulation)
@@ -40,12 +50,12 @@ def replay(
 @app.command(rich_help_panel="Datasets")
 def render(
     dataset: DatasetDir,
-    out: Annotated[Path, typer.Option(help="Output folder for episode_EEEEEE.mp4 and .png.")],
-    episodes: Annotated[str, typer.Option(help="Episode indices, comma separated.")] = "0",
-    fps: Annotated[int, typer.Option(help="Video frame rate (a divisor of 50).")] = 50,
-    size: Annotated[str, typer.Option(help="Frame size WIDTHxHEIGHT (pixels).")] = "640x480",
-    camera: Annotated[str, typer.Option(
-        help="follow (behind the payload), top (view from above; for teams) or side.")] =
+    out: Annotated[Path, option(OUTPUT_DIR, "Output folder for episode_EEEEEE.mp4 and .png.")],
+    episodes: Annotated[str, option(EPISODE_LIST, "Episode indices, comma separated.")] = "0",
+    fps: Annotated[int, option(FRAME_RATE, "Video frame rate (a divisor of 50).")] = 50,
+    size: Annotated[str, option(FRAME_SIZE, "Frame size WIDTHxHEIGHT (pixels).")] = "640x480",
+    camera: Annotated[str, option(
+        CAMERA, "follow (behind the payload), top (view from above; for teams) or side.")] =
         "follow",
     json_out: Json = False,
 ) -> None:

@@ -18,6 +18,7 @@ import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from paint_data.collect.ray_backend import RayCollection, check_address
 from paint_data.collect.recorder import record_episodes
 from paint_data.collect.video import render_episode
 from paint_data.config import dump_config, from_dict
@@ -38,6 +39,14 @@ from paint_data.policies.estimated import check_estimator, with_estimator
 from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv, episode_seed
 from paint_data.sim.render import CAMERAS, SceneRenderer
 from paint_data.sim.scene import build_scene
+from paint_data.threads import available_cpus
+from paint_data.validation import (
+    MAX_ENVS,
+    MAX_WORKERS,
+    check_count,
+    check_output_dir,
+    check_seed,
+)
 
 __all__ = ["CollectConfig", "collect", "run_task", "episode_seed"]
 
@@ -56,8 +65,13 @@ class CollectConfig:
         env: the environment (``num_envs`` is ignored: tasks set their own batch size).
         seed: run seed; episode i is seeded by (seed, i).
         workers: local worker processes (``local`` backend) or concurrent Ray tasks.
+        threads: CPU threads of each worker or Ray task (its physics batch and LL; a Ray task
+            asks for as many CPUs). None: the CPUs available to this process shared out over
+            the local workers (at least one each, so workers x threads does not oversubscribe
+            the machine), or 1 per Ray task. The dataset is the same at any count.
         backend: ``local`` or ``ray``.
-        ray_address: Ray cluster address (None starts a local Ray instance).
+        ray_address: Ray cluster address, ``HOST:PORT``, ``ray://HOST:PORT`` or ``auto``
+            (None starts a local Ray instance); see ``paint_data.collect.ray_backend``.
         resume: continue the dataset at ``out`` instead of creating it.
         formats: what to write: ``lerobot`` and/or ``mcap``.
         batch_size: episodes per task, simulated side by side in one worker.
@@ -82,6 +96,7 @@ class CollectConfig:
     env: EnvConfig = field(default_factory=EnvConfig)
     seed: int = 0
     workers: int = 1
+    threads: int | None = None
     backend: str = "local"
     ray_address: str | None = None
     resume: bool = False
@@ -95,14 +110,16 @@ class CollectConfig:
     video_size: tuple[int, int] = (240, 320)
 
     def __post_init__(self) -> None:
-        if self.episodes < 1:
-            raise ConfigError(f"--episodes must be >= 1, got {self.episodes}")
-        if self.workers < 1:
-            raise ConfigError(f"--workers must be >= 1, got {self.workers}")
-        if self.batch_size < 1:
-            raise ConfigError(f"--batch-size must be >= 1, got {self.batch_size}")
+        check_output_dir(self.out, "--out", dataset=True)
+        check_count(self.episodes, "--episodes")
+        check_count(self.workers, "--workers", 1, MAX_WORKERS)
+        if self.threads is not None:
+            check_count(self.threads, "--threads", 1, MAX_WORKERS)
+        check_count(self.batch_size, "--batch-size", 1, MAX_ENVS)
+        check_seed(self.seed, "--seed")
         if self.backend not in BACKENDS:
             raise ConfigError(f"unknown backend {self.backend!r}; choose local or ray")
+        check_address(self.ray_address)
         unknown = [f for f in self.formats if f not in FORMATS]
         if unknown or not self.formats:
             raise ConfigError(f"unknown format {unknown[0] if unknown else ''!r}; --formats "
@@ -126,9 +143,17 @@ class CollectConfig:
         """Whether frames carry teacher.action_mean/std (a teacher acts or labels)."""
         return self.label_teacher is not None or self.policy.startswith("teacher:")
 
+    @property
+    def task_threads(self) -> int:
+        """Threads of each worker or Ray task (``threads`` resolved)."""
+        if self.threads is not None:
+            return self.threads
+        return 1 if self.backend == "ray" else max(1, available_cpus() // self.workers)
+
     def run_record(self) -> dict:
-        """What identifies the run in the dataset's sidecar (resume must match it)."""
-        env = dump_config(replace(self.env, num_envs=1, auto_reset=False))
+        """What identifies the run in the dataset's sidecar (resume must match it; threads
+        do not change the data, so any count resumes)."""
+        env = dump_config(replace(self.env, num_envs=1, auto_reset=False, nthread=1))
         files = {}
         if ":" in self.policy:
             path = self.policy.partition(":")[2]
@@ -227,7 +252,8 @@ def task_features(task: dict, model) -> dict[str, dict]:
 
 # ---------------------------------------------------------------- parent side
 def _tasks(config: CollectConfig, start: int) -> list[dict]:
-    env = dump_config(replace(config.env, num_envs=1, auto_reset=False))
+    env = dump_config(replace(config.env, num_envs=1, auto_reset=False,
+                              nthread=config.task_threads))
     return [{"env": env, "policy": config.policy, "seed": config.seed, "first": first,
              "count": min(config.batch_size, config.episodes - first),
              "formats": list(config.formats), "label_teacher": config.label_teacher,
@@ -248,25 +274,10 @@ def _local_results(tasks: list[dict], workers: int):
         yield from pool.imap(run_task, tasks)
 
 
-def _ray_results(tasks: list[dict], workers: int, address: str | None):
-    import ray
-
-    if not ray.is_initialized():
-        ray.init(address=address, num_cpus=None if address else workers,
-                 include_dashboard=False, log_to_driver=False, configure_logging=False)
-    remote = ray.remote(num_cpus=1)(run_task)
-    pending = [remote.remote(task) for task in tasks[:workers]]
-    queue = list(tasks[workers:])
-    while pending:  # keep `workers` tasks in flight, collect in order
-        result = ray.get(pending.pop(0))
-        if queue:
-            pending.append(remote.remote(queue.pop(0)))
-        yield result
-
-
 def collect(config: CollectConfig, progress=None) -> dict:
     """Run (or resume) a collection; return a summary. ``progress(episodes, frames)`` is
-    called after each commit."""
+    called after each commit. On Ray the summary's ``ray`` entry is
+    :attr:`RayCollection.report` (nodes, tasks per node, retried tasks)."""
     out = Path(config.out)
     run = config.run_record()
     specs = task_features(_tasks(config, 0)[0],
@@ -278,17 +289,26 @@ def collect(config: CollectConfig, progress=None) -> dict:
     start = writer.total_episodes
     tasks = _tasks(config, start)
     started, frames = time.perf_counter(), 0
-    results = (_ray_results(tasks, config.workers, config.ray_address)
-               if config.backend == "ray" else _local_results(tasks, config.workers))
+    cluster = None
+    if config.backend == "ray":
+        cluster = RayCollection(config.ray_address, config.workers, config.task_threads)
+        results = cluster.results(tasks)
+    else:
+        results = _local_results(tasks, config.workers)
     for episodes in results:
         writer.commit(episodes)
         frames += sum(e.length for e in episodes)
         if progress is not None:
             progress(writer.total_episodes, writer.total_frames)
     elapsed = time.perf_counter() - started
-    return {"out": str(out), "episodes": writer.total_episodes, "frames": writer.total_frames,
-            "new_episodes": writer.total_episodes - start, "new_frames": frames,
-            "seconds": elapsed, "frames_per_s": frames / elapsed if elapsed > 0 else 0.0}
+    summary = {"out": str(out), "episodes": writer.total_episodes,
+               "frames": writer.total_frames, "new_episodes": writer.total_episodes - start,
+               "new_frames": frames, "seconds": elapsed,
+               "frames_per_s": frames / elapsed if elapsed > 0 else 0.0,
+               "workers": config.workers, "threads": config.task_threads}
+    if cluster is not None:
+        summary["ray"] = cluster.report
+    return summary
 
 
 def _git_commit() -> str | None:

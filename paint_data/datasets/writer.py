@@ -327,7 +327,7 @@ class DatasetWriter:
                 image = video_stats(episode.videos[key])
                 episode_stats_[key] = image
                 for stat, value in image.items():
-                    row[f"stats/{key}/{stat}"] = np.asarray(value).reshape(-1).tolist()
+                    row[f"stats/{key}/{stat}"] = np.asarray(value).tolist()
                 start += length
 
     def _columns(self, episode: Episode, ep_index: int, start: int) -> dict[str, np.ndarray]:
@@ -367,6 +367,8 @@ class DatasetWriter:
             for stat in ("min", "max", "mean", "std", "count", "q01", "q10", "q50", "q90",
                          "q99"):
                 kind = pa.int64() if stat == "count" else pa.float64()
+                if name in self._video_keys and stat != "count":  # (3, 1, 1), as lerobot
+                    kind = pa.list_(pa.list_(kind))
                 fields.append((f"stats/{name}/{stat}", pa.list_(kind)))
         for name in self._video_keys:
             fields += [(f"videos/{name}/chunk_index", pa.int64()),
@@ -412,7 +414,7 @@ VIDEO_PATH = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.m
 
 
 def _stat_shape(value: np.ndarray, stat: str, video: bool) -> np.ndarray:
-    """Image statistics are stored flat in the episodes table and kept as (3, 1, 1)."""
+    """Image statistics are (3, 1, 1) per channel, as lerobot keeps them."""
     return value.reshape(3, 1, 1) if video and stat != "count" else value
 
 

@@ -15,6 +15,7 @@ from paint_data.eval.plots import plot_episode
 from paint_data.eval.rollout import rollout
 from paint_data.policies import make_policy
 from paint_data.sim.env import EnvConfig, TransportEnv
+from paint_data.validation import check_output_dir
 
 __all__ = ["run_demo"]
 
@@ -27,6 +28,7 @@ def run_demo(config: EnvConfig, policy_name: str = "admittance", out_dir: str | 
     per-episode outcomes, the config) into ``out_dir``, and collects the episodes into
     ``out_dir/dataset`` (replaced if present); returns the metrics dict.
     """
+    check_output_dir(out_dir)
     config = replace(config, auto_reset=False)
     env = TransportEnv(config)
     policy = make_policy(policy_name, env)

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from paint_data.collect.video import QPOS_KEY, render_episode
+from paint_data.datasets.video import encode_mp4
 from paint_data.errors import ConfigError
 from paint_data.eval.metrics import (
     ESTIMATION_METRIC_NAMES,
@@ -23,10 +25,22 @@ from paint_data.eval.rollout import rollout, trajectory_from_dataset
 from paint_data.policies import make_policy
 from paint_data.policies.estimated import estimator_label, with_estimator
 from paint_data.sim.env import EnvConfig, TransportEnv
+from paint_data.sim.render import RenderError, SceneRenderer
 from paint_data.sim.scene import PayloadConfig
-from paint_data.task import EVAL_MASSES_KG, MASS_BIN_HALF_WIDTH_KG
+from paint_data.task import EVAL_MASSES_KG, FPS, MASS_BIN_HALF_WIDTH_KG
+from paint_data.validation import (
+    MAX_ENVS,
+    check_count,
+    check_dataset_dir,
+    check_mass,
+    check_output_dir,
+    check_seed,
+)
 
-__all__ = ["evaluate", "evaluate_dataset", "markdown_table", "mass_key"]
+__all__ = ["evaluate", "evaluate_dataset", "markdown_table", "mass_key", "write_clip"]
+
+CLIP_FPS = 10  # frames per second of the report clips
+CLIP_SECONDS = 8.0  # the first seconds of the episode
 
 UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
          "ee_torque": "N·m", "intent_alignment": "", "alignment_ceiling": "",
@@ -41,7 +55,8 @@ def mass_key(mass: float) -> str:
 
 def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int = 8,
              seed: int = 0, out: str | Path | None = None, progress=None,
-             estimator: str | Path | None = None, estimator_mode: str = "drive") -> dict:
+             estimator: str | Path | None = None, estimator_mode: str = "drive",
+             clip: bool = True) -> dict:
     """Run ``episodes`` episodes per mass with ``policy``; return (and write) the metrics.
 
     With ``estimator`` (an estimator file) the policy sees the estimated wrench instead of the
@@ -51,12 +66,18 @@ def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int 
     Returns ``{"policy": ..., "per_mass": {"2": {metric: value, ...}, ...}, "per_mass_se":
     {"2": {metric: standard error over episodes, ...}, ...}, ...}``.
     With ``out``, writes ``metrics.json``, ``metrics.md`` and ``episode_<mass>kg.png`` (episode
-    0 of each mass: paths, tracking, true and estimated wrench) there.
+    0 of each mass: paths, tracking, true and estimated wrench) there, and with ``clip`` a short
+    video ``clip.mp4`` of episode 0 at the last mass (:func:`write_clip`; skipped, with the
+    reason in ``clip_error``, where no OpenGL back end is available).
     """
-    if episodes < 1:
-        raise ConfigError(f"--episodes must be >= 1, got {episodes}")
-    if not masses or any(m < 0 for m in masses):
-        raise ConfigError(f"--masses must be non-negative kg, got {list(masses)}")
+    check_count(episodes, "--episodes", 1, MAX_ENVS)
+    check_seed(seed, "--seed")
+    if not masses:
+        raise ConfigError("--masses is empty: give at least one payload mass (kg)")
+    for mass in masses:
+        check_mass(mass, "--masses")
+    if out is not None:
+        check_output_dir(out)
     per_mass, per_mass_se = {}, {}
     for k, mass in enumerate(masses):
         config = replace(base, num_envs=episodes, auto_reset=False, mass_range_kg=None,
@@ -64,9 +85,10 @@ def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int 
                          seed=seed)
         env = TransportEnv(config)
         actor = with_estimator(make_policy(policy, env), estimator, env, estimator_mode)
+        keep = out is not None and clip and k == len(masses) - 1
         traj = rollout(env, actor, seed=seed,
                        progress=None if progress is None else
-                       (lambda step, total, k=k: progress(k, step, total)))
+                       (lambda step, total, k=k: progress(k, step, total)), keep_frames=keep)
         per_mass[mass_key(mass)] = episode_metrics(traj, env.dt)
         per_mass_se[mass_key(mass)] = episode_standard_errors(traj, env.dt)
         if out is not None:
@@ -82,9 +104,29 @@ def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int 
               "estimator_mode": None if estimator is None else estimator_mode,
               "terrain": base.terrain.kind, "profile": base.profile.name,
               "episode_seconds": base.episode_seconds}
+    if out is not None and clip:
+        try:
+            result["clip"] = write_clip(env.model, traj.frames[0], float(traj.mass_kg[0]),
+                                        Path(out) / "clip.mp4")
+        except RenderError as error:
+            result["clip"], result["clip_error"] = None, str(error)
     if out is not None:
         write_result(result, out)
     return result
+
+
+def write_clip(model, frames: dict, mass_kg: float, path: Path, fps: int = CLIP_FPS,
+               seconds: float = CLIP_SECONDS, size: tuple[int, int] = (240, 320)) -> dict:
+    """A short H.264 clip of one recorded episode (its first ``seconds`` at ``fps``) for
+    reports: ``{"path", "frames", "fps", "duration_s"}``."""
+    renderer = SceneRenderer(model, size[1], size[0], "follow")
+    steps = min(len(frames[QPOS_KEY]), int(round(seconds * FPS)))
+    images = render_episode(renderer, {k: v[:steps] for k, v in frames.items()}, mass_kg,
+                            stride=FPS // fps)
+    renderer.close()
+    encode_mp4(images, path, fps)
+    return {"path": path.name, "frames": int(len(images)), "fps": fps,
+            "duration_s": len(images) / fps}
 
 
 def evaluate_dataset(root: str | Path, masses=None, out: str | Path | None = None) -> dict:
@@ -105,9 +147,9 @@ def evaluate_dataset(root: str | Path, masses=None, out: str | Path | None = Non
     """
     from paint_data.datasets.loader import episode_metadata
 
-    root = Path(root)
-    if not (root / "meta" / "info.json").exists():
-        raise ConfigError(f"--from-dataset {root} is not a dataset (no meta/info.json)")
+    root = check_dataset_dir(root, "--from-dataset")
+    if out is not None:
+        check_output_dir(out)
     meta = episode_metadata(root)
     recorded = np.array([m.get("paint/payload_mass_kg", np.nan) for m in meta], dtype=float)
     groups = {}

@@ -1,9 +1,10 @@
 """Batch evaluation report: one self-contained HTML file from run directories.
 
-Every figure is embedded as a data URI and there is no script beyond a load check, so the file
-opens from disk without a server. Recognised run directories (by the files they hold):
+Every figure and clip is embedded as a data URI and there is no script beyond a load check, so
+the file opens from disk without a server. Recognised run directories (by the files they hold):
 
-    eval        metrics.json with "per_mass" (from ``paint-data eval --out``) and episode_*kg.png
+    eval        metrics.json with "per_mass" (from ``paint-data eval --out``), episode_*kg.png
+                and clip.mp4 (a short H.264 video of episode 0, embedded as ``<video>``)
     estimator   metrics.json with "test" (``train-estimator``), summary.md, loss.png
     student     metrics.json with "phases" (``train-student``), curve.png
     teacher     train_summary.json (``train-teacher``), learning_curve.png
@@ -27,6 +28,7 @@ from pathlib import Path
 from paint_data.errors import ConfigError
 from paint_data.eval.evaluate import UNITS
 from paint_data.eval.metrics import ESTIMATION_METRIC_NAMES, METRIC_NAMES
+from paint_data.validation import check_output_file
 
 __all__ = ["build_report", "markdown_tables_to_html"]
 
@@ -38,6 +40,7 @@ th, td { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }
 th:first-child, td:first-child { text-align: left; }
 th { background: #f3f3f3; }
 img { max-width: 100%; margin: 0.5em 0; border: 1px solid #eee; }
+video { display: block; margin: 0.5em 0; border: 1px solid #eee; }
 .meta { color: #666; font-size: 0.85em; } code { font-size: 0.9em; }
 """
 LOAD_CHECK = """<script>
@@ -53,6 +56,14 @@ def _img(path_or_bytes, alt: str) -> str:
     data = path_or_bytes if isinstance(path_or_bytes, bytes) else Path(path_or_bytes).read_bytes()
     encoded = base64.b64encode(data).decode()
     return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{encoded}">'
+
+
+def _video(path: Path, clip: dict) -> str:
+    """An inline, looping, muted MP4 clip; ``data-frames`` / ``data-fps`` say what it holds."""
+    encoded = base64.b64encode(path.read_bytes()).decode()
+    return (f'<video class="clip" controls muted loop autoplay playsinline '
+            f'data-frames="{clip["frames"]}" data-fps="{clip["fps"]}" '
+            f'src="data:video/mp4;base64,{encoded}"></video>')
 
 
 def _table(header: list[str], rows: list[list]) -> str:
@@ -159,6 +170,8 @@ def _run_sections(run: Path) -> tuple[list[str], tuple[Path, dict] | None]:
     if data is not None and "per_mass" in data:
         evaluation = (run, data)
         traces = "".join(_img(p, p.name) for p in sorted(run.glob("episode_*kg.png")))
+        if data.get("clip") and (run / data["clip"]["path"]).exists():
+            traces = _video(run / data["clip"]["path"], data["clip"]) + traces
         sections.append(_section(f"Evaluation: {data['policy']}", run,
                                  _provenance(data) + traces))
     elif data is not None and "test" in data:
@@ -211,6 +224,7 @@ def _run_sections(run: Path) -> tuple[list[str], tuple[Path, dict] | None]:
 def build_report(runs: list[str | Path], out: str | Path, title: str = "paint-data report"
                  ) -> Path:
     """Write the HTML report of ``runs`` to ``out``; ConfigError names a run it cannot read."""
+    check_output_file(out)
     sections, evals = [], []
     for run in map(Path, runs):
         if not run.is_dir():

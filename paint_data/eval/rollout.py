@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from paint_data.collect.recorder import OBSERVATION_KEYS, record_episodes
+from paint_data.collect.video import QPOS_KEY
 from paint_data.datasets.loader import episode_frames
 from paint_data.datasets.schema import (
     ACTION_KEY,
@@ -76,6 +77,8 @@ class Trajectory:
         episode_steps: (n,) steps each episode ran.
         estimated_wrench: (T, n, 3) the policy's estimated intent, when it ran an estimator,
             else None.
+        frames: per episode, the recorded dataset frames (with ``sim.qpos``, for rendering)
+            when the rollout kept them, else None.
     """
 
     time_s: np.ndarray
@@ -97,6 +100,7 @@ class Trajectory:
     reason: list
     episode_steps: np.ndarray
     estimated_wrench: np.ndarray | None = None
+    frames: list[dict[str, np.ndarray]] | None = None
 
 
 def _stack(columns: list[np.ndarray], steps: int) -> np.ndarray:
@@ -179,7 +183,7 @@ def trajectory_from_dataset(root: str | Path, episodes=None) -> Trajectory:
 
 
 def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
-            progress=None) -> Trajectory:
+            progress=None, keep_frames: bool = False) -> Trajectory:
     """Run one episode in each of ``env``'s environments with ``policy`` and record it.
 
     Args:
@@ -187,13 +191,18 @@ def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
         policy: any :class:`Policy`.
         seed: reset seed (environment i's episode is seeded by (seed, i)).
         progress: optional callable ``progress(step, total)`` for progress bars.
+        keep_frames: keep the recorded frames, with the simulator state, in ``frames``.
     """
     specs = dataset_features(estimator=hasattr(policy, "last_estimate"))
     dims = {k: specs[k]["shape"][0] for k in
             [*TRAJECTORY_FEATURES, MASS_KEY, ESTIMATE_KEY, STATE_KEY] if k in specs}
+    if keep_frames:
+        dims[QPOS_KEY] = env.model.nq
     batch = record_episodes(env, policy, dims, env.config.seed if seed is None else seed,
                             default_dtype=np.float64, progress=progress)
     traj = trajectory_from_frames(batch.episodes, batch.terminal,
                                   [TERMINATION_REASONS[r] for r in batch.reasons], env.dt)
     traj.mass_kg = batch.mass_kg
+    if keep_frames:
+        traj.frames = batch.episodes
     return traj

@@ -29,6 +29,7 @@ from paint_data.sim.embodiment import ARM
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.scene import PayloadConfig
+from paint_data.validation import MAX_ENVS, check_count, check_duration, check_mass, check_seed
 
 __all__ = ["saliency_run", "jacobian", "GROUPS", "JOINTS", "COMPONENTS", "PAPER_OBSERVATIONS"]
 
@@ -36,6 +37,7 @@ GROUPS = ("position", "velocity", "action")
 JOINTS = tuple(j.removeprefix("arm_") for j in spot.ARM_JOINTS)
 COMPONENTS = ("fx", "fy", "tz")
 STEP_ORDER = ((1, "fy"), (0, "fx"), (2, "tz"))  # schedule order: Fy, then Fx, then tau_z
+SALIENCY_MIN_SECONDS = 3.0  # s: the rest and three steps of one sequential-steps schedule
 PAPER_OBSERVATIONS = {
     "fy": "shoulder rotation joint (sh0)",
     "fx": "shoulder, elbow and wrist flexion joints (sh1, el0, wr0)",
@@ -77,6 +79,10 @@ def saliency_run(estimator, policy: str = "admittance", episodes: int = 8,
     from paint_data.policies.estimated import EstimatedIntentPolicy, check_mode
 
     check_mode(estimator_mode)
+    check_count(episodes, "--episodes", 1, MAX_ENVS)
+    check_mass(mass_kg, "--mass")
+    check_duration(episode_seconds, "--episode-seconds", minimum=SALIENCY_MIN_SECONDS)
+    check_seed(seed, "--seed")
     h = estimator.history
     base = base or EnvConfig()
     config = replace(base, num_envs=episodes, auto_reset=False, mass_range_kg=None,

@@ -56,7 +56,7 @@ def runtime_session(path: str | Path, threads: int = 1):
     """An onnxruntime CPU session of ``path`` using ``threads`` intra-op threads."""
     import onnxruntime as ort
 
-    options = ort.SessionOptions()
-    options.intra_op_num_threads = threads
-    options.inter_op_num_threads = 1
-    return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+    from paint_data.threads import onnx_session_options
+
+    return ort.InferenceSession(str(path), onnx_session_options(threads),
+                                providers=["CPUExecutionProvider"])

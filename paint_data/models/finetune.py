@@ -38,6 +38,14 @@ from paint_data.policies.exported import ExportedPolicy
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.vec_env import RslVecEnv
 from paint_data.task import EVAL_MASSES_KG
+from paint_data.threads import on_torch_threads, set_torch_threads
+from paint_data.validation import (
+    MAX_ENVS,
+    check_count,
+    check_number,
+    check_output_dir,
+    check_seed,
+)
 
 __all__ = ["FinetuneConfig", "rl_finetune", "TeacherKLLoss"]
 
@@ -59,6 +67,7 @@ class FinetuneConfig:
             actor is not moved by advantages from an untrained value function.
         seed: environment and torch seed.
         eval_episodes: closed-loop evaluation episodes per mass afterwards (0: none).
+        threads: CPU threads of the physics batch, the LL and torch (as for the teacher).
     """
 
     student: str
@@ -71,12 +80,15 @@ class FinetuneConfig:
     critic_warmup_iterations: int = 100
     seed: int = 0
     eval_episodes: int = 8
+    threads: int = 1
 
     def __post_init__(self) -> None:
-        if self.iterations < 1 or self.envs < 1:
-            raise ConfigError("RL fine-tuning needs iterations >= 1 and envs >= 1")
-        if self.kl_weight < 0:
-            raise ConfigError(f"kl_weight must be >= 0, got {self.kl_weight}")
+        check_count(self.iterations, "--rl-iterations")
+        check_count(self.envs, "envs", 1, MAX_ENVS)
+        check_number(self.kl_weight, "--kl-weight", 0.0, 1000.0)
+        check_count(self.eval_episodes, "--eval-episodes", 0, MAX_ENVS)
+        check_seed(self.seed, "--seed")
+        check_output_dir(self.out)
         for name in ("student.pt", "estimator.onnx"):
             if not (Path(self.student) / name).exists():
                 raise ConfigError(f"{Path(self.student) / name} does not exist: fine-tuning "
@@ -129,7 +141,7 @@ def _initialise_actor(actor, saved: dict) -> None:
 def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
     """Fine-tune the student with PPO plus lambda_KL * KL to the teacher; return a summary."""
     torch.manual_seed(config.seed)
-    torch.set_num_threads(1)
+    set_torch_threads(1)  # rollouts; PPO's updates run on config.threads
     out = Path(config.out)
     out.mkdir(parents=True, exist_ok=True)
     saved = torch.load(Path(config.student) / "student.pt", weights_only=True)
@@ -139,7 +151,7 @@ def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
                                 history=max(saved["history"], read_spec(config.teacher).history),
                                 seed=config.seed,
                                 bc_steps=0, learning_rate=config.learning_rate,
-                                estimator=estimator_path)
+                                estimator=estimator_path, threads=config.threads)
     env_configs = teacher_cfg.env_configs()
     envs = [TransportEnv(c) for c in env_configs]
     teacher = ExportedPolicy(config.teacher, envs[0], kind="teacher")
@@ -147,6 +159,7 @@ def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
     train_cfg = rsl_train_cfg(teacher_cfg)
     train_cfg["algorithm"]["schedule"] = "fixed"
     runner = OnPolicyRunner(vec_env, train_cfg, log_dir=str(out), device="cpu")
+    runner.alg.update = on_torch_threads(runner.alg.update, config.threads)
     actor = runner.alg.actor
     _initialise_actor(actor, saved)
     penalty = TeacherKLLoss(teacher, config.kl_weight)

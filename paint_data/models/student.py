@@ -52,6 +52,7 @@ from paint_data.models.student_config import StudentConfig
 from paint_data.networks.mlp import WrenchNet, mlp
 from paint_data.networks.student_actor import StudentActor
 from paint_data.sim.embodiment import ARM, check_history_fits
+from paint_data.threads import set_torch_threads
 
 __all__ = ["train_student", "build_student", "export_student", "evaluate_student"]
 
@@ -114,7 +115,7 @@ def train_student(config: StudentConfig, command: str | None = None,
     out = Path(config.out)
     out.mkdir(parents=True, exist_ok=True)
     if config.threads:
-        torch.set_num_threads(config.threads)
+        set_torch_threads(config.threads)
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
     roots = list(config.dataset) if isinstance(config.dataset, list | tuple) else \
@@ -134,6 +135,8 @@ def train_student(config: StudentConfig, command: str | None = None,
         collect(CollectConfig(out=str(round_dir), policy=f"student:{path}",
                               episodes=config.dagger_episodes, env=config.env_config,
                               seed=config.seed * 1000 + round_index, workers=config.workers,
+                              threads=None if config.threads is None else
+                              max(1, config.threads // config.workers),
                               formats=("lerobot",), label_teacher=config.teacher,
                               resume=(round_dir / "meta" / "info.json").exists()))
         roots.append(str(round_dir))

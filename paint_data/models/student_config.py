@@ -10,6 +10,15 @@ from paint_data.formats.policy_file import checked_spec
 from paint_data.sim.embodiment import check_history_length
 from paint_data.sim.env import EnvConfig
 from paint_data.task import EVAL_MASSES_KG
+from paint_data.validation import (
+    MAX_ENVS,
+    MAX_WORKERS,
+    check_count,
+    check_dataset_dir,
+    check_mass,
+    check_output_dir,
+    check_seed,
+)
 
 __all__ = ["StudentConfig", "OBJECTIVES"]
 
@@ -44,7 +53,9 @@ class StudentConfig:
         eval_episodes: closed-loop evaluation episodes per mass after each phase (0: none).
         eval_masses: masses (kg) of those evaluations.
         seed: split, training, collection and evaluation seed.
-        threads: torch CPU threads (None: torch's default).
+        threads: CPU threads: torch's, the physics / LL threads of closed-loop evaluations,
+            and of DAgger collection shared out over ``workers`` (None: torch's default and
+            one physics thread). Results are the same at any count.
         env: the environment DAgger rounds and evaluations run in (its ``history`` is raised
             to the student's H if shorter).
     """
@@ -76,8 +87,20 @@ class StudentConfig:
         if self.objective not in OBJECTIVES:
             raise ConfigError(f"unknown objective {self.objective!r}; choose kl or mse")
         check_history_length(self.history, "--history")
-        if self.dagger_rounds < 0 or self.epochs < 1 or self.round_epochs < 1:
-            raise ConfigError("--dagger-rounds must be >= 0 and epochs >= 1")
+        for path in self.dataset if isinstance(self.dataset, list | tuple) else [self.dataset]:
+            check_dataset_dir(path, "--dataset")
+        check_output_dir(self.out)
+        check_count(self.dagger_rounds, "--dagger-rounds", 0)
+        check_count(self.dagger_episodes, "--dagger-episodes")
+        check_count(self.epochs, "--epochs")
+        check_count(self.round_epochs, "round_epochs")
+        check_count(self.eval_episodes, "--eval-episodes", 0, MAX_ENVS)
+        check_count(self.workers, "workers", 1, MAX_WORKERS)
+        check_seed(self.seed, "--seed")
+        if self.threads is not None:
+            check_count(self.threads, "--threads", 1, MAX_WORKERS)
+        for mass in self.eval_masses:
+            check_mass(mass, "eval_masses")
         if self.dagger_rounds and not self.teacher:
             raise ConfigError("DAgger rounds need --teacher PATH to label the student's data")
         if self.teacher is not None:
@@ -90,5 +113,6 @@ class StudentConfig:
     @property
     def env_config(self) -> EnvConfig:
         """The environment of DAgger rounds and evaluations: it keeps at least the student's
-        H frames (policy files read the last H frames they need)."""
-        return replace(self.env, history=max(self.history, self.env.history))
+        H frames (policy files read the last H frames they need) and runs on ``threads``."""
+        return replace(self.env, history=max(self.history, self.env.history),
+                       nthread=self.threads or self.env.nthread)

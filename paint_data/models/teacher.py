@@ -35,8 +35,10 @@ from paint_data.networks.policy_module import ExportedActor
 from paint_data.sim.embodiment import check_history_fits
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.vec_env import RslVecEnv
+from paint_data.threads import on_torch_threads, set_torch_threads, torch_threads
 
-__all__ = ["train_teacher", "export_teacher", "export_checkpoint", "load_run_estimator"]
+__all__ = ["train_teacher", "build_runner", "export_teacher", "export_checkpoint",
+           "load_run_estimator"]
 
 
 def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by: str,
@@ -60,10 +62,20 @@ def load_run_estimator(config: TeacherConfig):
     return estimator
 
 
+def build_runner(config: TeacherConfig, log_dir: str | None) -> OnPolicyRunner:
+    """The run's rsl_rl runner: its environments step on ``config.threads`` threads, torch
+    runs the rollouts on one thread and PPO's updates on ``config.threads``."""
+    set_torch_threads(1)
+    vec_env = RslVecEnv([TransportEnv(c) for c in config.env_configs()],
+                        load_run_estimator(config))
+    runner = OnPolicyRunner(vec_env, rsl_train_cfg(config), log_dir=log_dir, device="cpu")
+    runner.alg.update = on_torch_threads(runner.alg.update, config.threads)
+    return runner
+
+
 def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> dict:
     """Train (or resume) a teacher; returns a summary with timings and file paths."""
     torch.manual_seed(config.seed)
-    torch.set_num_threads(1)
     out = Path(config.out)
     out.mkdir(parents=True, exist_ok=True)
     checkpoints = sorted(out.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
@@ -74,14 +86,15 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     (out / "teacher_config.json").write_text(json.dumps(asdict(config), indent=2))
     env_configs = config.env_configs()
     started = time.perf_counter()
-    vec_env = RslVecEnv([TransportEnv(c) for c in env_configs], load_run_estimator(config))
-    runner = OnPolicyRunner(vec_env, rsl_train_cfg(config), log_dir=str(out), device="cpu")
+    runner = build_runner(config, str(out))
+    vec_env = runner.env
     bc_loss = None
     if config.resume:
         runner.load(str(checkpoints[-1]))
     elif config.bc_steps > 0 and config.privileged:
-        bc_loss = behaviour_clone(runner, vec_env, config.bc_steps, config.bc_epochs,
-                                  config.seed)
+        with torch_threads(config.threads):
+            bc_loss = behaviour_clone(runner, vec_env, config.bc_steps, config.bc_epochs,
+                                      config.seed)
     bc_seconds = time.perf_counter() - started
     learn_started = time.perf_counter()
     runner.learn(config.iterations)
@@ -93,7 +106,7 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     curve = plot_learning_curve(out, out / "learning_curve.png")
     summary = {"out": str(out), "iterations": config.iterations, "env_steps": env_steps,
                "bc_loss": bc_loss, "bc_seconds": bc_seconds, "learn_seconds": learn_seconds,
-               "env_steps_per_s": env_steps / learn_seconds,
+               "env_steps_per_s": env_steps / learn_seconds, "threads": config.threads,
                "total_seconds": time.perf_counter() - started, "teacher": str(teacher),
                "learning_curve": str(curve) if curve else None}
     (out / "train_summary.json").write_text(json.dumps(summary, indent=2))

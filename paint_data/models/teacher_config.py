@@ -5,12 +5,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from paint_data.errors import ConfigError
 from paint_data.sim.embodiment import check_history_length
 from paint_data.sim.env import EnvConfig
 from paint_data.sim.rewards import RewardConfig
 from paint_data.sim.terrain import TerrainConfig
 from paint_data.task import CONTROL_DT_S
+from paint_data.validation import (
+    MAX_ENVS,
+    MAX_WORKERS,
+    check_count,
+    check_duration,
+    check_number,
+    check_output_dir,
+    check_seed,
+)
 
 __all__ = ["TeacherConfig", "rsl_train_cfg"]
 
@@ -49,6 +57,9 @@ class TeacherConfig:
             actor reads o_trans and this estimator's output instead of the true wrench (no
             teacher, no KL); exported with the estimator inside as a ``student`` kind file
             ``force_estimator.onnx``.
+        threads: CPU threads of the physics batch, the LL and torch (rollouts and PPO
+            updates); the run is bit-identical at any count (``paint_data.threads``). The
+            command line's default is every CPU available to the process.
 
     Why the training weights differ from Table I: with the printed weights a fall costs -50
     while perfect force tracking earns 4e-4 per step, so PPO's advantages are all about not
@@ -83,6 +94,7 @@ class TeacherConfig:
     payload_height_weight: float = -3.0e-3
     privileged: bool = True
     estimator: str | None = None
+    threads: int = 1
 
     @property
     def policy_file(self) -> str:
@@ -99,13 +111,14 @@ class TeacherConfig:
         return ["policy", "wrench"] if self.privileged else ["policy"]
 
     def __post_init__(self) -> None:
-        if self.iterations < 1:
-            raise ConfigError(f"--iterations must be >= 1, got {self.iterations}")
-        if self.envs < 1:
-            raise ConfigError(f"--envs must be >= 1, got {self.envs}")
-        if not 0.0 <= self.rough_share <= 1.0:
-            raise ConfigError(f"rough_share must be in [0, 1], got {self.rough_share}")
+        check_output_dir(self.out)
+        check_count(self.iterations, "--iterations")
+        check_count(self.envs, "--envs", 1, MAX_ENVS)
+        check_seed(self.seed, "--seed")
+        check_number(self.rough_share, "rough_share", 0.0, 1.0)
         check_history_length(self.history, "--history")
+        check_duration(self.episode_seconds, "episode_seconds")
+        check_count(self.threads, "--threads", 1, MAX_WORKERS)
 
     def env_configs(self) -> list[EnvConfig]:
         """The run's environments: the flat ones, then the rough ones (seed + 1); payloads of
@@ -119,7 +132,8 @@ class TeacherConfig:
                                arm_posture=self.arm_posture_weight,
                                payload_height=self.payload_height_weight)
         base = EnvConfig(history=self.history, episode_seconds=self.episode_seconds,
-                         seed=self.seed, mass_range_kg=(0.0, 10.0), rewards=rewards)
+                         seed=self.seed, mass_range_kg=(0.0, 10.0), rewards=rewards,
+                         nthread=self.threads)
         configs = []
         if flat:
             configs.append(replace(base, num_envs=flat))

@@ -24,6 +24,13 @@ from paint_data.eval.estimation import MASS_BIN_HALF_WIDTH_KG, estimation_report
 from paint_data.eval.paper import paper_estimation_errors
 from paint_data.models.estimator_data import BASE_POSE_KEY, EstimatorData
 from paint_data.sim.embodiment import check_history_length
+from paint_data.validation import (
+    check_count,
+    check_dataset_dir,
+    check_number,
+    check_output_dir,
+    check_seed,
+)
 
 __all__ = ["EstimatorTrainConfig", "train_estimator", "make_estimator", "KINDS",
            "PAPER_PAINT8"]
@@ -77,8 +84,16 @@ class EstimatorTrainConfig:
             raise ConfigError(f"unknown estimator kind {self.kind!r}; choose one of "
                               f"{', '.join(KINDS)}")
         check_history_length(self.history, "--history")
-        if self.epochs < 1:
-            raise ConfigError(f"--epochs must be >= 1, got {self.epochs}")
+        check_count(self.epochs, "--epochs")
+        check_seed(self.seed, "--seed")
+        check_number(self.link_mass_scale, "--link-mass-scale", 0.0, 10.0, above=True)
+        for name in ("val_fraction", "test_fraction"):
+            check_number(getattr(self, name), name, 0.0, 1.0)
+        for path in self.dataset if isinstance(self.dataset, list | tuple) else [self.dataset]:
+            check_dataset_dir(path, "--dataset")
+        if self.test_dataset is not None:
+            check_dataset_dir(self.test_dataset, "--test-dataset")
+        check_output_dir(self.out)
 
 
 def make_estimator(config: EstimatorTrainConfig):

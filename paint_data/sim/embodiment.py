@@ -27,6 +27,7 @@ import numpy as np
 
 from paint_data.errors import ConfigError
 from paint_data.sim import spot_constants as spot
+from paint_data.validation import MAX_HISTORY
 
 __all__ = ["Embodiment", "ARM", "EMBODIMENTS", "get_embodiment", "check_history_length",
            "check_history_fits"]
@@ -126,9 +127,11 @@ def get_embodiment(name: str) -> Embodiment:
 
 
 def check_history_length(history: int, what: str = "history H") -> None:
-    """ConfigError unless ``history`` is a whole number of frames >= 1."""
-    if isinstance(history, bool) or not isinstance(history, int | np.integer) or history < 1:
-        raise ConfigError(f"{what} must be a whole number of frames >= 1, got {history!r}")
+    """ConfigError unless ``history`` is a whole number of frames from 1 to MAX_HISTORY."""
+    if isinstance(history, bool) or not isinstance(history, int | np.integer) or \
+            not 1 <= history <= MAX_HISTORY:
+        raise ConfigError(f"{what} must be a whole number of frames from 1 to {MAX_HISTORY}, "
+                          f"got {history!r}")
 
 
 def check_history_fits(needed: int, available: int, what) -> None:

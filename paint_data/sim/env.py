@@ -1,8 +1,9 @@
 """The high-level (HL) cooperative-transport environment, vectorised over N simulations.
 
-One process steps N copies of the scene with ``mujoco.batch.Batch`` (one thread by default);
-the LL locomotion policy runs batched inside. Control is 50 Hz: each :meth:`TransportEnv.step`
-applies the HL action, runs the LL once and advances physics by 2 x 10 ms.
+One process steps N copies of the scene with ``mujoco.batch.Batch`` on ``nthread`` threads
+(one by default); the LL locomotion policy runs batched inside, on as many threads. Control is
+50 Hz: each :meth:`TransportEnv.step` applies the HL action, runs the LL once and advances
+physics by 2 x 10 ms.
 
 The observation / action layout is the embodiment's contract (:mod:`paint_data.sim.embodiment`);
 for the ``arm`` embodiment:
@@ -62,6 +63,14 @@ from paint_data.sim.scene import PayloadConfig, Scene, build_scene
 from paint_data.sim.state import TransportState, rotation_to_quat
 from paint_data.sim.terrain import TerrainConfig
 from paint_data.task import CONTROL_DT_S
+from paint_data.validation import (
+    MAX_ENVS,
+    MAX_WORKERS,
+    check_count,
+    check_duration,
+    check_mass_range,
+    check_seed,
+)
 
 __all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS", "episode_seed"]
 
@@ -119,7 +128,9 @@ class EnvConfig:
         drop_tilt_deg: payload tilt beyond this ends the episode (deg).
         seed: base seed; environment i's first episode is episode i of this seed.
         auto_reset: reset finished environments inside :meth:`TransportEnv.step`.
-        nthread: threads of the physics batch (1 keeps the env on one core).
+        nthread: CPU threads of the physics batch and of the LL's batched inference (1 keeps
+            the env on one core); results are bit-identical at any count
+            (:mod:`paint_data.threads`, tested).
         embodiment: the robot's observation / action contract (``arm``; see
             :mod:`paint_data.sim.embodiment`).
     """
@@ -147,17 +158,14 @@ class EnvConfig:
     embodiment: str = "arm"
 
     def __post_init__(self) -> None:
-        if self.num_envs < 1:
-            raise ConfigError(f"num_envs must be >= 1, got {self.num_envs}")
+        check_count(self.num_envs, "num_envs", 1, MAX_ENVS)
+        check_count(self.nthread, "nthread", 1, MAX_WORKERS)
         check_history_length(self.history)
         get_embodiment(self.embodiment)
-        if self.episode_seconds <= 0:
-            raise ConfigError(f"episode_seconds must be > 0, got {self.episode_seconds}")
+        check_duration(self.episode_seconds, "episode_seconds")  # at least one control step
+        check_seed(self.seed, "seed")
         if self.mass_range_kg is not None:
-            low, high = self.mass_range_kg
-            if low < 0 or high < low:
-                raise ConfigError(
-                    f"mass range must satisfy 0 <= low <= high (kg), got {self.mass_range_kg}")
+            check_mass_range(self.mass_range_kg, "mass range")
 
     @property
     def max_steps(self) -> int:
@@ -208,7 +216,7 @@ class TransportEnv:
         self.dt = CONTROL_DT_S
         self.envelope = CommandEnvelope(*config.envelope)
         self.base_scale = self.envelope.scale
-        self.locomotion = Locomotion(assets.locomotion_onnx, n)
+        self.locomotion = Locomotion(assets.locomotion_onnx, n, config.nthread)
 
         self.batch = mj_batch.Batch(model, nsim=n, nthread=config.nthread)
         b = self.batch

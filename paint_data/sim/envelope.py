@@ -19,6 +19,7 @@ from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv
 from paint_data.sim.locomotion import CommandEnvelope
 from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.scene import PayloadConfig
+from paint_data.validation import check_duration, check_mass
 
 __all__ = ["measure_envelope", "envelope_summary", "DEFAULT_GRID"]
 
@@ -36,6 +37,9 @@ def measure_envelope(masses_kg=(0.0, 5.0, 10.0), grid: dict | None = None,
     Rows: ``mass_kg, vx, vy, wz, fell`` (bool), ``reason`` (termination reason or "none"),
     ``speed_ratio`` (achieved / commanded planar speed), ``yaw_ratio``.
     """
+    for mass in masses_kg:  # every value checked before minutes of simulation
+        check_mass(mass, "masses_kg")
+    check_duration(seconds, "seconds")
     grid = grid or DEFAULT_GRID
     commands = np.array(list(itertools.product(grid["vx"], grid["vy"], grid["wz"])))
     rows = []

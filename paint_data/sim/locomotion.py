@@ -16,6 +16,7 @@ gripper), MuJoCo order. The 84-dim observation (DESIGN.md §1):
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,7 @@ import onnxruntime as ort
 from paint_data.errors import AssetError
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.math3d import quat_rotate_inverse
+from paint_data.threads import onnx_session_options
 
 __all__ = ["Locomotion", "CommandEnvelope"]
 
@@ -67,14 +69,24 @@ class CommandEnvelope:
 
 
 class Locomotion:
-    """Batched inference of the LL policy over ``n`` robots (one ONNX session, one thread).
+    """Batched inference of the LL policy over ``n`` robots.
+
+    With ``threads`` > 1 the rows are cut into that many contiguous blocks (of at least
+    ``MIN_ROWS_PER_THREAD``), each run by its own one-thread onnxruntime session on its own
+    thread. One session with two intra-op threads is not used: it changed the last bits of
+    some rows (measured: 1e-7 in the LL output of 64 environments at their first step, so
+    rollouts drifted apart); a one-thread session computes each row the same whatever the rows
+    beside it, so the blocks give exactly the one-thread result.
 
     Args:
         onnx_path: the judo-rai ``spot_locomotion.onnx`` file.
         n: number of robots evaluated per call.
+        threads: most threads one call uses.
     """
 
-    def __init__(self, onnx_path: str | Path, n: int):
+    MIN_ROWS_PER_THREAD = 8
+
+    def __init__(self, onnx_path: str | Path, n: int, threads: int = 1):
         try:
             model = onnx.load(str(onnx_path))
         except Exception as error:  # noqa: BLE001 - any parse failure means a corrupt file
@@ -83,12 +95,15 @@ class Locomotion:
             dim = tensor.type.tensor_type.shape.dim[0]
             dim.ClearField("dim_value")
             dim.dim_param = "batch"  # the file fixes the batch to 1
-        options = ort.SessionOptions()
-        options.intra_op_num_threads = 1
-        options.inter_op_num_threads = 1
-        self._session = ort.InferenceSession(model.SerializeToString(), options,
-                                             providers=["CPUExecutionProvider"])
-        self._input = self._session.get_inputs()[0].name
+        blocks = max(1, min(threads, n // self.MIN_ROWS_PER_THREAD))
+        self._rows = [slice(int(r[0]), int(r[-1]) + 1)
+                      for r in np.array_split(np.arange(n), blocks)]
+        blob = model.SerializeToString()
+        self._sessions = [ort.InferenceSession(blob, onnx_session_options(1),
+                                               providers=["CPUExecutionProvider"])
+                          for _ in self._rows]
+        self._pool = ThreadPoolExecutor(blocks - 1) if blocks > 1 else None
+        self._input = self._sessions[0].get_inputs()[0].name
         self.n = n
         self.obs = np.zeros((n, spot.LOCOMOTION_OBS_DIM), np.float32)  # (n, 84)
         self.prev_action = np.zeros((n, spot.LOCOMOTION_ACT_DIM), np.float32)  # (n, 12)
@@ -127,7 +142,7 @@ class Locomotion:
 
     def targets(self, obs: np.ndarray, arm_targets: np.ndarray) -> np.ndarray:
         """Run the policy on (n, 84) observations; return (n, 19) actuator targets (rad)."""
-        action = self._session.run(None, {self._input: obs})[0]  # (n, 12)
+        action = self._run(obs)  # (n, 12)
         self.prev_action[:] = action
         out = np.empty((obs.shape[0], 19))
         out[:, :12] = (action[:, spot.POLICY_TO_MUJOCO_12] * spot.LOCOMOTION_ACTION_SCALE
@@ -135,3 +150,12 @@ class Locomotion:
         out[:, 12:18] = arm_targets
         out[:, 18] = spot.GRIPPER_CLOSED
         return out
+
+    def _run(self, obs: np.ndarray) -> np.ndarray:
+        """The raw (n, 12) policy output; row blocks on the pool's threads and this one."""
+        if self._pool is None:
+            return self._sessions[0].run(None, {self._input: obs})[0]
+        others = [self._pool.submit(session.run, None, {self._input: obs[rows]})
+                  for session, rows in zip(self._sessions[1:], self._rows[1:])]
+        first = self._sessions[0].run(None, {self._input: obs[self._rows[0]]})[0]
+        return np.concatenate([first] + [future.result()[0] for future in others])

@@ -23,6 +23,7 @@ from paint_data.assets import Assets, ensure_assets
 from paint_data.errors import ConfigError
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.terrain import Terrain, TerrainConfig, make_terrain
+from paint_data.validation import check_mass
 
 __all__ = [
     "PAYLOAD_PRESETS",
@@ -68,8 +69,7 @@ class PayloadConfig:
         for name in ("length_m", "width_m", "thickness_m"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"payload {name} must be > 0, got {getattr(self, name)}")
-        if self.mass_kg < 0:
-            raise ConfigError(f"payload mass must be >= 0 kg, got {self.mass_kg}")
+        check_mass(self.mass_kg, "payload mass")
 
     @property
     def sim_mass_kg(self) -> float:
