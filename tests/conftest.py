@@ -13,6 +13,9 @@ from hypothesis import settings
 # address (Ray uses loopback for node IPs when "clusters" are disabled): test traffic stays on
 # 127.0.0.1. Set before any Ray process starts; Ray's child processes inherit it.
 os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
+# Rendering tests need an OpenGL back end without a display: Mesa's EGL. MuJoCo reads this when
+# it is first imported, so it is set before anything imports it.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 from paint_data.assets import ensure_assets
 
