@@ -230,13 +230,19 @@ def check_output_file(path: Any, name: str = "--out") -> Path:
     return path
 
 
-def check_input_dir(path: Any, name: str, what: str = "directory") -> Path:
-    """``path`` as a Path, or ConfigError unless it is an existing directory."""
+def _existing(path: Any, name: str) -> Path:
+    """``path`` as a Path, or ConfigError unless something exists there."""
     path = _as_path(path, name)
     if _stat(path, name) is None:
         inside = _inside_file(path, name)
         where = f" (it would lie inside the file {inside})" if inside else ""
         raise ConfigError(f"{name} {path} does not exist{where}")
+    return path
+
+
+def check_input_dir(path: Any, name: str, what: str = "directory") -> Path:
+    """``path`` as a Path, or ConfigError unless it is an existing directory."""
+    path = _existing(path, name)
     if not os.path.isdir(path):
         raise ConfigError(f"{name} {path} is a file, not {_article(what)} {what}")
     return path
@@ -244,11 +250,7 @@ def check_input_dir(path: Any, name: str, what: str = "directory") -> Path:
 
 def check_input_file(path: Any, name: str, what: str = "file") -> Path:
     """``path`` as a Path, or ConfigError unless it is an existing regular file."""
-    path = _as_path(path, name)
-    if _stat(path, name) is None:
-        inside = _inside_file(path, name)
-        where = f" (it would lie inside the file {inside})" if inside else ""
-        raise ConfigError(f"{name} {path} does not exist{where}")
+    path = _existing(path, name)
     if os.path.isdir(path):
         raise ConfigError(f"{name} {path} is a directory, not {_article(what)} {what}")
     return path
