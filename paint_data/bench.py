@@ -9,7 +9,6 @@ from __future__ import annotations
 import os
 import tempfile
 import time
-from dataclasses import replace as replace_env
 from pathlib import Path
 
 import mujoco
@@ -215,9 +214,10 @@ def bench_collect_video(camera: str = "follow", episodes: int = 8, episode_secon
     """What ``collect --video`` costs, in one run: collection frames/s (one worker, lerobot
     only) without and with the video feature, the renderer's own frames/s on the same
     states, and rendering's share of the time of the collection with video."""
-    from paint_data.collect.video import render_episode
+    from paint_data.collect.video import RENDER_KEYS, render_episode
     from paint_data.datasets.loader import episode_frames
     from paint_data.sim.render import SceneRenderer
+    from paint_data.sim.scene import build_scene
 
     env_config = EnvConfig(episode_seconds=episode_seconds)
     rates, seconds = {}, {}
@@ -232,11 +232,9 @@ def bench_collect_video(camera: str = "follow", episodes: int = 8, episode_secon
             summary = collect(config)
             seconds[name] = time.perf_counter() - start
             rates[name] = summary["frames"] / seconds[name]
-        frames, meta = episode_frames(Path(tmp) / "plain", [
-            "sim.qpos", "observation.base.pose", "observation.privileged.wrench",
-            "observation.partner.handle"], episodes=[0])
-        env = TransportEnv(replace_env(env_config, num_envs=1))
-        renderer = SceneRenderer(env.model, size[1], size[0], camera)
+        frames, meta = episode_frames(Path(tmp) / "plain", list(RENDER_KEYS), episodes=[0])
+        model = build_scene(env_config.payload, env_config.terrain).model
+        renderer = SceneRenderer(model, size[1], size[0], camera)
         start = time.perf_counter()
         images = render_episode(renderer, frames[0], meta[0]["paint/payload_mass_kg"])
         render_rate = len(images) / (time.perf_counter() - start)

@@ -47,30 +47,29 @@ def bench_collect_command(
 
     if video is not None:
         result = bench_collect_video(video)
-        if json_out:
-            print(json.dumps(result))
-            return
-        Console().print(f"collect {result['plain_frames_per_s']:,.0f} frames/s, with --video "
-                        f"{result['video_frames_per_s']:,.0f} frames/s; rendering "
-                        f"{result['render_frames_per_s']:,.0f} frames/s, "
-                        f"{result['render_share']:.0%} of collection time with --video")
+        _print(result, json_out, f"collect {result['plain_frames_per_s']:,.0f} frames/s, with "
+               f"--video {result['video_frames_per_s']:,.0f} frames/s; rendering "
+               f"{result['render_frames_per_s']:,.0f} frames/s, "
+               f"{result['render_share']:.0%} of collection time with --video")
         return
     result = bench_collect(episodes)
+    _print(result, json_out, f"1 worker {result['per_worker_frames_per_s']:,.0f} frames/s "
+           f"({result['per_worker_ratio']:.2f} of bare physics), 2 workers "
+           f"{result['two_workers_frames_per_s']:,.0f} frames/s "
+           f"({result['two_worker_speedup']:.2f}x)")
+
+
+def _print(result: dict, json_out: bool, text: str) -> None:
+    """The result as one JSON object on stdout with --json, else the line ``text``."""
     if json_out:
         print(json.dumps(result))
-        return
-    Console().print(f"1 worker {result['per_worker_frames_per_s']:,.0f} frames/s "
-                    f"({result['per_worker_ratio']:.2f} of bare physics), 2 workers "
-                    f"{result['two_workers_frames_per_s']:,.0f} frames/s "
-                    f"({result['two_worker_speedup']:.2f}x)")
+    else:
+        Console().print(text)
 
 
 def _print_ratio(result: dict, json_out: bool, unit: str) -> None:
-    if json_out:
-        print(json.dumps(result))
-        return
-    Console().print(f"ours {result['ours_per_s']:,.0f} {unit}, lerobot "
-                    f"{result['lerobot_per_s']:,.0f} {unit}: {result['ratio']:,.0f}x")
+    _print(result, json_out, f"ours {result['ours_per_s']:,.0f} {unit}, lerobot "
+           f"{result['lerobot_per_s']:,.0f} {unit}: {result['ratio']:,.0f}x")
 
 
 @bench_app.command("env")

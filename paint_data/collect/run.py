@@ -139,11 +139,6 @@ class CollectConfig:
             check_estimator(self.estimator, self.estimator_mode, self.env)
 
     @property
-    def records_teacher(self) -> bool:
-        """Whether frames carry teacher.action_mean/std (a teacher acts or labels)."""
-        return self.label_teacher is not None or self.policy.startswith("teacher:")
-
-    @property
     def task_threads(self) -> int:
         """Threads of each worker or Ray task (``threads`` resolved)."""
         if self.threads is not None:
@@ -216,7 +211,7 @@ def run_task(task: dict) -> list[Episode]:
                             dtypes={DONE_KEY: "bool", **dict.fromkeys(sim_dims, "float64")})
     renderer = None
     if camera:
-        height, width = task.get("video_size", (240, 320))
+        height, width = task["video_size"]
         renderer = SceneRenderer(env.model, width, height, camera)
     episodes = []
     for slot, index in enumerate(range(task["first"], task["first"] + task["count"])):
@@ -247,7 +242,7 @@ def task_features(task: dict, model) -> dict[str, dict]:
         teacher=bool(task.get("label_teacher")) or task["policy"].startswith("teacher:"),
         estimator=task.get("estimator") is not None,
         sim_dims=sim_state_dims(model) if task.get("sim_state") else None,
-        videos={camera: tuple(task.get("video_size", (240, 320)))} if camera else None)
+        videos={camera: tuple(task["video_size"])} if camera else None)
 
 
 # ---------------------------------------------------------------- parent side
@@ -280,8 +275,9 @@ def collect(config: CollectConfig, progress=None) -> dict:
     :attr:`RayCollection.report` (nodes, tasks per node, retried tasks)."""
     out = Path(config.out)
     run = config.run_record()
-    specs = task_features(_tasks(config, 0)[0],
-                          build_scene(config.env.payload, config.env.terrain).model)
+    model = build_scene(config.env.payload, config.env.terrain).model \
+        if config.sim_state else None  # only the sim.* widths depend on the model
+    specs = task_features(_tasks(config, 0)[0], model)
     if config.resume:
         writer = DatasetWriter.open(out, run)
     else:

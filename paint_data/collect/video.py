@@ -20,9 +20,11 @@ from paint_data.sim.partner import heading_to_world
 from paint_data.sim.render import SceneRenderer
 from paint_data.task import CONTROL_DT_S
 
-__all__ = ["render_episode", "QPOS_KEY"]
+__all__ = ["render_episode", "QPOS_KEY", "RENDER_KEYS"]
 
 QPOS_KEY = "sim.qpos"
+# What :func:`render_episode` reads (and ``observation.estimated.wrench`` when recorded).
+RENDER_KEYS = (QPOS_KEY, BASE_POSE_KEY, WRENCH_KEY, PARTNER_HANDLE_KEY)
 
 
 def _world(force_heading: np.ndarray, base_pose: np.ndarray) -> np.ndarray:

@@ -13,19 +13,18 @@ Both read datasets collected with ``collect --sim-state`` (the ``sim.*`` feature
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from paint_data.collect.recorder import OBSERVATION_KEYS, observation_frame
-from paint_data.collect.video import QPOS_KEY, render_episode
+from paint_data.collect.video import QPOS_KEY, RENDER_KEYS, render_episode
 from paint_data.config import from_dict
 from paint_data.datasets.loader import episode_frames, episode_metadata
 from paint_data.datasets.schema import (
-    BASE_POSE_KEY,
     ESTIMATE_KEY,
     MASS_KEY,
-    PARTNER_HANDLE_KEY,
     SIM_STATE_FIELDS,
     STATE_KEY,
     WRENCH_KEY,
@@ -89,7 +88,7 @@ def replay_episode(root: str | Path, episode: int = 0) -> dict:
     frames = _sim_frames(root, episode, [*REPLAYED_KEYS])
     steps = len(frames[QPOS_KEY])
     config = dataset_env_config(root)
-    env = TransportEnv(EnvConfig(**{**config.__dict__, "num_envs": steps}))
+    env = TransportEnv(replace(config, num_envs=steps))
     env.reset()
     sim = {name: np.asarray(frames[f"sim.{name}"], np.float64) for name in SIM_STATE_FIELDS}
     env.restore(sim, np.full(steps, float(np.reshape(frames[MASS_KEY], -1)[0])))
@@ -134,7 +133,7 @@ def render_episodes(root: str | Path, episodes: list[int], out: str | Path, fps:
 
     results = []
     for position, (episode, meta) in enumerate(zip(episodes, metas)):
-        frames = _sim_frames(root, episode, [BASE_POSE_KEY, WRENCH_KEY, PARTNER_HANDLE_KEY])
+        frames = _sim_frames(root, episode, list(RENDER_KEYS))
         images = render_episode(renderer, frames, float(meta["paint/payload_mass_kg"]),
                                 stride=FPS // fps,
                                 progress=None if progress is None else
