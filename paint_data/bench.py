@@ -21,7 +21,8 @@ from paint_data.datasets.writer import DatasetWriter, Episode
 from paint_data.policies import make_policy
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.embodiment import ARM
-from paint_data.sim.env import EnvConfig, TransportEnv
+from paint_data.sim.env import EnvConfig, TransportEnv, env_scene
+from paint_data.sim.scene import PayloadConfig
 
 __all__ = ["bench_env", "pin_to_one_core"]
 
@@ -36,12 +37,13 @@ def pin_to_one_core() -> int | None:
 
 
 def _physics_rate(env: TransportEnv, seconds: float) -> float:
-    """mj_step calls per second on one MjData of the env's model, robot standing."""
+    """mj_step calls per second on one MjData of the env's model, robots standing."""
     model = env.model
     data = mujoco.MjData(model)
     data.qpos[:] = env.scene.init_qpos
-    data.ctrl[env.scene.actuator_indices(0, spot.ACTUATED_JOINTS)] = np.concatenate(
-        [spot.STANDING_LEGS, spot.ARM_DEFAULT, [spot.GRIPPER_CLOSED]])
+    for k in range(env.scene.n_robots):
+        data.ctrl[env.scene.actuator_indices(k, spot.ACTUATED_JOINTS)] = np.concatenate(
+            [spot.STANDING_LEGS, spot.ARM_DEFAULT, [spot.GRIPPER_CLOSED]])
     for _ in range(200):
         mujoco.mj_step(model, data)
     steps, start = 0, time.perf_counter()
@@ -52,8 +54,9 @@ def _physics_rate(env: TransportEnv, seconds: float) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def _env_rate(n: int, seconds: float, seed: int) -> tuple[float, TransportEnv]:
-    env = TransportEnv(EnvConfig(num_envs=n, seed=seed))
+def _env_rate(n: int, seconds: float, seed: int, robots: int = 1) -> tuple[float, TransportEnv]:
+    payload = PayloadConfig(preset="short" if robots < 4 else "long")
+    env = TransportEnv(EnvConfig(num_envs=n, seed=seed, robots=robots, payload=payload))
     policy = make_policy("admittance", env)
     obs = env.reset()
     for _ in range(20):
@@ -66,18 +69,22 @@ def _env_rate(n: int, seconds: float, seed: int) -> tuple[float, TransportEnv]:
     return steps * n / (time.perf_counter() - start), env
 
 
-def bench_env(n_envs=(1, 64), seconds: float = 3.0, seed: int = 0) -> dict:
+def bench_env(n_envs=(1, 64), seconds: float = 3.0, seed: int = 0, robots: int = 1) -> dict:
     """Control steps per second of the env (physics + LL + admittance HL) for each N, and of
-    bare physics (mj_step rate / 2 substeps), both on one core.
+    bare physics (mj_step rate / 2 substeps) of the same model, both on one core.
 
-    ``env_steps_per_s``, ``physics_steps_per_s`` and ``ratio`` refer to the largest N.
+    With ``robots`` = R > 1 the scene holds a team (short box, long box for 4) and every
+    entry also reports robot-steps/s (env steps x R); the ratio to bare physics of the same
+    R-robot model is the same in either unit. ``env_steps_per_s``,
+    ``physics_steps_per_s`` and ``ratio`` refer to the largest N.
     """
     cpu = pin_to_one_core()
-    result = {"cpu": cpu, "substeps": spot.N_SUBSTEPS, "per_n": {}}
+    result = {"cpu": cpu, "substeps": spot.N_SUBSTEPS, "robots": robots, "per_n": {}}
     env = None
     for n in n_envs:
-        rate, env = _env_rate(n, seconds, seed)
-        result["per_n"][str(n)] = {"env_steps_per_s": rate}
+        rate, env = _env_rate(n, seconds, seed, robots)
+        result["per_n"][str(n)] = {"env_steps_per_s": rate,
+                                   "robot_steps_per_s": rate * robots}
     mj_rate = _physics_rate(env, seconds)
     physics = mj_rate / spot.N_SUBSTEPS
     result["mj_step_per_s"] = mj_rate
@@ -85,7 +92,9 @@ def bench_env(n_envs=(1, 64), seconds: float = 3.0, seed: int = 0) -> dict:
         entry["ratio"] = entry["env_steps_per_s"] / physics
     largest = result["per_n"][str(max(n_envs))]
     result.update(n_envs=max(n_envs), env_steps_per_s=largest["env_steps_per_s"],
-                  physics_steps_per_s=physics, ratio=largest["ratio"])
+                  robot_steps_per_s=largest["robot_steps_per_s"],
+                  physics_steps_per_s=physics, physics_robot_steps_per_s=physics * robots,
+                  ratio=largest["ratio"])
     return result
 
 
@@ -217,7 +226,6 @@ def bench_collect_video(camera: str = "follow", episodes: int = 8, episode_secon
     from paint_data.collect.video import RENDER_KEYS, render_episode
     from paint_data.datasets.loader import episode_frames
     from paint_data.sim.render import SceneRenderer
-    from paint_data.sim.scene import build_scene
 
     env_config = EnvConfig(episode_seconds=episode_seconds)
     rates, seconds = {}, {}
@@ -233,7 +241,7 @@ def bench_collect_video(camera: str = "follow", episodes: int = 8, episode_secon
             seconds[name] = time.perf_counter() - start
             rates[name] = summary["frames"] / seconds[name]
         frames, meta = episode_frames(Path(tmp) / "plain", list(RENDER_KEYS), episodes=[0])
-        model = build_scene(env_config.payload, env_config.terrain).model
+        model = env_scene(env_config).model
         renderer = SceneRenderer(model, size[1], size[0], camera)
         start = time.perf_counter()
         images = render_episode(renderer, frames[0], meta[0]["paint/payload_mass_kg"])

@@ -7,7 +7,7 @@ from typing import Annotated
 
 from rich.console import Console
 
-from paint_data.cli.common import Json, bench_app, parse_list
+from paint_data.cli.common import Json, Robots, bench_app, parse_list
 from paint_data.cli.options import CAMERA, COUNT, DURATION, ENVS, ENVS_LIST, HISTORY, option
 
 
@@ -80,9 +80,11 @@ def bench_env_command(
         ENVS_LIST, "Instead: env steps/s at the largest N on each of these thread counts "
                    "(e.g. 1,2), alternating, not pinned; speed-ups and a bit-identity check.",
         "--threads")] = None,
+    robots: Robots = 1,
     json_out: Json = False,
 ) -> None:
-    """Env control steps/s (physics + LL + admittance) vs bare mj_step, on one core."""
+    """Env control steps/s (physics + LL + admittance) vs bare mj_step, on one core; with
+    --robots R, a team's robot-steps/s against bare physics of the same R-robot model."""
     from paint_data.bench import bench_env
 
     sizes = tuple(parse_list(envs, "--envs", kind=int, minimum=1))
@@ -93,12 +95,13 @@ def bench_env_command(
         _print_threads(bench_env_threads(counts, max(sizes), seconds), json_out,
                        f"N={max(sizes)}", "env_steps_per_s", "env steps/s")
         return
-    result = bench_env(sizes, seconds)
+    result = bench_env(sizes, seconds, robots=robots)
     if json_out:
         print(json.dumps(result))
         return
     for n, entry in result["per_n"].items():
-        Console().print(f"N={n}: {entry['env_steps_per_s']:.0f} env steps/s, "
+        Console().print(f"N={n}: {entry['env_steps_per_s']:.0f} env steps/s "
+                        f"({entry['robot_steps_per_s']:.0f} robot-steps/s), "
                         f"ratio {entry['ratio']:.2f} to bare physics")
     Console().print(f"bare physics: {result['physics_steps_per_s']:.0f} control steps/s "
                     f"({result['mj_step_per_s']:.0f} mj_step/s)")

@@ -20,6 +20,7 @@ from paint_data.cli.options import (
     PAYLOAD,
     POLICY,
     PROFILE,
+    ROBOTS,
     SEED,
     TERRAIN,
     WORKERS,
@@ -38,7 +39,12 @@ console = Console(stderr=True)
 # Scene options: the same names on every command that builds an environment. Each option is
 # declared with its kind (paint_data.cli.options), which checks it while the line is parsed.
 Terrain = Annotated[str, option(TERRAIN, "Ground: flat, rough or steps.")]
-Payload = Annotated[str, option(PAYLOAD, "Payload preset: short (0.8 m) or long (1.6 m).")]
+Payload = Annotated[str, option(PAYLOAD, "Payload preset: short (0.8 m box), long (1.6 m box), "
+                                         "desk (1.6 x 1.0 m plate), sofa (2.0 x 0.9 x 0.4 m) "
+                                         "or barrel (0.7 m cylinder).")]
+Robots = Annotated[int, option(ROBOTS, "R, robots carrying the payload (1-4), at the payload "
+                                       "preset's grasp points; each runs its own copy of the "
+                                       "policy on its own observation.")]
 Mass = Annotated[float | None, option(MASS, "Fixed payload mass (kg).")]
 MassRange = Annotated[str | None, option(
     MASS_RANGE, "Payload mass drawn per episode from LO,HI (kg); default 0,10.", "--mass-range")]
@@ -59,6 +65,10 @@ EstimatorMode = Annotated[str, option(
                     "and the estimate is only recorded.", "--estimator-mode")]
 PolicyName = Annotated[str, option(POLICY, "Acting policy: zero, admittance, damped-arm, "
                                            "teacher:PATH or student:PATH.", "--policy")]
+TeamPolicies = Annotated[list[str] | None, option(
+    POLICY, "Acting policy: zero, admittance, damped-arm, teacher:PATH or student:PATH "
+            "[default: admittance]. Give it once for every robot, or once per robot (robot 0 "
+            "first) for a mixed team.", "--policy")]
 Threads = Annotated[int | None, option(
     WORKERS, "CPU threads of the physics batch, the LL and torch (default: every CPU this "
              "process may use); results are the same at any count.", "--threads")]

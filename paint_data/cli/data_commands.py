@@ -20,9 +20,10 @@ from paint_data.cli.common import (
     Mass,
     MassRange,
     Payload,
-    PolicyName,
     Profile,
+    Robots,
     Seed,
+    TeamPolicies,
     Terrain,
     app,
     console,
@@ -49,7 +50,7 @@ from paint_data.cli.options import (
 @app.command(rich_help_panel="Datasets")
 def collect(
     out: Annotated[Path, option(DATASET_OUT, "Dataset directory (LeRobot v3.0).")],
-    policy: PolicyName = "admittance",
+    policy: TeamPolicies = None,
     episodes: Annotated[int, option(COUNT, "Episodes the dataset should hold.")] = 16,
     workers: Annotated[int, option(WORKERS, "Worker processes (or concurrent Ray tasks).")] = 1,
     threads: Annotated[int | None, option(
@@ -81,6 +82,7 @@ def collect(
         FRAME_SIZE, "Video feature size WIDTHxHEIGHT (pixels).", "--video-size")] = "320x240",
     terrain: Terrain = "flat",
     payload: Payload = "short",
+    robots: Robots = 1,
     mass: Mass = None,
     mass_range: MassRange = None,
     profile: Profile = "ramp-hold-ramp",
@@ -89,15 +91,22 @@ def collect(
     config: ConfigFile = None,
     json_out: Json = False,
 ) -> None:
-    """Record rollouts of a policy as a LeRobot v3.0 dataset (and MCAP logs)."""
+    """Record rollouts of a policy as a LeRobot v3.0 dataset (and MCAP logs).
+
+    With --robots R a team carries the payload: every per-robot feature holds the R robots'
+    values side by side (robot 0 first), observation.privileged.wrench is each robot's
+    received wrench and observation.leader.wrench the leader's intent (data/README.md).
+    """
     from paint_data.cli.common import parse_size
     from paint_data.collect.run import CollectConfig
     from paint_data.collect.run import collect as run_collect
 
     env = env_config(terrain=terrain, payload=payload, mass=mass, mass_range=mass_range,
                      profile=profile, episode_seconds=episode_seconds, history=history,
-                     seed=seed, num_envs=1, config_file=config)
-    cfg = CollectConfig(out=str(out), policy=policy, episodes=episodes, env=env, seed=seed,
+                     seed=seed, num_envs=1, config_file=config, robots=robots)
+    policies = policy or ["admittance"]
+    cfg = CollectConfig(out=str(out), policy=policies[0] if len(policies) == 1 else policies,
+                        episodes=episodes, env=env, seed=seed,
                         workers=workers, threads=threads, backend=backend,
                         ray_address=ray_address,
                         resume=resume, formats=tuple(f for f in formats.split(",") if f),

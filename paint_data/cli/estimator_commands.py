@@ -36,6 +36,7 @@ from paint_data.cli.options import (
     OBJECTIVE,
     OUTPUT_DIR,
     POLICY_FILE,
+    ROBOT_VIEW,
     SALIENCY_DURATION,
     SEED,
     option,
@@ -65,6 +66,9 @@ def train_estimator_command(
     config: Annotated[Path | None, option(
         CONFIG_FILE, "YAML file of EstimatorTrainConfig fields; options override it.",
         "--config")] = None,
+    robot: Annotated[str | None, option(
+        ROBOT_VIEW, "Team datasets: train on robot K's view (its o_trans and the wrench it "
+                    "received) or 'all' robots' views pooled [default: 0].")] = None,
     json_out: Json = False,
 ) -> None:
     """Train an intent estimator on o_trans histories; report its errors per mass and phase.
@@ -75,7 +79,7 @@ def train_estimator_command(
     from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
 
     options = {"history": history, "kind": kind, "epochs": epochs, "seed": seed,
-               "link_mass_scale": link_mass_scale,
+               "link_mass_scale": link_mass_scale, "robot": robot,
                "test_dataset": None if test_dataset is None else str(test_dataset)}
     datasets = [str(d) for d in dataset]
     cfg = config_with_overrides(EstimatorTrainConfig, config, options, {

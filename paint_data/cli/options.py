@@ -51,7 +51,7 @@ __all__ = ["Kind", "option", "argument", "kind_of", "COUNT", "COUNT_OR_ZERO", "E
            "ESTIMATOR_KIND", "OBJECTIVE", "FORMATS", "POLICY", "POLICY_FILE", "ESTIMATOR_FILE",
            "DATASET", "INPUT_DIR", "CONFIG_FILE", "OUTPUT_DIR", "DATASET_OUT", "OUTPUT_FILE",
            "REPO_ID", "TEXT", "CAMERA", "FRAME_SIZE", "FRAME_RATE", "EPISODE_INDEX",
-           "EPISODE_LIST"]
+           "EPISODE_LIST", "ROBOTS", "ROBOT_VIEW"]
 
 
 @dataclass(frozen=True)
@@ -181,6 +181,16 @@ ENVS_OR_ZERO = count_kind("environments or zero", 0, MAX_ENVS)
 WORKERS = count_kind("workers", 1, MAX_WORKERS)
 ENVS_LIST = Kind("environments list", "N,N", _int_list(1, MAX_ENVS))
 HISTORY = Kind("history", "H", _history)
+ROBOTS = count_kind("robots", 1, 4)
+
+
+def _robot_view(value: Any, label: str) -> str:
+    from paint_data.models.train_estimator import check_robot_view
+
+    return check_robot_view(value, label)
+
+
+ROBOT_VIEW = Kind("robot view", "K|all", _robot_view)
 SEED = Kind("seed", "SEED", lambda v, o: check_seed(_int(v), o))
 DURATION = Kind("duration", "SECONDS", _duration())
 SALIENCY_DURATION = Kind("duration", "SECONDS", _duration(("paint_data.eval.saliency",

@@ -22,7 +22,9 @@ from paint_data.cli.common import (
     Payload,
     PolicyName,
     Profile,
+    Robots,
     Seed,
+    TeamPolicies,
     Terrain,
     Threads,
     app,
@@ -50,6 +52,7 @@ from paint_data.cli.options import (
 )
 from paint_data.policies import check_policy_name
 from paint_data.policies.estimated import check_estimator
+from paint_data.policies.team import check_team_size
 from paint_data.threads import resolve_threads
 from paint_data.validation import parse_masses
 
@@ -150,12 +153,13 @@ def envelope(
 
 @app.command("eval", rich_help_panel="Simulate, train, evaluate")
 def eval_command(
-    policy: PolicyName = "admittance",
+    policy: TeamPolicies = None,
     masses: Annotated[str, option(MASS_LIST, "Payload masses (kg), comma separated.")] =
         "2,4,8",
     episodes: Annotated[int, option(ENVS, "Episodes per mass.")] = 8,
     terrain: Terrain = "flat",
     payload: Payload = "short",
+    robots: Robots = 1,
     profile: Profile = "ramp-hold-ramp",
     episode_seconds: EpisodeSeconds = 20.0,
     history: History = 8,
@@ -174,8 +178,12 @@ def eval_command(
     """Closed-loop Table II metrics per payload mass (same episode seeds for every policy).
 
     With --estimator the policy acts on the estimated intent and the online force / torque
-    estimation errors are reported as well. With --from-dataset nothing is simulated: the
-    same metrics are computed from what a dataset recorded (each episode's last step left out).
+    estimation errors are reported as well. With --robots R a team carries the payload, each
+    robot running its own copy of the policy (or its own --policy) on its own observation;
+    the team metrics (intent and payload alignment, spacing CoV, tilt, success, falls per
+    robot) are reported beside each robot's Table II metrics, averaged. With --from-dataset
+    nothing is simulated: the same metrics are computed from what a dataset recorded (each
+    episode's last step left out).
     """
     from paint_data.eval.evaluate import evaluate, evaluate_dataset, markdown_table
 
@@ -191,13 +199,16 @@ def eval_command(
     base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
                       profile=profile, episode_seconds=episode_seconds, history=history,
                       seed=seed, num_envs=1, config_file=config,
-                      nthread=resolve_threads(threads))
-    check_policy_name(policy, base)
+                      nthread=resolve_threads(threads), robots=robots)
+    policies = policy or ["admittance"]
+    check_team_size(policies, robots)
+    for name in policies:
+        check_policy_name(name, base)
     if estimator is not None:
         check_estimator(estimator, estimator_mode, base)
     with progress_bar() as bar:
-        task = bar.add_task(f"{policy}", total=len(mass_list) * base.max_steps)
-        result = evaluate(policy, base, mass_list, episodes, seed, out,
+        task = bar.add_task(f"{'+'.join(policies)}", total=len(mass_list) * base.max_steps)
+        result = evaluate(policies, base, mass_list, episodes, seed, out,
                           progress=lambda k, step, total: bar.update(
                               task, completed=k * total + step), estimator=estimator,
                           estimator_mode=estimator_mode)

@@ -1,4 +1,5 @@
-"""Viewing commands: replay (exact state restore) and render (MP4 videos)."""
+"""Viewing commands: replay (exact state restore), render (MP4 videos), layouts (team
+grasp points)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from paint_data.cli.options import (
     FRAME_RATE,
     FRAME_SIZE,
     OUTPUT_DIR,
+    OUTPUT_FILE,
     argument,
     option,
 )
@@ -79,3 +81,14 @@ def render(
     for r in results:
         Console().print(f"{r['path']}: {r['frames']} frames, {r['duration_s']:.1f} s, "
                         f"{r['bytes'] / 1e3:.0f} kB (still: {r['still']})")
+
+
+@app.command(rich_help_panel="Datasets")
+def layouts(
+    out: Annotated[Path, option(OUTPUT_FILE, "Figure file (.png).")] = Path("layouts.png"),
+) -> None:
+    """Draw every payload preset's grasp layout for teams of 1-4 robots (top view: payload,
+    grasp points, robot footprints facing their heading, the leader's handle)."""
+    from paint_data.eval.plots import plot_layouts
+
+    Console().print(f"written: {plot_layouts(out)}")

@@ -10,6 +10,10 @@ Frame t of an episode holds the observation *before* step t (:func:`observation_
 :func:`record_episodes` keeps each episode's *terminal* observation frame (the state after its
 last step), which a dataset does not store: evaluation pairs the intent of frame t with the
 response in frame t + 1, and the terminal frame is the response to the last step.
+
+A team's frames hold every robot's per-robot features side by side (robot 0 first, see
+:mod:`paint_data.datasets.schema`); the policy acts on robot rows, the recorder regroups them
+per environment.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from paint_data.datasets.schema import (
     EE_VELOCITY_KEY,
     EE_WRENCH_KEY,
     ESTIMATE_KEY,
+    LEADER_WRENCH_KEY,
     MASS_KEY,
     PARTNER_HANDLE_KEY,
     PAYLOAD_POSE_KEY,
@@ -47,41 +52,45 @@ __all__ = ["EpisodeRecorder", "RecordedBatch", "observation_frame", "outcome_fra
 
 OBSERVATION_KEYS = (STATE_KEY, WRENCH_KEY, MASS_KEY, BASE_TWIST_KEY, BASE_POSE_KEY,
                     EE_POSE_KEY, EE_VELOCITY_KEY, EE_WRENCH_KEY, PAYLOAD_POSE_KEY,
-                    PARTNER_HANDLE_KEY)
+                    PARTNER_HANDLE_KEY, LEADER_WRENCH_KEY)
 
 
-def observation_frame(state: TransportState, obs: dict[str, np.ndarray],
-                      robot: int = 0) -> dict[str, np.ndarray]:
-    """The observation part of a frame, (n, D) per feature, for robot ``robot``.
+def observation_frame(state: TransportState, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The observation part of a frame, (n, D) per feature (R x D for per-robot features).
 
     ``observation.state`` is the newest o_trans frame of ``obs["policy"]`` (with the noise the
     policy saw); everything else comes from the snapshot, float64.
     """
+    n = state.n_envs
     frame_dim = state.hl_frame.shape[-1]
+    team = lambda a: np.ascontiguousarray(a).reshape(n, -1)  # noqa: E731 - (n, R, D) -> (n, R*D)
     return {
-        STATE_KEY: obs["policy"][:, obs["policy"].shape[1] - frame_dim:],
-        WRENCH_KEY: np.nan_to_num(state.intent),
+        STATE_KEY: team(obs["policy"][:, obs["policy"].shape[1] - frame_dim:]),
+        WRENCH_KEY: team(np.nan_to_num(state.wrench)),
+        LEADER_WRENCH_KEY: np.nan_to_num(state.leader_wrench_world),
         MASS_KEY: state.mass_kg[:, None],
-        BASE_TWIST_KEY: np.nan_to_num(state.base_twist[:, robot]),
-        BASE_POSE_KEY: np.concatenate([state.base_pos[:, robot], state.base_quat[:, robot]], 1),
-        EE_POSE_KEY: np.concatenate([state.grip_pos[:, robot], state.grip_quat[:, robot]], 1),
-        EE_VELOCITY_KEY: state.grip_vel[:, robot],
-        EE_WRENCH_KEY: state.grasp_wrench[:, robot],
+        BASE_TWIST_KEY: team(np.nan_to_num(state.base_twist)),
+        BASE_POSE_KEY: team(np.concatenate([state.base_pos, state.base_quat], axis=-1)),
+        EE_POSE_KEY: team(np.concatenate([state.grip_pos, state.grip_quat], axis=-1)),
+        EE_VELOCITY_KEY: team(state.grip_vel),
+        EE_WRENCH_KEY: team(state.grasp_wrench),
         PAYLOAD_POSE_KEY: np.concatenate([state.payload_pos, state.payload_quat], axis=1),
         PARTNER_HANDLE_KEY: state.handle_pos,
-        **{f"sim.{name}": getattr(state, name).reshape(state.n_envs, -1)
-           for name in SIM_STATE_FIELDS},
+        **{f"sim.{name}": getattr(state, name).reshape(n, -1) for name in SIM_STATE_FIELDS},
     }
 
 
 def outcome_frame(action: np.ndarray, reward: np.ndarray, done: np.ndarray,
                   info: dict) -> dict[str, np.ndarray]:
-    """The action and outcome part of a frame, (n, D) per feature."""
+    """The action and outcome part of a frame, (n, D) per feature (per-robot features R x D
+    wide: ``action`` and ``reward`` come in robot rows, ``done`` per environment)."""
+    n = done.shape[0]
     return {
-        ACTION_KEY: np.concatenate([info["base_command"], info["arm_command"]], axis=1),
-        ACTION_NORMALIZED_KEY: np.clip(action, -1.0, 1.0),
-        REWARD_KEY: reward[:, None],
-        REWARD_TERMS_KEY: np.stack(list(info["reward_terms"].values()), axis=1),
+        ACTION_KEY: np.concatenate([info["base_command"], info["arm_command"]],
+                                   axis=1).reshape(n, -1),
+        ACTION_NORMALIZED_KEY: np.clip(action, -1.0, 1.0).reshape(n, -1),
+        REWARD_KEY: reward.reshape(n, -1),
+        REWARD_TERMS_KEY: np.stack(list(info["reward_terms"].values()), axis=1).reshape(n, -1),
         DONE_KEY: done[:, None],
     }
 
@@ -132,6 +141,7 @@ class RecordedBatch:
         reasons: (n,) termination reason codes (``TERMINATION_REASONS``).
         episode_seed: (n,) the episodes' seeds.
         mass_kg: (n,) their payload masses.
+        fell: (n, R) which robots fell in the step that ended each episode.
     """
 
     episodes: list[dict[str, np.ndarray]]
@@ -139,6 +149,7 @@ class RecordedBatch:
     reasons: np.ndarray
     episode_seed: np.ndarray
     mass_kg: np.ndarray
+    fell: np.ndarray
 
 
 def record_episodes(env: TransportEnv, policy, dims: dict[str, int], seed: int,
@@ -162,25 +173,28 @@ def record_episodes(env: TransportEnv, policy, dims: dict[str, int], seed: int,
         raise ValueError("recording needs an environment with auto_reset=False")
     n = env.n
     obs = env.reset(seed=seed, first_episode=first_episode)
-    policy.reset(np.arange(n))
+    policy.reset(np.arange(env.rows))
     recorder = EpisodeRecorder(n, env.config.max_steps, dims, dtypes, default_dtype)
     observed = [k for k in OBSERVATION_KEYS if k in dims]
     terminal = {k: np.zeros((n, dims[k])) for k in observed}
     estimating = ESTIMATE_KEY in dims
     active = np.ones(n, bool)
     reasons = np.zeros(n, int)
+    fell = np.zeros((n, env.robots), bool)
     step = 0
     while active.any():
         before = observation_frame(env.snapshot, obs)
         if teacher is not None:
-            before[TEACHER_MEAN_KEY], before[TEACHER_STD_KEY] = teacher.distribution(obs)
+            before[TEACHER_MEAN_KEY], before[TEACHER_STD_KEY] = (
+                np.reshape(d, (n, -1)) for d in teacher.distribution(obs))
         action = policy.act(obs)
         if estimating:
-            before[ESTIMATE_KEY] = policy.last_estimate
+            before[ESTIMATE_KEY] = np.reshape(policy.last_estimate, (n, -1))
         obs, reward, terminated, truncated, info = env.step(action, active=active)
         done = (terminated | truncated) & active
         recorder.record({**before, **outcome_frame(action, reward, done, info)}, active)
         reasons[done] = info["termination_reason"][done]
+        fell[done] = info["fell"][done]
         if done.any():
             after = observation_frame(env.snapshot, obs)
             for key in observed:
@@ -194,4 +208,4 @@ def record_episodes(env: TransportEnv, policy, dims: dict[str, int], seed: int,
         episodes=[recorder.pop(slot) for slot in range(n)],
         terminal=[{k: v[slot] for k, v in terminal.items()} for slot in range(n)],
         reasons=reasons, episode_seed=snapshot.episode_seed.copy(),
-        mass_kg=snapshot.mass_kg.copy())
+        mass_kg=snapshot.mass_kg.copy(), fell=fell)

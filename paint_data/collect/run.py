@@ -36,9 +36,15 @@ from paint_data.errors import ConfigError
 from paint_data.formats.policy_file import file_sha256
 from paint_data.policies import check_policy_name, make_policy
 from paint_data.policies.estimated import check_estimator, with_estimator
-from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv, episode_seed
+from paint_data.policies.team import check_team_size, team_policy
+from paint_data.sim.env import (
+    TERMINATION_REASONS,
+    EnvConfig,
+    TransportEnv,
+    env_scene,
+    episode_seed,
+)
 from paint_data.sim.render import CAMERAS, SceneRenderer
-from paint_data.sim.scene import build_scene
 from paint_data.threads import available_cpus
 from paint_data.validation import (
     MAX_ENVS,
@@ -60,7 +66,8 @@ class CollectConfig:
 
     Attributes:
         out: dataset directory.
-        policy: acting policy name (see ``paint_data.policies``).
+        policy: acting policy name (see ``paint_data.policies``), or for a team
+            (``env.robots`` > 1) a list of one name per robot (robot 0 first).
         episodes: total episodes the dataset should hold.
         env: the environment (``num_envs`` is ignored: tasks set their own batch size).
         seed: run seed; episode i is seeded by (seed, i).
@@ -91,7 +98,7 @@ class CollectConfig:
     """
 
     out: str
-    policy: str = "admittance"
+    policy: str | list[str] = "admittance"
     episodes: int = 16
     env: EnvConfig = field(default_factory=EnvConfig)
     seed: int = 0
@@ -126,7 +133,9 @@ class CollectConfig:
                               f"takes a comma-separated subset of {', '.join(FORMATS)}")
         if "lerobot" not in self.formats:
             raise ConfigError("--formats must include lerobot (the dataset is the commit log)")
-        check_policy_name(self.policy, self.env)
+        check_team_size(self.policies, self.env.robots)
+        for name in self.policies:
+            check_policy_name(name, self.env)
         if self.label_teacher is not None:
             check_policy_name(f"teacher:{self.label_teacher}", self.env)
         if self.video is not None and self.video not in CAMERAS:
@@ -137,6 +146,11 @@ class CollectConfig:
                               f"{self.video_size[1]}x{self.video_size[0]}")
         if self.estimator is not None:
             check_estimator(self.estimator, self.estimator_mode, self.env)
+
+    @property
+    def policies(self) -> list[str]:
+        """The acting policy names (one, or one per robot)."""
+        return [self.policy] if isinstance(self.policy, str) else list(self.policy)
 
     @property
     def task_threads(self) -> int:
@@ -150,9 +164,11 @@ class CollectConfig:
         do not change the data, so any count resumes)."""
         env = dump_config(replace(self.env, num_envs=1, auto_reset=False, nthread=1))
         files = {}
-        if ":" in self.policy:
-            path = self.policy.partition(":")[2]
-            files["policy"] = {"path": path, "sha256": file_sha256(path)}
+        for k, name in enumerate(self.policies):
+            if ":" in name:
+                path = name.partition(":")[2]
+                files["policy" if k == 0 else f"policy_r{k}"] = {"path": path,
+                                                               "sha256": file_sha256(path)}
         if self.estimator:
             files["estimator"] = {"path": self.estimator,
                                   "sha256": file_sha256(self.estimator)}
@@ -192,11 +208,12 @@ def run_task(task: dict) -> list[Episode]:
     EnvConfig as a dict), ``policy``, ``seed``, ``first``, ``count``, ``formats``.
     """
     env = _env_for(task["env"], task["count"])
-    acting = make_policy(task["policy"], env)
+    names = _policy_names(task)
+    acting = team_policy(names, env, make_policy)
     teacher = None
     if task.get("label_teacher"):
         teacher = make_policy(f"teacher:{task['label_teacher']}", env)
-    elif task["policy"].startswith("teacher:"):
+    elif len(set(names)) == 1 and names[0].startswith("teacher:"):
         teacher = acting  # labels read the true wrench even when an estimator drives it
     policy = with_estimator(acting, task.get("estimator"), env,
                             task.get("estimator_mode", "drive"))
@@ -220,29 +237,37 @@ def run_task(task: dict) -> list[Episode]:
                 "payload_mass_kg": float(batch.mass_kg[slot]),
                 "payload_preset": env.config.payload.preset,
                 "terrain": env.config.terrain.kind, "profile": env.config.profile.name,
-                "policy": task["policy"],
+                "policy": "+".join(names) if len(set(names)) > 1 else names[0],
                 "termination": TERMINATION_REASONS[batch.reasons[slot]],
-                "return": float(frames[REWARD_KEY].sum())}
+                "return": float(frames[REWARD_KEY].sum()), "robots": env.robots}
         videos = {} if renderer is None else {IMAGE_PREFIX + camera: render_episode(
             renderer, frames, float(batch.mass_kg[slot]))}
         if not keep_state:
             frames = {k: v for k, v in frames.items() if k not in sim_dims}
-        blob = encode_episode_mcap(frames, {"episode_index": int(index), **meta}) \
-            if "mcap" in task["formats"] else None
+        blob = encode_episode_mcap(frames, {"episode_index": int(index), **meta},
+                                   env.robots) if "mcap" in task["formats"] else None
         episodes.append(Episode(frames, meta, blob, videos))
     if renderer is not None:
         renderer.close()
     return episodes
 
 
+def _policy_names(task: dict) -> list[str]:
+    policy = task["policy"]
+    return [policy] if isinstance(policy, str) else list(policy)
+
+
 def task_features(task: dict, model) -> dict[str, dict]:
     """The dataset features a collection task records (``model``: its compiled scene)."""
     camera = task.get("video")
+    names = _policy_names(task)
     return dataset_features(
-        teacher=bool(task.get("label_teacher")) or task["policy"].startswith("teacher:"),
+        teacher=bool(task.get("label_teacher")) or (len(set(names)) == 1
+                                                     and names[0].startswith("teacher:")),
         estimator=task.get("estimator") is not None,
         sim_dims=sim_state_dims(model) if task.get("sim_state") else None,
-        videos={camera: tuple(task["video_size"])} if camera else None)
+        videos={camera: tuple(task["video_size"])} if camera else None,
+        robots=task["env"].get("robots", 1))
 
 
 # ---------------------------------------------------------------- parent side
@@ -275,8 +300,8 @@ def collect(config: CollectConfig, progress=None) -> dict:
     :attr:`RayCollection.report` (nodes, tasks per node, retried tasks)."""
     out = Path(config.out)
     run = config.run_record()
-    model = build_scene(config.env.payload, config.env.terrain).model \
-        if config.sim_state else None  # only the sim.* widths depend on the model
+    # only the sim.* widths depend on the model
+    model = env_scene(config.env).model if config.sim_state else None
     specs = task_features(_tasks(config, 0)[0], model)
     if config.resume:
         writer = DatasetWriter.open(out, run)

@@ -12,6 +12,7 @@ import numpy as np
 from paint_data.datasets.schema import (
     BASE_POSE_KEY,
     ESTIMATE_KEY,
+    LEADER_WRENCH_KEY,
     PARTNER_HANDLE_KEY,
     WRENCH_KEY,
 )
@@ -41,7 +42,8 @@ def render_episode(renderer: SceneRenderer, frames: dict[str, np.ndarray], mass_
     Args:
         renderer: a renderer of the episode's scene.
         frames: the episode's features, (T, D) each; needs ``sim.qpos``; draws the partner's
-            force from ``observation.privileged.wrench`` and, when recorded, the estimate.
+            force from ``observation.privileged.wrench`` (a team's: the leader's, from
+            ``observation.leader.wrench``) and, when recorded, the estimate (robot 0's).
         mass_kg: payload mass shown in the overlay.
         stride: render every ``stride``-th frame.
         progress: optional callable ``progress(done, total)``.
@@ -49,7 +51,11 @@ def render_episode(renderer: SceneRenderer, frames: dict[str, np.ndarray], mass_
     qpos = np.asarray(frames[QPOS_KEY], np.float64)
     index = np.arange(0, len(qpos), stride)
     pose = frames[BASE_POSE_KEY]
-    force = _world(frames[WRENCH_KEY], pose)
+    if LEADER_WRENCH_KEY in frames:  # a team: the leader's push, already in the world frame
+        force = np.asarray(frames[LEADER_WRENCH_KEY], np.float64).copy()
+        force[:, 2] = 0.0
+    else:
+        force = _world(frames[WRENCH_KEY], pose)
     estimate = _world(frames[ESTIMATE_KEY], pose) if ESTIMATE_KEY in frames else None
     handle = np.asarray(frames[PARTNER_HANDLE_KEY], np.float64)
     images = []

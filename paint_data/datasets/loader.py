@@ -22,6 +22,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from paint_data.datasets.schema import robot_columns
 from paint_data.datasets.writer import DatasetError
 from paint_data.sim.embodiment import check_history_length
 
@@ -127,9 +128,12 @@ class HistoryWindows:
         root: dataset directory.
         history: H >= 1, frames per window (the current frame last).
         keys: feature names to window; others can be read with :meth:`column`.
+        robot: in a team dataset (``collect --robots R``), read robot ``robot``'s columns of
+            every per-robot feature (the single-robot layout); 0 when None.
     """
 
-    def __init__(self, root: str | Path, history: int, keys: list[str]):
+    def __init__(self, root: str | Path, history: int, keys: list[str],
+                 robot: int | None = None):
         check_history_length(history)
         self.root, self.history, self.keys = Path(root), history, list(keys)
         self.table = load_frames(self.root)
@@ -137,7 +141,13 @@ class HistoryWindows:
         if missing:
             raise DatasetError(f"{self.root} has no feature {missing[0]!r}; it has "
                                f"{', '.join(self.table.column_names)}")
-        self.columns = {k: _column(self.table, k) for k in self.keys}
+        meta = episode_metadata(self.root)
+        self.robots = int(meta[0].get("paint/robots", 1) or 1) if meta else 1
+        self.robot = 0 if robot is None else int(robot)
+        if not 0 <= self.robot < self.robots:
+            raise DatasetError(f"{self.root} holds robots 0 to {self.robots - 1}, not "
+                               f"robot {self.robot}")
+        self.columns = {k: self._robot_view(k, _column(self.table, k)) for k in self.keys}
         episode = _column(self.table, "episode_index")[:, 0]
         self.episode_index = episode
         starts = np.flatnonzero(np.r_[True, episode[1:] != episode[:-1]])
@@ -152,9 +162,16 @@ class HistoryWindows:
     def __len__(self) -> int:
         return self.n_frames
 
+    def _robot_view(self, key: str, values: np.ndarray) -> np.ndarray:
+        if self.robots == 1:
+            return values
+        return values[:, robot_columns(key, values.shape[1], self.robot, self.robots)]
+
     def column(self, key: str) -> np.ndarray:
-        """(N, D) values of any feature, zero-copy where possible."""
-        return self.columns[key] if key in self.columns else _column(self.table, key)
+        """(N, D) values of any feature (this robot's columns), zero-copy where possible."""
+        if key in self.columns:
+            return self.columns[key]
+        return self._robot_view(key, _column(self.table, key))
 
     def indices(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(n, H) frame indices of the windows ending at ``frames`` and their pad mask."""

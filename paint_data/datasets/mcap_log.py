@@ -9,7 +9,12 @@ Topics (JSON messages with JSON-schema channels, zstd chunks, log_time = simulat
     /base/twist         {vx, vy, wz}                     m/s, rad/s, heading frame
     /ee/wrench          {force{x,y,z}, torque{x,y,z}}    N, N·m, world
     /reward             {total, <term>...}
+    /wrench/leader      {fx, fy, tz}                     teams: the leader's intent, world
     /tf                 foxglove.FrameTransform for world -> base, ee, payload
+
+A team episode (R > 1) has every per-robot topic once per robot, under ``/r{k}`` (for
+example ``/r1/wrench/true``: the wrench robot 1 received), and frames ``r{k}/base`` and
+``r{k}/ee``.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import zlib
 
 import numpy as np
 
-from paint_data.datasets.schema import FPS
+from paint_data.datasets.schema import FPS, LEADER_WRENCH_KEY, robot_columns
 from paint_data.sim.rewards import REWARD_TERMS
 
 __all__ = ["encode_episode_mcap", "write_mcap", "TOPICS"]
@@ -56,6 +61,7 @@ TOPICS = {
     "/ee/wrench": ("paint.Wrench", {"type": "object", "properties": {
         "force": _VECTOR3, "torque": _VECTOR3}}),
     "/reward": ("paint.Reward", _object("total", *REWARD_TERMS)),
+    "/wrench/leader": ("paint.Wrench2D", _object("fx", "fy", "tz")),
     "/tf": ("foxglove.FrameTransform", FRAME_TRANSFORM_SCHEMA),
 }
 
@@ -78,30 +84,54 @@ def _tf_rows(name: str, pose: np.ndarray, times_ns: np.ndarray) -> list[bytes]:
     return text.encode().split(b"\n")
 
 
-def encode_episode_mcap(frames: dict[str, np.ndarray], episode_meta: dict) -> bytes:
-    """Encode one episode's frames (the dataset's features) as MCAP bytes."""
-    n = len(frames["observation.state"])
-    times = np.arange(n, dtype=np.int64) * (1_000_000_000 // FPS)
-    messages: dict[str, list[bytes]] = {
-        "/wrench/true": _rows('{"fx":%.6g,"fy":%.6g,"tz":%.6g}',
-                              frames["observation.privileged.wrench"]),
-        "/arm/joints": _rows('{"position":[%s],"velocity":[%s],"command":[%s]}'.replace(
-            "%s", ",".join(["%.6g"] * 6)), frames["observation.state"]),
-        "/base/command": _rows('{"vx":%.6g,"vy":%.6g,"wz":%.6g}', frames["action"][:, :3]),
-        "/base/twist": _rows('{"vx":%.6g,"vy":%.6g,"wz":%.6g}',
-                             frames["observation.base.twist"]),
-        "/ee/wrench": _rows('{"force":{"x":%.6g,"y":%.6g,"z":%.6g},'
-                            '"torque":{"x":%.6g,"y":%.6g,"z":%.6g}}',
-                            frames["observation.ee.wrench"]),
-        "/reward": _rows("{" + ",".join(f'"{k}":%.6g' for k in ("total", *REWARD_TERMS)) + "}",
-                         frames["next.reward"], frames["next.reward_terms"]),
+def _robot_messages(frames: dict[str, np.ndarray], robot: int, robots: int,
+                    prefix: str) -> dict[str, list[bytes]]:
+    def column(key):
+        value = np.asarray(frames[key])
+        value = value.reshape(len(value), -1)
+        return value[:, robot_columns(key, value.shape[1], robot, robots)]
+
+    messages = {
+        f"{prefix}/wrench/true": _rows('{"fx":%.6g,"fy":%.6g,"tz":%.6g}',
+                                       column("observation.privileged.wrench")),
+        f"{prefix}/arm/joints": _rows('{"position":[%s],"velocity":[%s],"command":[%s]}'.replace(
+            "%s", ",".join(["%.6g"] * 6)), column("observation.state")),
+        f"{prefix}/base/command": _rows('{"vx":%.6g,"vy":%.6g,"wz":%.6g}',
+                                        column("action")[:, :3]),
+        f"{prefix}/base/twist": _rows('{"vx":%.6g,"vy":%.6g,"wz":%.6g}',
+                                      column("observation.base.twist")),
+        f"{prefix}/ee/wrench": _rows('{"force":{"x":%.6g,"y":%.6g,"z":%.6g},'
+                                     '"torque":{"x":%.6g,"y":%.6g,"z":%.6g}}',
+                                     column("observation.ee.wrench")),
+        f"{prefix}/reward": _rows(
+            "{" + ",".join(f'"{k}":%.6g' for k in ("total", *REWARD_TERMS)) + "}",
+            column("next.reward"), column("next.reward_terms")),
     }
     if "observation.estimated.wrench" in frames:
-        messages["/wrench/estimated"] = _rows('{"fx":%.6g,"fy":%.6g,"tz":%.6g}',
-                                              frames["observation.estimated.wrench"])
-    tf = [_tf_rows(name, frames[key], times) for name, key in (
-        ("base", "observation.base.pose"), ("ee", "observation.ee.pose"),
-        ("payload", "observation.payload.pose"))]
+        messages[f"{prefix}/wrench/estimated"] = _rows('{"fx":%.6g,"fy":%.6g,"tz":%.6g}',
+                                                       column("observation.estimated.wrench"))
+    return messages
+
+
+def encode_episode_mcap(frames: dict[str, np.ndarray], episode_meta: dict,
+                        robots: int = 1) -> bytes:
+    """Encode one episode's frames (the dataset's features; a team's with ``robots`` > 1)
+    as MCAP bytes."""
+    n = len(frames["observation.state"])
+    times = np.arange(n, dtype=np.int64) * (1_000_000_000 // FPS)
+    messages: dict[str, list[bytes]] = {}
+    poses = []
+    for k in range(robots):
+        prefix, frame = ("", "") if robots == 1 else (f"/r{k}", f"r{k}/")
+        messages.update(_robot_messages(frames, k, robots, prefix))
+        for name, key in (("base", "observation.base.pose"), ("ee", "observation.ee.pose")):
+            value = np.asarray(frames[key])
+            poses.append((frame + name, value[:, robot_columns(key, value.shape[1], k, robots)]))
+    if robots > 1 and LEADER_WRENCH_KEY in frames:
+        messages["/wrench/leader"] = _rows('{"fx":%.6g,"fy":%.6g,"tz":%.6g}',
+                                           frames[LEADER_WRENCH_KEY])
+    poses.append(("payload", frames["observation.payload.pose"]))
+    tf = [_tf_rows(name, pose, times) for name, pose in poses]
 
     channel_topics = list(messages) + ["/tf"]
     per_frame = [messages[t] for t in messages] + tf
@@ -146,7 +176,7 @@ def write_mcap(topics: list[str], streams: list[list[bytes]], stream_channel: li
     schema_ids: dict[str, int] = {}
     schema_records, channel_records = [], []
     for channel_id, topic in enumerate(topics):
-        name, schema = TOPICS[topic]
+        name, schema = TOPICS[topic if topic in TOPICS else "/" + topic.split("/", 2)[2]]
         if name not in schema_ids:
             schema_ids[name] = len(schema_ids) + 1
             data = json.dumps(schema).encode()

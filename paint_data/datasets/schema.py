@@ -1,7 +1,14 @@
 """The dataset schema: LeRobot v3.0 features, units and per-episode metadata columns.
 
 Every frame t holds the observation before the step, the action taken at t and
-``next.reward`` / ``next.done`` after it. Feature names, units and frames are documented in
+``next.reward`` / ``next.done`` after it.
+
+Teams (R robots, ``features(robots=R)``): every per-robot feature (:data:`PER_ROBOT_KEYS`)
+holds the R robots' values side by side, robot 0 first (width R x D, element names prefixed
+``r0.``, ``r1.``, ...), the way LeRobot stores two-arm robots in one ``observation.state``;
+``observation.privileged.wrench`` is then each robot's *received* wrench and the leader's
+intent is ``observation.leader.wrench``. Scene features (payload, partner handle, mass, done,
+``sim.*``) keep one value per frame. Feature names, units and frames are documented in
 ``data/README.md``; this module is the single source the writer, loader and docs use.
 """
 
@@ -16,7 +23,9 @@ __all__ = ["FPS", "TASK", "ROBOT_TYPE", "features", "EPISODE_META", "DEFAULT_COL
            "EE_POSE_KEY", "EE_VELOCITY_KEY", "EE_WRENCH_KEY", "PAYLOAD_POSE_KEY",
            "PARTNER_HANDLE_KEY", "ACTION_KEY", "ACTION_NORMALIZED_KEY", "REWARD_KEY",
            "REWARD_TERMS_KEY", "DONE_KEY", "TEACHER_MEAN_KEY", "TEACHER_STD_KEY",
-           "ESTIMATE_KEY", "SIM_STATE_FIELDS", "sim_state_dims", "IMAGE_PREFIX"]
+           "ESTIMATE_KEY", "SIM_STATE_FIELDS", "sim_state_dims", "IMAGE_PREFIX",
+           "LEADER_WRENCH_KEY",
+           "PER_ROBOT_KEYS", "robot_columns"]
 
 TASK = "carry the payload with the partner, following the partner's intent wrench"
 ROBOT_TYPE = ARM.robot_type
@@ -44,6 +53,19 @@ DONE_KEY = "next.done"
 TEACHER_MEAN_KEY = "teacher.action_mean"
 TEACHER_STD_KEY = "teacher.action_std"
 ESTIMATE_KEY = "observation.estimated.wrench"
+LEADER_WRENCH_KEY = "observation.leader.wrench"
+
+# Features with one value per robot (R x D wide in a team dataset).
+PER_ROBOT_KEYS = (STATE_KEY, ACTION_KEY, ACTION_NORMALIZED_KEY, WRENCH_KEY, BASE_TWIST_KEY,
+                  BASE_POSE_KEY, EE_POSE_KEY, EE_VELOCITY_KEY, EE_WRENCH_KEY, REWARD_KEY,
+                  REWARD_TERMS_KEY, TEACHER_MEAN_KEY, TEACHER_STD_KEY, ESTIMATE_KEY)
+_TEAM_FEATURES = {
+    LEADER_WRENCH_KEY: (3, ["fx", "fy", "tz"],
+                        "the leader's true intent: planar force Fx, Fy (N) in the world frame "
+                        "and tau_z (N·m) about the centroid of the grasp points"),
+}
+_TEAM_WRENCH = ("the wrench each robot receives through its grasp (payload on gripper): Fx, "
+                "Fy (N) in its heading frame, yaw moment about its grip (N·m)")
 
 # name: (shape, names, description with units and frame)
 _BASE_FEATURES = {
@@ -95,6 +117,7 @@ EPISODE_META = {
     "paint/policy": "string",
     "paint/termination": "string",
     "paint/return": "float64",
+    "paint/robots": "int64",
 }
 
 
@@ -122,21 +145,44 @@ def sim_state_dims(model) -> dict[str, int]:
     return {f"sim.{name}": widths[name] for name in SIM_STATE_FIELDS}
 
 
-def _table(teacher: bool, estimator: bool, sim_dims: dict | None) -> dict:
+def _table(teacher: bool, estimator: bool, sim_dims: dict | None, robots: int = 1) -> dict:
     table = {**_BASE_FEATURES, **(_TEACHER_FEATURES if teacher else {}),
              **(_ESTIMATOR_FEATURES if estimator else {})}
     for key, width in (sim_dims or {}).items():
         table[key] = (width, None, _SIM_DESCRIPTIONS[key.removeprefix("sim.")])
+    if robots > 1:
+        for key in PER_ROBOT_KEYS:
+            if key not in table:
+                continue
+            width, names, text = table[key]
+            if key == WRENCH_KEY:
+                text = _TEAM_WRENCH
+            names = names or [f"v{j}" for j in range(width)]
+            table[key] = (robots * width, [f"r{k}.{name}" for k in range(robots)
+                                           for name in names],
+                          f"per robot (robot 0 first): {text}")
+        table.update(_TEAM_FEATURES)
     return table
 
 
+def robot_columns(key: str, width: int, robot: int, robots: int) -> slice:
+    """The columns of robot ``robot`` in feature ``key`` of a ``robots``-robot dataset whose
+    feature is ``width`` wide (all columns for scene features)."""
+    if robots == 1 or key not in PER_ROBOT_KEYS:
+        return slice(0, width)
+    per = width // robots
+    return slice(robot * per, (robot + 1) * per)
+
+
 def descriptions(teacher: bool = False, estimator: bool = False,
-                 sim_dims: dict | None = None) -> dict[str, str]:
-    return {name: desc for name, (_, _, desc) in _table(teacher, estimator, sim_dims).items()}
+                 sim_dims: dict | None = None, robots: int = 1) -> dict[str, str]:
+    return {name: desc for name, (_, _, desc) in
+            _table(teacher, estimator, sim_dims, robots).items()}
 
 
 def features(teacher: bool = False, estimator: bool = False, sim_dims: dict | None = None,
-             videos: dict[str, tuple[int, int]] | None = None) -> dict[str, dict]:
+             videos: dict[str, tuple[int, int]] | None = None,
+             robots: int = 1) -> dict[str, dict]:
     """LeRobot feature dict (with the five default columns) for a collection run.
 
     Args:
@@ -145,9 +191,10 @@ def features(teacher: bool = False, estimator: bool = False, sim_dims: dict | No
         sim_dims: ``sim.*`` feature widths (:func:`sim_state_dims`) to record the simulator
             state for exact replay (float64), or None.
         videos: camera -> (height, width) of ``observation.images.<camera>`` video features.
+        robots: R, robots in the team (per-robot features R x wider, see the module doc).
     """
     out = {}
-    for name, (dim, names, _) in _table(teacher, estimator, sim_dims).items():
+    for name, (dim, names, _) in _table(teacher, estimator, sim_dims, robots).items():
         dtype = "bool" if name == "next.done" else (
             "float64" if name.startswith("sim.") else "float32")
         out[name] = {"dtype": dtype, "shape": (dim,), "names": names}

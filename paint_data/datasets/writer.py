@@ -391,7 +391,8 @@ class DatasetWriter:
             for stat, value in values.items():
                 row[f"stats/{name}/{stat}"] = value.tolist()
         for key in EPISODE_META:
-            row[key] = episode.meta[key.removeprefix("paint/")]
+            name = key.removeprefix("paint/")
+            row[key] = episode.meta.get(name, 1) if name == "robots" else episode.meta[name]
         return row
 
     def _stats_from_episodes(self) -> dict | None:

@@ -7,6 +7,7 @@ evaluated with the same arguments face identical partner intents, headings and n
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -21,13 +22,14 @@ from paint_data.eval.metrics import (
     episode_metrics,
     episode_standard_errors,
 )
-from paint_data.eval.rollout import rollout, trajectory_from_dataset
+from paint_data.eval.rollout import team_rollout, team_trajectories_from_dataset
+from paint_data.eval.team_metrics import TEAM_METRIC_NAMES, team_metrics, team_standard_errors
 from paint_data.policies import make_policy
 from paint_data.policies.estimated import estimator_label, with_estimator
+from paint_data.policies.team import team_policy
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.render import RenderError, SceneRenderer
-from paint_data.sim.scene import PayloadConfig
-from paint_data.task import EVAL_MASSES_KG, FPS, MASS_BIN_HALF_WIDTH_KG
+from paint_data.task import CONTROL_DT_S, EVAL_MASSES_KG, FPS, MASS_BIN_HALF_WIDTH_KG
 from paint_data.validation import (
     MAX_ENVS,
     check_count,
@@ -37,7 +39,8 @@ from paint_data.validation import (
     check_seed,
 )
 
-__all__ = ["evaluate", "evaluate_dataset", "markdown_table", "mass_key", "write_clip"]
+__all__ = ["evaluate", "evaluate_dataset", "markdown_table", "mass_key", "write_clip",
+           "scored_metrics"]
 
 CLIP_FPS = 10  # frames per second of the report clips
 CLIP_SECONDS = 8.0  # the first seconds of the episode
@@ -45,7 +48,10 @@ CLIP_SECONDS = 8.0  # the first seconds of the episode
 UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
          "ee_torque": "N·m", "intent_alignment": "", "alignment_ceiling": "",
          "base_alignment": "", "fall_rate": "", "payload_tilt_deg": "deg",
-         "force_est_error": "N", "torque_est_error": "N·m"}
+         "force_est_error": "N", "torque_est_error": "N·m", "payload_alignment": "",
+         "spacing_cov": "", "payload_tilt_p50_deg": "deg", "payload_tilt_p95_deg": "deg",
+         "success_rate": "", "internal_force_share": "", "received_lin_tracking_error": "m/s",
+         "received_ang_tracking_error": "rad/s"}
 
 
 def mass_key(mass: float) -> str:
@@ -53,11 +59,46 @@ def mass_key(mass: float) -> str:
     return f"{mass:g}"
 
 
-def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int = 8,
+def scored_metrics(trajectories: list, dt: float, team: bool | None = None
+                   ) -> tuple[dict, dict, list[dict] | None]:
+    """(metrics, standard errors, per-robot metrics) of one rollout's per-robot trajectories.
+
+    One robot: Table II's metrics (:func:`~paint_data.eval.metrics.episode_metrics`), no
+    per-robot list. A team: Table II's metrics of each robot's own view (its received wrench)
+    averaged over robots, with the team metrics (:mod:`paint_data.eval.team_metrics`) on top;
+    the team's ``intent_alignment`` is the paper's team metric. ``team=True`` adds the team
+    metrics for one robot too (None: for teams only).
+    """
+    if len(trajectories) == 1 and not team:
+        traj = trajectories[0]
+        return episode_metrics(traj, dt), episode_standard_errors(traj, dt), None
+    per_robot = [episode_metrics(t, dt) for t in trajectories]
+    robots_se = [episode_standard_errors(t, dt) for t in trajectories]
+    with warnings.catch_warnings():  # a metric undefined for every robot stays NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        metrics = {name: float(np.nanmean([m[name] for m in per_robot]))
+                   for name in per_robot[0]}
+        errors = {name: float(np.nanmean([e[name] for e in robots_se]))
+                  for name in robots_se[0]}
+    # Each robot's Table II tracking already is against its own received wrench.
+    duplicates = ("received_lin_tracking_error", "received_ang_tracking_error")
+    team = team_metrics(trajectories, dt)
+    metrics.update({k: v for k, v in team.items() if k not in duplicates})
+    errors.update({k: v for k, v in team_standard_errors(trajectories, dt).items()
+                   if k not in duplicates})
+    return metrics, errors, per_robot
+
+
+def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
+             episodes: int = 8,
              seed: int = 0, out: str | Path | None = None, progress=None,
              estimator: str | Path | None = None, estimator_mode: str = "drive",
-             clip: bool = True) -> dict:
+             clip: bool = True, report_team: bool | None = None) -> dict:
     """Run ``episodes`` episodes per mass with ``policy``; return (and write) the metrics.
+
+    ``policy`` is one policy name, or one per robot for a team (``base.robots`` > 1; each
+    robot's copy sees only its own observation). A team's metrics are
+    :func:`scored_metrics`'s, and ``per_robot`` holds each robot's Table II metrics per mass.
 
     With ``estimator`` (an estimator file) the policy sees the estimated wrench instead of the
     true one (``estimator_mode="drive"``; ``"observe"`` keeps the true wrench and only
@@ -68,7 +109,8 @@ def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int 
     With ``out``, writes ``metrics.json``, ``metrics.md`` and ``episode_<mass>kg.png`` (episode
     0 of each mass: paths, tracking, true and estimated wrench) there, and with ``clip`` a short
     video ``clip.mp4`` of episode 0 at the last mass (:func:`write_clip`; skipped, with the
-    reason in ``clip_error``, where no OpenGL back end is available).
+    reason in ``clip_error``, where no OpenGL back end is available). ``report_team=True``
+    reports the team metrics for a single robot too (the scalability sweep compares them).
     """
     check_count(episodes, "--episodes", 1, MAX_ENVS)
     check_seed(seed, "--seed")
@@ -78,24 +120,38 @@ def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int 
         check_mass(mass, "--masses")
     if out is not None:
         check_output_dir(out)
-    per_mass, per_mass_se = {}, {}
+    names = [policy] if isinstance(policy, str) else list(policy)
+    policy = "+".join(names) if len(set(names)) > 1 else names[0]
+    per_mass, per_mass_se, per_robot = {}, {}, {}
     for k, mass in enumerate(masses):
         config = replace(base, num_envs=episodes, auto_reset=False, mass_range_kg=None,
-                         payload=PayloadConfig(preset=base.payload.preset, mass_kg=mass),
-                         seed=seed)
+                         payload=replace(base.payload, mass_kg=mass), seed=seed)
         env = TransportEnv(config)
-        actor = with_estimator(make_policy(policy, env), estimator, env, estimator_mode)
+        actor = with_estimator(team_policy(names, env, make_policy), estimator, env,
+                               estimator_mode)
         keep = out is not None and clip and k == len(masses) - 1
-        traj = rollout(env, actor, seed=seed,
-                       progress=None if progress is None else
-                       (lambda step, total, k=k: progress(k, step, total)), keep_frames=keep)
-        per_mass[mass_key(mass)] = episode_metrics(traj, env.dt)
-        per_mass_se[mass_key(mass)] = episode_standard_errors(traj, env.dt)
+        trajectories = team_rollout(env, actor, seed=seed,
+                                    progress=None if progress is None else
+                                    (lambda step, total, k=k: progress(k, step, total)),
+                                    keep_frames=keep)
+        traj = trajectories[0]
+        key = mass_key(mass)
+        per_mass[key], per_mass_se[key], robots = scored_metrics(trajectories, env.dt,
+                                                                 report_team)
+        if robots is not None:
+            per_robot[key] = robots
         if out is not None:
             from paint_data.eval.plots import plot_episode
 
             plot_episode(traj, Path(out) / f"episode_{mass_key(mass)}kg.png",
                          title=f"{policy}: episode 0, {mass:g} kg, ended by {traj.reason[0]}")
+            if len(trajectories) > 1:
+                from paint_data.eval.plots import plot_team_paths
+
+                plot_team_paths(trajectories, Path(out) / f"team_{mass_key(mass)}kg.png",
+                                title=f"{policy}: {len(trajectories)} robots, "
+                                      f"{base.payload.preset}, {mass:g} kg, episode 0, ended "
+                                      f"by {traj.reason[0]}")
     name = policy if estimator is None else estimator_label(policy, estimator,
                                                             estimator_mode == "drive")
     result = {"policy": name, "per_mass": per_mass, "per_mass_se": per_mass_se,
@@ -103,11 +159,15 @@ def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int 
               "estimator": None if estimator is None else str(estimator),
               "estimator_mode": None if estimator is None else estimator_mode,
               "terrain": base.terrain.kind, "profile": base.profile.name,
-              "episode_seconds": base.episode_seconds}
+              "episode_seconds": base.episode_seconds, "payload": base.payload.preset,
+              "robots": base.robots}
+    if per_robot:
+        result["per_robot"] = per_robot
     if out is not None and clip:
         try:
             result["clip"] = write_clip(env.model, traj.frames[0], float(traj.mass_kg[0]),
-                                        Path(out) / "clip.mp4")
+                                        Path(out) / "clip.mp4",
+                                        camera="top" if base.robots > 1 else "follow")
         except RenderError as error:
             result["clip"], result["clip_error"] = None, str(error)
     if out is not None:
@@ -116,10 +176,11 @@ def evaluate(policy: str, base: EnvConfig, masses=EVAL_MASSES_KG, episodes: int 
 
 
 def write_clip(model, frames: dict, mass_kg: float, path: Path, fps: int = CLIP_FPS,
-               seconds: float = CLIP_SECONDS, size: tuple[int, int] = (240, 320)) -> dict:
+               seconds: float = CLIP_SECONDS, size: tuple[int, int] = (240, 320),
+               camera: str = "follow") -> dict:
     """A short H.264 clip of one recorded episode (its first ``seconds`` at ``fps``) for
-    reports: ``{"path", "frames", "fps", "duration_s"}``."""
-    renderer = SceneRenderer(model, size[1], size[0], "follow")
+    reports (``camera``: ``top`` for teams): ``{"path", "frames", "fps", "duration_s"}``."""
+    renderer = SceneRenderer(model, size[1], size[0], camera)
     steps = min(len(frames[QPOS_KEY]), int(round(seconds * FPS)))
     images = render_episode(renderer, {k: v[:steps] for k, v in frames.items()}, mass_kg,
                             stride=FPS // fps)
@@ -165,9 +226,9 @@ def evaluate_dataset(root: str | Path, masses=None, out: str | Path | None = Non
         counts[key] = int(rows.size)
         if not rows.size:
             continue
-        traj = trajectory_from_dataset(root, [meta[i]["episode_index"] for i in rows])
-        per_mass[key] = episode_metrics(traj)
-        per_mass_se[key] = episode_standard_errors(traj)
+        trajectories = team_trajectories_from_dataset(root, [meta[i]["episode_index"]
+                                                             for i in rows])
+        per_mass[key], per_mass_se[key], _ = scored_metrics(trajectories, CONTROL_DT_S)
     if not per_mass:
         raise ConfigError(f"no episode of {root} has a payload mass near {list(groups)} kg")
     policies = sorted({m.get("paint/policy", "?") for m in meta})
@@ -193,8 +254,9 @@ def markdown_table(results: list[dict]) -> str:
     header = "| metric (" + " / ".join(f"{m} kg" for m in masses) + ") | " + " | ".join(
         f"`{r['policy']}`" for r in results) + " |"
     lines = [header, "|---" * (len(results) + 1) + "|"]
-    names = [*METRIC_NAMES] + [n for n in ESTIMATION_METRIC_NAMES
-                               if all(n in r["per_mass"][masses[0]] for r in results)]
+    names = [*METRIC_NAMES] + [n for n in (*ESTIMATION_METRIC_NAMES, *TEAM_METRIC_NAMES)
+                               if n not in METRIC_NAMES
+                               and all(n in r["per_mass"][masses[0]] for r in results)]
     for name in names:
         unit = f" ({UNITS[name]})" if UNITS[name] else ""
         cells = [" / ".join(_value(r, m, name) for m in masses) for r in results]

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -101,3 +102,109 @@ def plot_loss_curve(curve: list[dict], path: str | Path, ylabel: str) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def _robot_outline(ax, base_xy, yaw, color, label=None):
+    """A Spot footprint (1.1 x 0.5 m) at ``base_xy`` facing ``yaw``, top view."""
+    from matplotlib.patches import Rectangle
+    from matplotlib.transforms import Affine2D
+
+    box = Rectangle((-0.55, -0.25), 1.1, 0.5, facecolor=color, alpha=0.35, edgecolor=color,
+                    label=label)
+    box.set_transform(Affine2D().rotate(yaw).translate(*base_xy) + ax.transData)
+    ax.add_patch(box)
+    ax.annotate("", xy=(base_xy[0] + 0.45 * np.cos(yaw), base_xy[1] + 0.45 * np.sin(yaw)),
+                xytext=base_xy, arrowprops=dict(arrowstyle="->", color=color))
+
+
+def _payload_outline(ax, payload, center=(0.0, 0.0), yaw=0.0):
+    from matplotlib.patches import Circle, Rectangle
+    from matplotlib.transforms import Affine2D
+
+    if payload.shape == "cylinder":
+        patch = Circle(center, 0.5 * payload.length_m, facecolor="#8c5a33", alpha=0.5)
+    else:
+        patch = Rectangle((-0.5 * payload.length_m, -0.5 * payload.width_m), payload.length_m,
+                          payload.width_m, facecolor="#8c5a33", alpha=0.5)
+        patch.set_transform(Affine2D().rotate(yaw).translate(*center) + ax.transData)
+    ax.add_patch(patch)
+
+
+def plot_layouts(path: str | Path, reach_m: float = 1.0) -> Path:
+    """Top view of every payload preset's grasp layout for 1-4 robots: payload, grasp points,
+    robot footprints (facing their heading; bases ``reach_m`` behind the grasp) and the
+    leader's handle."""
+    from paint_data.sim.scene import GRASP_LAYOUTS, PayloadConfig, grasp_mounts
+
+    presets = list(GRASP_LAYOUTS)
+    fig, axes = plt.subplots(len(presets), 4, figsize=(12, 3.0 * len(presets)))
+    colors = ["tab:red", "tab:green", "tab:purple", "tab:orange"]
+    for row, preset in enumerate(presets):
+        payload = PayloadConfig(preset=preset)
+        for col, robots in enumerate(range(1, 5)):
+            ax = axes[row, col]
+            ax.set_aspect("equal")
+            ax.set_xlim(-2.6, 2.0)
+            ax.set_ylim(-2.0, 2.0)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if robots not in GRASP_LAYOUTS[preset]:
+                ax.text(0, 0, f"{preset}: no layout\nfor {robots} robots", ha="center",
+                        va="center", color="0.5")
+                continue
+            _payload_outline(ax, payload)
+            for k, mount in enumerate(grasp_mounts(payload, robots)):
+                grasp = np.asarray(mount.grasp_xy)
+                base = grasp - reach_m * np.array([np.cos(mount.yaw), np.sin(mount.yaw)])
+                _robot_outline(ax, base, mount.yaw, colors[k])
+                ax.plot(*grasp, "o", color=colors[k], ms=5)
+                ax.text(*base, f"r{k}", ha="center", va="center", fontsize=8)
+            ax.plot(*payload.handle_xy, "s", color="tab:blue", ms=8)
+            ax.annotate("leader", payload.handle_xy, xytext=(6, 6), textcoords="offset points",
+                        color="tab:blue", fontsize=8)
+            ax.set_title(f"{preset}, {robots} robot{'s' if robots > 1 else ''}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_team_paths(robots: list[Trajectory], path: str | Path, episode: int = 0,
+                    title: str = "") -> Path:
+    """Top view of one team episode: every robot's base path, the payload's and the leader
+    handle's, with start and end marked; beside it, the leader's push and each robot's
+    received planar force over time."""
+    alive = robots[0].alive[:, episode]
+    fig, (ax, ax_force) = plt.subplots(1, 2, figsize=(12, 5))
+    colors = ["tab:red", "tab:green", "tab:purple", "tab:orange"]
+    for k, traj in enumerate(robots):
+        xy = traj.base_xy[alive, episode]
+        ax.plot(xy[:, 0], xy[:, 1], color=colors[k % 4], label=f"robot {k} base")
+        ax.plot(*xy[0], "o", color=colors[k % 4])
+        ax.plot(*xy[-1], "x", color=colors[k % 4])
+    payload = robots[0].payload_xy[alive, episode]
+    leader = robots[0].partner_xy[alive, episode]
+    ax.plot(payload[:, 0], payload[:, 1], color="#8c5a33", lw=2.5, label="payload")
+    ax.plot(leader[:, 0], leader[:, 1], color="tab:blue", ls="--", label="leader handle")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    time_s = robots[0].time_s[alive]
+    if robots[0].leader_wrench is not None:
+        ax_force.plot(time_s, np.linalg.norm(robots[0].leader_wrench[alive, episode, :2],
+                                             axis=-1), color="tab:blue", lw=2,
+                      label="|leader push| (N)")
+    for k, traj in enumerate(robots):
+        ax_force.plot(time_s, np.linalg.norm(traj.wrench[alive, episode, :2], axis=-1),
+                      color=colors[k % 4], alpha=0.8, label=f"|robot {k} received| (N)")
+    ax_force.set_xlabel("time (s)")
+    ax_force.set_ylabel("planar force (N)")
+    ax_force.legend(fontsize=8)
+    ax_force.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

@@ -24,6 +24,7 @@ from paint_data.config import from_dict
 from paint_data.datasets.loader import episode_frames, episode_metadata
 from paint_data.datasets.schema import (
     ESTIMATE_KEY,
+    LEADER_WRENCH_KEY,
     MASS_KEY,
     SIM_STATE_FIELDS,
     STATE_KEY,
@@ -32,9 +33,8 @@ from paint_data.datasets.schema import (
 from paint_data.datasets.video import encode_mp4
 from paint_data.datasets.writer import DatasetError
 from paint_data.errors import ConfigError
-from paint_data.sim.env import EnvConfig, TransportEnv
+from paint_data.sim.env import EnvConfig, TransportEnv, env_scene
 from paint_data.sim.render import SceneRenderer
-from paint_data.sim.scene import build_scene
 from paint_data.task import FPS
 
 __all__ = ["replay_episode", "render_episodes", "dataset_env_config", "REPLAYED_KEYS"]
@@ -42,7 +42,8 @@ __all__ = ["replay_episode", "render_episodes", "dataset_env_config", "REPLAYED_
 SIM_KEYS = [f"sim.{name}" for name in SIM_STATE_FIELDS]
 # What a restored state derives and a dataset records (the intent and the policy's noisy
 # o_trans belong to the episode's bookkeeping, not to the physical state).
-REPLAYED_KEYS = [k for k in OBSERVATION_KEYS if k not in (STATE_KEY, WRENCH_KEY)]
+REPLAYED_KEYS = [k for k in OBSERVATION_KEYS
+                 if k not in (STATE_KEY, WRENCH_KEY, LEADER_WRENCH_KEY)]
 
 
 def dataset_env_config(root: str | Path) -> EnvConfig:
@@ -65,7 +66,8 @@ def _check_episode(root: Path, episode: int) -> dict:
 
 def _sim_frames(root: Path, episode: int, extra: list[str]) -> dict[str, np.ndarray]:
     try:
-        frames, _ = episode_frames(root, [*SIM_KEYS, *extra], optional=[ESTIMATE_KEY],
+        frames, _ = episode_frames(root, [*SIM_KEYS, *extra],
+                                   optional=[ESTIMATE_KEY, LEADER_WRENCH_KEY],
                                    episodes=[episode])
     except DatasetError as error:
         if "sim." in str(error):
@@ -127,8 +129,7 @@ def render_episodes(root: str | Path, episodes: list[int], out: str | Path, fps:
                           f"{fps}")
     metas = [_check_episode(root, e) for e in episodes]
     config = dataset_env_config(root)
-    renderer = SceneRenderer(build_scene(config.payload, config.terrain).model, size[1], size[0],
-                             camera)
+    renderer = SceneRenderer(env_scene(config).model, size[1], size[0], camera)
     from PIL import Image  # pillow comes with matplotlib
 
     results = []

@@ -27,22 +27,27 @@ from paint_data.datasets.schema import (
     EE_VELOCITY_KEY,
     EE_WRENCH_KEY,
     ESTIMATE_KEY,
+    LEADER_WRENCH_KEY,
     MASS_KEY,
     PARTNER_HANDLE_KEY,
     PAYLOAD_POSE_KEY,
+    PER_ROBOT_KEYS,
     REWARD_KEY,
     REWARD_TERMS_KEY,
     STATE_KEY,
     WRENCH_KEY,
+    robot_columns,
 )
 from paint_data.datasets.schema import features as dataset_features
+from paint_data.errors import ConfigError
 from paint_data.policies.base import Policy
 from paint_data.sim.env import TERMINATION_REASONS, TransportEnv
 from paint_data.sim.math3d import world_to_heading, yaw_of
 from paint_data.sim.rewards import REWARD_TERMS
 from paint_data.task import CONTROL_DT_S
 
-__all__ = ["Trajectory", "rollout", "trajectory_from_frames", "trajectory_from_dataset",
+__all__ = ["Trajectory", "rollout", "team_rollout", "trajectory_from_frames",
+           "trajectory_from_dataset", "team_trajectories_from_dataset", "robot_frames",
            "TRAJECTORY_FEATURES"]
 
 # The dataset features a trajectory is built from.
@@ -77,6 +82,11 @@ class Trajectory:
         episode_steps: (n,) steps each episode ran.
         estimated_wrench: (T, n, 3) the policy's estimated intent, when it ran an estimator,
             else None.
+        leader_wrench: (T, n, 3) the leader's intent applied during the step: planar force in
+            the world frame (N) and tau_z (N·m), when recorded, else None.
+        ee_velocity_world: (T, n, 3) gripper-site velocity after the step, world (m/s).
+        robot_fell: (n,) bool this robot fell in the step that ended the episode, when
+            known, else None.
         frames: per episode, the recorded dataset frames (with ``sim.qpos``, for rendering)
             when the rollout kept them, else None.
     """
@@ -100,6 +110,9 @@ class Trajectory:
     reason: list
     episode_steps: np.ndarray
     estimated_wrench: np.ndarray | None = None
+    leader_wrench: np.ndarray | None = None
+    ee_velocity_world: np.ndarray | None = None
+    robot_fell: np.ndarray | None = None
     frames: list[dict[str, np.ndarray]] | None = None
 
 
@@ -150,7 +163,8 @@ def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
     flat = lambda a: a.reshape(-1, a.shape[-1])  # noqa: E731 - (T, n, D) -> (T*n, D)
     yaw = yaw_of(flat(base_pose[..., 3:7]))
     grip_offset = world_to_heading(flat(ee_pose[..., :3] - base_pose[..., :3]), yaw)
-    ee_velocity = world_to_heading(flat(response(EE_VELOCITY_KEY)), yaw)
+    ee_velocity_world = response(EE_VELOCITY_KEY)
+    ee_velocity = world_to_heading(flat(ee_velocity_world), yaw)
     payload_pose = response(PAYLOAD_POSE_KEY)
     pq = payload_pose[..., 3:7]
     up_z = np.clip(1.0 - 2.0 * (pq[..., 1] ** 2 + pq[..., 2] ** 2), -1.0, 1.0)
@@ -159,6 +173,8 @@ def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
     mass = np.array([float(np.asarray(f[MASS_KEY]).reshape(-1)[0]) if MASS_KEY in f else np.nan
                      for f in episodes])
     estimate = drive(ESTIMATE_KEY) if all(ESTIMATE_KEY in f for f in episodes) else None
+    leader = (drive(LEADER_WRENCH_KEY) if all(LEADER_WRENCH_KEY in f for f in episodes)
+              else None)
     return Trajectory(
         time_s=np.arange(steps) * dt, alive=np.arange(steps)[:, None] < lengths[None, :],
         base_xy=base_pose[..., :2], payload_xy=payload_pose[..., :2],
@@ -170,16 +186,44 @@ def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
         payload_tilt_deg=np.degrees(np.arccos(up_z)), reward=drive(REWARD_KEY),
         reward_terms={name: terms[..., j] for j, name in enumerate(REWARD_TERMS)},
         mass_kg=mass, reason=list(reasons) if reasons is not None else ["unknown"] * len(
-            episodes), episode_steps=lengths, estimated_wrench=estimate)
+            episodes), episode_steps=lengths, estimated_wrench=estimate, leader_wrench=leader,
+        ee_velocity_world=ee_velocity_world)
 
 
-def trajectory_from_dataset(root: str | Path, episodes=None) -> Trajectory:
+def robot_frames(frames: dict[str, np.ndarray], robot: int, robots: int) -> dict[str, np.ndarray]:
+    """One robot's view of a team episode's frames ((T, R*D) per-robot features, or a terminal
+    frame's (R*D,) vectors): its columns of every per-robot feature, in the single-robot
+    layout ((T,) for width 1); scene features as they are."""
+    if robots == 1:
+        return frames
+    out = {}
+    for key, value in frames.items():
+        value = np.asarray(value)
+        if key in PER_ROBOT_KEYS:
+            part = value[..., robot_columns(key, value.shape[-1], robot, robots)]
+            out[key] = part[..., 0] if part.shape[-1] == 1 and value.ndim == 2 else part
+        else:
+            out[key] = value
+    return out
+
+
+def trajectory_from_dataset(root: str | Path, episodes=None, robot: int = 0) -> Trajectory:
     """The :class:`Trajectory` of a collected dataset's episodes (all, or the indices given),
-    for metrics recomputed from what was recorded (each episode's last step is left out)."""
+    for metrics recomputed from what was recorded (each episode's last step is left out); in a
+    team dataset, robot ``robot``'s view."""
+    return team_trajectories_from_dataset(root, episodes, robots=[robot])[0]
+
+
+def team_trajectories_from_dataset(root: str | Path, episodes=None,
+                                   robots: list[int] | None = None) -> list[Trajectory]:
+    """Per robot (all, or the indices ``robots``), the :class:`Trajectory` of its view of a
+    dataset's episodes."""
     frames, meta = episode_frames(root, [*TRAJECTORY_FEATURES, MASS_KEY],
-                                  optional=[ESTIMATE_KEY], episodes=episodes)
-    return trajectory_from_frames(frames, reasons=[m.get("paint/termination", "unknown")
-                                                   for m in meta])
+                                  optional=[ESTIMATE_KEY, LEADER_WRENCH_KEY], episodes=episodes)
+    team = int(meta[0].get("paint/robots", 1)) if meta else 1
+    reasons = [m.get("paint/termination", "unknown") for m in meta]
+    return [trajectory_from_frames([robot_frames(f, k, team) for f in frames], reasons=reasons)
+            for k in (range(team) if robots is None else robots)]
 
 
 def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
@@ -187,22 +231,42 @@ def rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
     """Run one episode in each of ``env``'s environments with ``policy`` and record it.
 
     Args:
-        env: an environment built with ``auto_reset=False``.
+        env: an environment built with ``auto_reset=False`` (one robot; teams:
+            :func:`team_rollout`).
         policy: any :class:`Policy`.
         seed: reset seed (environment i's episode is seeded by (seed, i)).
         progress: optional callable ``progress(step, total)`` for progress bars.
         keep_frames: keep the recorded frames, with the simulator state, in ``frames``.
     """
-    specs = dataset_features(estimator=hasattr(policy, "last_estimate"))
+    if env.robots != 1:
+        raise ConfigError(f"rollout runs one robot; this environment has {env.robots} "
+                          "(use team_rollout)")
+    return team_rollout(env, policy, seed, progress, keep_frames)[0]
+
+
+def team_rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
+                 progress=None, keep_frames: bool = False) -> list[Trajectory]:
+    """Run one episode in each environment; per robot, the :class:`Trajectory` of its view
+    (its own received wrench as ``wrench``, the leader's intent as ``leader_wrench``). The
+    arguments are :func:`rollout`'s; ``frames`` (with ``keep_frames``) hold the team's whole
+    frames in every robot's trajectory."""
+    specs = dataset_features(estimator=hasattr(policy, "last_estimate"), robots=env.robots)
     dims = {k: specs[k]["shape"][0] for k in
             [*TRAJECTORY_FEATURES, MASS_KEY, ESTIMATE_KEY, STATE_KEY] if k in specs}
+    dims[LEADER_WRENCH_KEY] = 3
     if keep_frames:
         dims[QPOS_KEY] = env.model.nq
     batch = record_episodes(env, policy, dims, env.config.seed if seed is None else seed,
                             default_dtype=np.float64, progress=progress)
-    traj = trajectory_from_frames(batch.episodes, batch.terminal,
-                                  [TERMINATION_REASONS[r] for r in batch.reasons], env.dt)
-    traj.mass_kg = batch.mass_kg
-    if keep_frames:
-        traj.frames = batch.episodes
-    return traj
+    reasons = [TERMINATION_REASONS[r] for r in batch.reasons]
+    trajectories = []
+    for k in range(env.robots):
+        traj = trajectory_from_frames([robot_frames(f, k, env.robots) for f in batch.episodes],
+                                      [robot_frames(f, k, env.robots) for f in batch.terminal],
+                                      reasons, env.dt)
+        traj.mass_kg = batch.mass_kg
+        traj.robot_fell = batch.fell[:, k]
+        if keep_frames:
+            traj.frames = batch.episodes
+        trajectories.append(traj)
+    return trajectories

@@ -84,6 +84,9 @@ class EstimatorData:
             of them read as one.
         history: H, frames per window (>= 1, at most the shortest episode).
         extra_keys: further features to window (the analytic estimator's base pose).
+        robot: in team datasets, the robot whose view to read (its o_trans and the wrench it
+            received), or ``"all"`` to pool every robot's view (each robot's episodes kept
+            apart as episodes of their own); None reads robot 0 (the only one elsewhere).
 
     Attributes:
         wrench: (N, 3) true intent per frame; ``mass_kg`` (N,); ``episode_index`` (N,);
@@ -91,7 +94,7 @@ class EstimatorData:
     """
 
     def __init__(self, root: str | Path | list, history: int,
-                 extra_keys: tuple[str, ...] = ()):
+                 extra_keys: tuple[str, ...] = (), robot: int | str | None = None):
         roots = [Path(r) for r in (root if isinstance(root, list | tuple) else [root])]
         if not roots:
             raise DatasetError("no dataset given")
@@ -100,7 +103,14 @@ class EstimatorData:
                 raise DatasetError(f"dataset {path} does not exist (no meta/info.json); collect "
                                    "one with `paint-data collect --out DIR`")
         keys = [STATE_KEY, WRENCH_KEY, MASS_KEY, *extra_keys]
-        self.sources = [HistoryWindows(path, history, keys) for path in roots]
+        if robot == "all":
+            self.sources = []
+            for path in roots:
+                first = HistoryWindows(path, history, keys)
+                self.sources += [first] + [HistoryWindows(path, history, keys, robot=k)
+                                           for k in range(1, first.robots)]
+        else:
+            self.sources = [HistoryWindows(path, history, keys, robot=robot) for path in roots]
         self.roots, self.history = roots, history
         self.root = roots[0] if len(roots) == 1 else Path("+".join(str(r) for r in roots))
         self.wrench = np.concatenate([np.asarray(s.column(WRENCH_KEY), dtype=np.float64)
@@ -110,7 +120,7 @@ class EstimatorData:
         stride = 1 + max(int(s.episode_index.max(initial=0)) for s in self.sources)
         self.episode_index = np.concatenate([k * stride + s.episode_index
                                              for k, s in enumerate(self.sources)])
-        rates = {_fps(path) for path in roots}
+        rates = {_fps(source.root) for source in self.sources}
         if len(rates) > 1:
             raise DatasetError(f"datasets differ in frame rate: {sorted(rates)} fps")
         self.dt = 1.0 / rates.pop()

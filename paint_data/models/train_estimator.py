@@ -61,6 +61,9 @@ class EstimatorTrainConfig:
         ridge_alpha: ridge L2 penalty.
         link_mass_scale: analytic model's arm link mass factor (1.0 exact).
         threads: torch CPU threads (None: torch's default).
+        robot: in team datasets, train on robot ``robot``'s view (``"0"`` .. ``"3"``: its
+            o_trans and the wrench it received) or ``"all"`` robots' views pooled; None reads
+            robot 0.
     """
 
     dataset: str | list[str]
@@ -78,8 +81,11 @@ class EstimatorTrainConfig:
     ridge_alpha: float = 1.0
     link_mass_scale: float = 1.0
     threads: int | None = None
+    robot: str | None = None
 
     def __post_init__(self) -> None:
+        if self.robot is not None:
+            self.robot = check_robot_view(self.robot, "--robot")
         if self.kind not in KINDS:
             raise ConfigError(f"unknown estimator kind {self.kind!r}; choose one of "
                               f"{', '.join(KINDS)}")
@@ -94,6 +100,18 @@ class EstimatorTrainConfig:
         if self.test_dataset is not None:
             check_dataset_dir(self.test_dataset, "--test-dataset")
         check_output_dir(self.out)
+
+
+def check_robot_view(value, name: str) -> str:
+    """``"all"`` or a robot index ``"0"`` .. ``"3"`` (as text), or ConfigError naming it."""
+    text = str(value)
+    if text != "all" and text not in {str(k) for k in range(4)}:
+        raise ConfigError(f"{name} must be a robot index 0 to 3 or 'all', got {text!r}")
+    return text
+
+
+def _robot(view: str | None) -> int | str | None:
+    return view if view in (None, "all") else int(view)
 
 
 def make_estimator(config: EstimatorTrainConfig):
@@ -125,7 +143,8 @@ def train_estimator(config: EstimatorTrainConfig,
     """Fit the estimator on the training episodes, evaluate it, write the run directory."""
     out = Path(config.out)
     extra = (BASE_POSE_KEY,) if config.kind == "analytic" else ()
-    data = EstimatorData(config.dataset, config.history, extra_keys=extra)
+    data = EstimatorData(config.dataset, config.history, extra_keys=extra,
+                         robot=_robot(config.robot))
     splits = data.split(config.val_fraction, config.test_fraction, config.seed)
     estimator = make_estimator(config)
     keys = estimator.input_keys
@@ -151,7 +170,8 @@ def train_estimator(config: EstimatorTrainConfig,
               "val": _evaluate(estimator, data, splits["val"]),
               "fit_seconds": fit_seconds}
     if config.test_dataset:
-        other = EstimatorData(config.test_dataset, config.history, extra_keys=extra)
+        other = EstimatorData(config.test_dataset, config.history, extra_keys=extra,
+                              robot=_robot(config.robot))
         result["generalisation"] = {"dataset": str(other.root),
                                     **_evaluate(estimator, other, np.arange(len(other)))}
     if config.kind == "mlp":

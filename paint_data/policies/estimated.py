@@ -73,7 +73,7 @@ class EstimatedIntentPolicy:
         self.policy, self.estimator, self.drive = policy, estimator, drive
         self.name = estimator_label(policy.name, estimator.path, drive)
         self.uses_privileged = policy.uses_privileged and not drive
-        self.last_estimate = np.zeros((env.n, 3))
+        self.last_estimate = np.zeros((env.rows, 3))
 
     def reset(self, env_ids: np.ndarray) -> None:
         self.policy.reset(env_ids)

@@ -21,7 +21,7 @@ class ZeroPolicy:
     uses_privileged = False
 
     def __init__(self, env: TransportEnv):
-        self.n, self.action_dim = env.n, env.action_dim
+        self.n, self.action_dim = env.rows, env.action_dim
 
     def reset(self, env_ids: np.ndarray) -> None:
         pass
@@ -92,7 +92,7 @@ class DampedArmPolicy:
         self.k_yaw, self.alpha = k_yaw_per_s, filter_alpha
         self._nominal_radius = float(np.hypot(*(env.scene.grip_offset_base[:2] - SHOULDER_XY)))
         self._slices = env.critic_slices()
-        self._command = np.zeros((env.n, 3))
+        self._command = np.zeros((env.rows, 3))
 
     def reset(self, env_ids: np.ndarray) -> None:
         self._command[env_ids] = 0.0
@@ -101,6 +101,8 @@ class DampedArmPolicy:
         # The EE pose relative to the base is forward kinematics of measured joint angles; we
         # read it from the critic group instead of re-implementing the arm's kinematics.
         critic = obs["critic"].astype(np.float64)
+        if self._command.shape[0] != critic.shape[0]:  # a team member sees only its rows
+            self._command = np.zeros((critic.shape[0], 3))
         ee_pos = critic[:, self._slices["ee_pos"]]
         ee_vel = critic[:, self._slices["ee_vel"]]
         ee_yaw = critic[:, self._slices["ee_yaw"]][:, 0]

@@ -5,24 +5,40 @@ One process steps N copies of the scene with ``mujoco.batch.Batch`` on ``nthread
 50 Hz: each :meth:`TransportEnv.step` applies the HL action, runs the LL once and advances
 physics by 2 x 10 ms.
 
+Teams (``EnvConfig.robots`` = R, 1-4): one payload, R robots at the preset's grasp points
+(:func:`~paint_data.sim.scene.grasp_mounts`), each with its own LL, o_trans history and HL
+action. Observations and actions are *robot rows*: row ``i * R + k`` is robot k of
+environment i, so a policy acting on rows runs R decentralised copies (each row is computed
+from that robot's own observation alone). ``rows = N * R``; with R = 1 rows are environments.
+The leader acts at the payload's +x end with the intent profile, expressed in the *leader
+frame* (robot 0's heading turned back by its mount yaw: the payload's heading while the grasp
+holds; robot 0's heading for R = 1) at the centroid of the team's grasp points (the robot's
+grasp for R = 1). The ``wrench`` observation of a robot is what its estimator must infer: for
+R = 1 the intent itself (as in the paper); in a team, the planar wrench the robot actually
+receives through its own grasp (payload on gripper: Fx, Fy in its heading frame, yaw moment
+about its grip), measured over the last step.
+
 The observation / action layout is the embodiment's contract (:mod:`paint_data.sim.embodiment`);
 for the ``arm`` embodiment:
 
-Action (n, 9), normalised to [-1, 1] and clipped there:
+Action (rows, 9), normalised to [-1, 1] and clipped there:
     [0:3] base command = a * the LL envelope's per-axis maxima (m/s, m/s, rad/s), heading
           frame, then clipped into the envelope (:class:`CommandEnvelope`);
     [3:9] arm joint targets = default arm pose + a * ``arm_scale_rad``, clipped to joint ranges.
 
 Observation groups (dict of float32 arrays):
-    ``policy`` (n, H*18): o_trans, H frames oldest first, each [arm q (6, rad), arm qd
+    ``policy`` (rows, H*18): o_trans, H frames oldest first, each [arm q (6, rad), arm qd
                (6, rad/s), previous arm joint command (6, rad)], with proprioceptive noise.
-    ``wrench`` (n, 3): privileged partner wrench Fx, Fy (N), tau_z (N·m), heading frame, with
-               wrench observation noise.
-    ``critic`` (n, H*18 + 3 + 27): noise-free o_trans, true wrench, base twist (vx, vy, wz),
+    ``wrench`` (rows, 3): privileged wrench Fx, Fy (N), tau_z (N·m), heading frame (the
+               intent, or in a team the received wrench, see above), with observation noise.
+    ``critic`` (rows, H*18 + 3 + 27): noise-free o_trans, true wrench, base twist (vx, vy, wz),
                EE position, velocity, acceleration, payload position, velocity,
                acceleration (relative to the base, heading frame; m, m/s, m/s^2), EE yaw
                relative to the base (rad), payload mass (kg), payload height in the base
                frame (m).
+
+``step`` returns rewards per robot row (rows,) and terminated / truncated per environment
+(n,): a team's episode ends when any of its robots falls.
 
 The physical state after each step is published as one read-only
 :class:`~paint_data.sim.state.TransportState` (``env.snapshot``); nothing outside ``sim/`` reads
@@ -59,7 +75,7 @@ from paint_data.sim.math3d import (
 from paint_data.sim.partner import PartnerConfig, partner_xfrc
 from paint_data.sim.profiles import ProfileConfig, WrenchPlan, sample_plans, wrench_at
 from paint_data.sim.rewards import RewardConfig, RewardInputs, compute_rewards
-from paint_data.sim.scene import PayloadConfig, Scene, build_scene
+from paint_data.sim.scene import MAX_ROBOTS, PayloadConfig, Scene, build_scene, grasp_mounts
 from paint_data.sim.state import TransportState, rotation_to_quat
 from paint_data.sim.terrain import TerrainConfig
 from paint_data.task import CONTROL_DT_S
@@ -72,9 +88,11 @@ from paint_data.validation import (
     check_seed,
 )
 
-__all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS", "episode_seed"]
+__all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS", "episode_seed",
+           "env_scene", "TEAM_WRENCHES"]
 
 TERMINATION_REASONS = ("none", "fall", "payload_drop", "unstable", "timeout")
+TEAM_WRENCHES = ("received", "leader")
 CRITIC_EXTRA_DIM = 3 + 3 + 9 + 9 + 3
 BAD_STATE_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
                       int(mujoco.mjtWarning.mjWARN_BADQACC)]
@@ -133,6 +151,11 @@ class EnvConfig:
             (:mod:`paint_data.threads`, tested).
         embodiment: the robot's observation / action contract (``arm``; see
             :mod:`paint_data.sim.embodiment`).
+        robots: R, robots on the payload (1-4), at the payload preset's grasp points.
+        team_wrench: what a team robot's privileged ``wrench`` shows: ``received`` (the
+            wrench through its own grasp, what its estimator must infer) or ``leader`` (an
+            oracle: the leader's intent expressed at its own grasp, heading frame: the force
+            F and tau_z + ((p_centroid - p_grip) x F)_z). Ignored for one robot.
     """
 
     num_envs: int = 16
@@ -156,9 +179,16 @@ class EnvConfig:
     auto_reset: bool = True
     nthread: int = 1
     embodiment: str = "arm"
+    robots: int = 1
+    team_wrench: str = "received"
 
     def __post_init__(self) -> None:
         check_count(self.num_envs, "num_envs", 1, MAX_ENVS)
+        check_count(self.robots, "robots", 1, MAX_ROBOTS)
+        grasp_mounts(self.payload, self.robots)  # the preset must hold that many
+        if self.team_wrench not in TEAM_WRENCHES:
+            raise ConfigError(f"unknown team_wrench {self.team_wrench!r}; choose "
+                              f"{' or '.join(TEAM_WRENCHES)}")
         check_count(self.nthread, "nthread", 1, MAX_WORKERS)
         check_history_length(self.history)
         get_embodiment(self.embodiment)
@@ -174,21 +204,21 @@ class EnvConfig:
 
 @dataclass
 class EnvState:
-    """Per-environment episode state carried between steps (arrays are (n, ...))."""
+    """Episode state carried between steps: (n, ...) per environment, (rows, ...) per robot."""
 
     rngs: list[np.random.Generator]
     step: np.ndarray  # (n,) control steps taken in the episode
     episode_seed: np.ndarray  # (n,) seed of the current episode
     mass_kg: np.ndarray  # (n,) simulated payload mass
     plan: WrenchPlan
-    noise: np.ndarray  # (n, max_steps + 1, 21) standard-normal draws for the episode
-    history: np.ndarray  # (n, H, frame_dim) noise-free proprioceptive frames
-    noisy_history: np.ndarray  # (n, H, frame_dim) the same with observation noise
-    action: np.ndarray  # (n, action_dim) last normalised HL action
-    arm_command: np.ndarray  # (n, 6) last arm joint targets (rad)
-    prev_vel: np.ndarray  # (n, 2, 3) last EE and payload velocities, heading frame
-    acc: np.ndarray  # (n, 2, 3) EE and payload accelerations over the last step
-    prev_qvel: np.ndarray  # (n, 6) arm joint velocities, for joint accelerations
+    noise: np.ndarray  # (n, max_steps + 1, R, 21) standard-normal draws for the episode
+    history: np.ndarray  # (rows, H, frame_dim) noise-free proprioceptive frames
+    noisy_history: np.ndarray  # (rows, H, frame_dim) the same with observation noise
+    action: np.ndarray  # (rows, action_dim) last normalised HL action
+    arm_command: np.ndarray  # (rows, 6) last arm joint targets (rad)
+    prev_vel: np.ndarray  # (rows, 2, 3) last EE and payload velocities, heading frame
+    acc: np.ndarray  # (rows, 2, 3) EE and payload accelerations over the last step
+    prev_qvel: np.ndarray  # (rows, 6) arm joint velocities, for joint accelerations
     target_z: np.ndarray  # (n,) partner handle target height above ground (m)
 
 
@@ -199,6 +229,9 @@ class TransportEnv:
         config: the :class:`EnvConfig`.
         embodiment: the observation / action contract (:mod:`paint_data.sim.embodiment`).
         n: environments.
+        robots: R, robots per environment.
+        rows: n * R, the rows of observations and actions (robot k of environment i is row
+            i * R + k).
         dt: control period (s).
         scene: the compiled scene (model, initial pose, terrain).
         state: the per-episode bookkeeping (seeds, wrench plans, histories); read the
@@ -210,13 +243,18 @@ class TransportEnv:
         self.embodiment = get_embodiment(config.embodiment)
         self.action_dim = self.embodiment.action_dim
         assets = ensure_assets()
-        self.scene = scene or build_scene(config.payload, config.terrain, assets=assets)
+        self.scene = scene or env_scene(config, assets)
+        if self.scene.n_robots != config.robots:
+            raise ConfigError(f"the scene holds {self.scene.n_robots} robots, the config "
+                              f"{config.robots}")
         self.model = model = self.scene.model
         self.n = n = config.num_envs
+        self.robots = r = config.robots
+        self.rows = n * r
         self.dt = CONTROL_DT_S
         self.envelope = CommandEnvelope(*config.envelope)
         self.base_scale = self.envelope.scale
-        self.locomotion = Locomotion(assets.locomotion_onnx, n, config.nthread)
+        self.locomotion = Locomotion(assets.locomotion_onnx, self.rows, config.nthread)
 
         self.batch = mj_batch.Batch(model, nsim=n, nthread=config.nthread)
         b = self.batch
@@ -231,35 +269,48 @@ class TransportEnv:
         self._mass = b.expand("body_mass")
         self._inertia = b.expand("body_inertia")
 
-        sc = self.scene
-        self._joint_q = sc.qpos_indices(0, spot.ACTUATED_JOINTS)
-        self._joint_qd = sc.dof_indices(0, spot.ACTUATED_JOINTS)
-        self._arm_q, self._arm_qd = self._joint_q[12:18], self._joint_qd[12:18]
-        self._actuators = sc.actuator_indices(0, spot.ACTUATED_JOINTS)
-        self._arm_actuators = self._actuators[12:18]
-        self._base_body = model.body(f"r0/{spot.BASE_BODY}").id
-        base = model.joint("r0/base")
-        self._base_q, self._base_qd = base.qposadr[0], base.dofadr[0]
+        # Per-robot model indices, (R, ...): fancy indexing gives (n, R, ...) arrays.
+        sc, robots = self.scene, range(r)
+        self._joint_q = np.stack([sc.qpos_indices(k, spot.ACTUATED_JOINTS) for k in robots])
+        self._joint_qd = np.stack([sc.dof_indices(k, spot.ACTUATED_JOINTS) for k in robots])
+        self._arm_q, self._arm_qd = self._joint_q[:, 12:18], self._joint_qd[:, 12:18]
+        self._actuators = np.stack([sc.actuator_indices(k, spot.ACTUATED_JOINTS)
+                                    for k in robots])
+        self._arm_actuators = self._actuators[:, 12:18]
+        self._base_body = np.array([model.body(f"r{k}/{spot.BASE_BODY}").id for k in robots])
+        base_q = np.array([model.joint(f"r{k}/base").qposadr[0] for k in robots])
+        base_qd = np.array([model.joint(f"r{k}/base").dofadr[0] for k in robots])
+        self._base_pos_q = base_q[:, None] + np.arange(3)
+        self._base_quat_q = base_q[:, None] + np.arange(3, 7)
+        self._base_lin_qd = base_qd[:, None] + np.arange(3)
+        self._base_ang_qd = base_qd[:, None] + np.arange(3, 6)
+        self._base_q = base_q
         payload_joint = model.joint("payload")
         self._payload_q = payload_joint.qposadr[0]
         self._payload_body = model.body("payload").id
-        self._gripper_body = model.body(f"r0/{spot.GRIPPER_BODY}").id
+        self._gripper_body = np.array([model.body(f"r{k}/{spot.GRIPPER_BODY}").id
+                                       for k in robots])
         self._root_body = model.body_rootid[self._gripper_body]
-        self._site = {name: model.site(name).id for name in
-                      ("r0/grip", "payload/partner", "payload/com")}
+        self._grip_site = np.array([model.site(f"r{k}/grip").id for k in robots])
+        self._site = {name: model.site(name).id for name in ("payload/partner", "payload/com")}
         self._sensor = {name: slice(model.sensor(name).adr[0], model.sensor(name).adr[0] + 3)
-                        for name in ("payload/linvel", "payload/partner_linvel", "r0/grip_linvel")}
+                        for name in ("payload/linvel", "payload/partner_linvel")}
+        self._grip_sensor = np.stack([model.sensor(f"r{k}/grip_linvel").adr[0] + np.arange(3)
+                                      for k in robots])
+        self._leader_yaw_offset = sc.mounts[0].yaw
         self._unit_inertia = model.body_inertia[self._payload_body] / model.body_mass[
             self._payload_body]
-        lo, hi = model.actuator_ctrlrange[self._arm_actuators].T
+        lo, hi = model.actuator_ctrlrange[self._arm_actuators[0]].T
         self._arm_limits = (lo, hi)
         self._handle_height0 = sc.init_qpos[self._payload_q + 2]  # grasp plane height at start
         self.state: EnvState | None = None
         self._bad_counts = np.zeros(n, dtype=np.int64)
-        # Derived quantities of the current state, refreshed after each step and reset.
-        self._twist = np.zeros((n, 3))
-        self._kinematics = ((np.zeros((n, 3)),) * 2,) * 2
-        self._payload_height = np.zeros(n)
+        # Derived quantities of the current state (per robot row), refreshed after each step
+        # and reset.
+        self._twist = np.zeros((self.rows, 3))
+        self._kinematics = ((np.zeros((self.rows, 3)),) * 2,) * 2
+        self._payload_height = np.zeros(self.rows)
+        self._received = np.zeros((self.rows, 3))
         self._snapshot: TransportState | None = None  # built on first read after a change
         self._substep = {name: np.zeros((n,) + getattr(self, f"_{name}")[0].shape) for name in
                          ("qpos", "qvel", "qacc_warmstart", "ctrl", "time")}
@@ -267,8 +318,8 @@ class TransportEnv:
 
     # ------------------------------------------------------------------ actions
     def decode_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Map (n, action_dim) normalised actions to (base command (n, 3), arm targets (n, 6)
-        rad)."""
+        """Map (rows, action_dim) normalised actions to (base command (rows, 3), arm targets
+        (rows, 6) rad)."""
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         body = self.embodiment
         base = self.envelope.clip(a[:, body.base_command_slice] * self.base_scale)
@@ -284,13 +335,22 @@ class TransportEnv:
         a[:, body.arm_target_slice] = (arm_targets - spot.ARM_DEFAULT) / self.config.arm_scale_rad
         return np.clip(a, -1.0, 1.0)
 
+    def robot_rows(self, env_ids) -> np.ndarray:
+        """The robot rows (``i * R + k``, k = 0 .. R-1) of environments ``env_ids``."""
+        ids = np.asarray(env_ids, dtype=int).reshape(-1)
+        return (ids[:, None] * self.robots + np.arange(self.robots)).reshape(-1)
+
+    def per_robot(self, values: np.ndarray) -> np.ndarray:
+        """(rows, ...) robot-row values as (n, R, ...)."""
+        return values.reshape((self.n, self.robots) + values.shape[1:])
+
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int | None = None, first_episode: int = 0) -> dict[str, np.ndarray]:
         """Reset every environment; environment i starts episode ``first_episode + i`` of
         ``seed`` (seeded by :func:`episode_seed`: the episode ``collect`` records under that
         number)."""
         seed = self.config.seed if seed is None else seed
-        n, h = self.n, self.config.history
+        n, h, rows = self.n, self.config.history, self.rows
         seeds = [episode_seed(seed, first_episode + i) for i in range(n)]
         # A template plan only fixes array shapes; reset_envs draws the real ones.
         plan = sample_plans(self.config.profile, self.config.episode_seconds,
@@ -299,12 +359,13 @@ class TransportEnv:
             rngs=[np.random.default_rng(s) for s in seeds], step=np.zeros(n, int),
             episode_seed=np.array(seeds),
             mass_kg=np.zeros(n), plan=_tile_plan(plan, n),
-            noise=np.zeros((n, self.config.max_steps + 1, 21)),
-            history=np.zeros((n, h, self.embodiment.frame_dim)),
-            noisy_history=np.zeros((n, h, self.embodiment.frame_dim)),
-            action=np.zeros((n, self.action_dim)), arm_command=np.tile(spot.ARM_DEFAULT, (n, 1)),
-            prev_vel=np.zeros((n, 2, 3)), acc=np.zeros((n, 2, 3)), prev_qvel=np.zeros((n, 6)),
-            target_z=np.zeros(n))
+            noise=np.zeros((n, self.config.max_steps + 1, self.robots, 21)),
+            history=np.zeros((rows, h, self.embodiment.frame_dim)),
+            noisy_history=np.zeros((rows, h, self.embodiment.frame_dim)),
+            action=np.zeros((rows, self.action_dim)),
+            arm_command=np.tile(spot.ARM_DEFAULT, (rows, 1)),
+            prev_vel=np.zeros((rows, 2, 3)), acc=np.zeros((rows, 2, 3)),
+            prev_qvel=np.zeros((rows, 6)), target_z=np.zeros(n))
         self.reset_envs(np.arange(n))
         return self.observe()
 
@@ -327,7 +388,8 @@ class TransportEnv:
         yaw = np.array([r.uniform(-cfg.initial_yaw_range_rad, cfg.initial_yaw_range_rad)
                         for r in rngs])
         plan = sample_plans(cfg.profile, cfg.episode_seconds, rngs)
-        noise = np.stack([r.standard_normal((cfg.max_steps + 1, 21)) for r in rngs])
+        noise = np.stack([r.standard_normal((cfg.max_steps + 1, self.robots * 21))
+                          for r in rngs]).reshape(ids.size, cfg.max_steps + 1, self.robots, 21)
 
         st.mass_kg[ids] = mass
         self._mass[ids, self._payload_body] = mass
@@ -336,46 +398,53 @@ class TransportEnv:
         st.noise[ids] = noise
         st.step[ids] = 0
         self._qpos[ids] = _rotated_qpos(self.scene.init_qpos, yaw,
-                                        (self._base_q, self._payload_q))
+                                        (*self._base_q, self._payload_q))
         self._qvel[ids] = 0.0
         self._qacc_warmstart[ids] = 0.0
         self._xfrc[ids] = 0.0
         self._time[ids] = 0.0
         targets = np.concatenate([spot.STANDING_LEGS, spot.ARM_DEFAULT, [spot.GRIPPER_CLOSED]])
-        self._ctrl[np.ix_(ids, self._actuators)] = targets
+        self._ctrl[np.ix_(ids, self._actuators.ravel())] = np.tile(targets, self.robots)
         self.batch.set_const(ids)
         self.batch.forward(ids)
         self._keep_substep_state(ids)
-        self.locomotion.reset(ids)
+        rows = self.robot_rows(ids)
+        self.locomotion.reset(rows)
 
-        st.action[ids] = 0.0
-        st.arm_command[ids] = spot.ARM_DEFAULT
-        st.prev_qvel[ids] = 0.0
+        st.action[rows] = 0.0
+        st.arm_command[rows] = spot.ARM_DEFAULT
+        st.prev_qvel[rows] = 0.0
         self._refresh_derived()
         (_, ee_vel), (_, payload_vel) = self._kinematics
-        st.prev_vel[ids, 0], st.prev_vel[ids, 1] = ee_vel[ids], payload_vel[ids]
-        st.acc[ids] = 0.0
+        st.prev_vel[rows, 0], st.prev_vel[rows, 1] = ee_vel[rows], payload_vel[rows]
+        st.acc[rows] = 0.0
         st.target_z[ids] = self._handle_height0
         frame, noisy = self._proprio_frame(ids)
-        st.history[ids] = frame[:, None, :]  # padded with the first frame, like lerobot
-        st.noisy_history[ids] = noisy[:, None, :]
+        st.history[rows] = frame[:, None, :]  # padded with the first frame, like lerobot
+        st.noisy_history[rows] = noisy[:, None, :]
         self._snapshot = None
 
     # ------------------------------------------------------------------ step
     def step(self, action: np.ndarray, active: np.ndarray | None = None):
         """Advance all environments (or the ``active`` (n,) bool subset) one 50 Hz step.
 
+        Args:
+            action: (rows, action_dim) normalised actions, one row per robot.
+            active: (n,) bool environments to step, or None for all.
+
         Inactive environments keep their physics state and episode clock; their rows of the
         returned arrays are meaningless (collection uses this to idle finished slots).
 
         Returns:
             obs: observation groups after the step (fresh episodes for those reset).
-            reward: (n,) total reward.
-            terminated: (n,) bool, fell, dropped the payload or went unstable.
+            reward: (rows,) total reward per robot.
+            terminated: (n,) bool, a robot fell, the payload dropped or the simulation went
+                unstable.
             truncated: (n,) bool, reached ``episode_seconds``.
-            info: ``reward_terms`` {name: (n,)}, ``termination_reason`` (n,) int codes into
-                TERMINATION_REASONS, ``wrench`` (n, 3) applied this step, ``base_command``,
-                ``arm_command``, ``episode_step``, ``mass_kg``.
+            info: ``reward_terms`` {name: (rows,)}, ``termination_reason`` (n,) int codes into
+                TERMINATION_REASONS, ``fell`` (n, R) bool which robots fell, ``wrench`` (n, 3)
+                the leader's intent applied this step (leader frame), ``base_command``,
+                ``arm_command`` (rows, ...), ``episode_step``, ``mass_kg``.
         """
         st, cfg = self.state, self.config
         if st is None:
@@ -384,23 +453,25 @@ class TransportEnv:
         base_cmd, arm_cmd = self.decode_action(action)
         t = st.step * self.dt
         wrench = wrench_at(st.plan, t)
+        robot_wrench = self._privileged_wrench()  # what each robot's `wrench` showed
 
         qpos, qvel = self._qpos, self._qvel
-        base_quat = qpos[:, self._base_q + 3:self._base_q + 7]
-        yaw = yaw_of(base_quat)
+        rows = self.rows
+        base_quat = qpos[:, self._base_quat_q].reshape(rows, 4)
         handle = self._site_xpos[:, self._site["payload/partner"]]
         ground = self.scene.terrain.height_at(handle[:, :2])
         self._xfrc[:, self._payload_body] = partner_xfrc(
-            cfg.partner, wrench, yaw, handle,
+            cfg.partner, wrench, self._leader_yaw(), handle,
             self._sensordata[:, self._sensor["payload/partner_linvel"]][:, 2],
             ground + st.target_z, self._xipos[:, self._payload_body], st.mass_kg,
-            self._site_xpos[:, self._site["r0/grip"]])
+            self._site_xpos[:, self._grip_site].mean(axis=1))
 
         obs_ll = self.locomotion.observe(
-            qpos[:, self._joint_q], qvel[:, self._joint_qd], base_quat,
-            qvel[:, self._base_qd:self._base_qd + 3], qvel[:, self._base_qd + 3:self._base_qd + 6],
-            base_cmd, arm_cmd)
-        self._ctrl[:, self._actuators] = self.locomotion.targets(obs_ll, arm_cmd)
+            qpos[:, self._joint_q].reshape(rows, -1), qvel[:, self._joint_qd].reshape(rows, -1),
+            base_quat, qvel[:, self._base_lin_qd].reshape(rows, 3),
+            qvel[:, self._base_ang_qd].reshape(rows, 3), base_cmd, arm_cmd)
+        self._ctrl[:, self._actuators] = self.per_robot(
+            self.locomotion.targets(obs_ll, arm_cmd))
 
         unstable = np.zeros(self.n, bool)
         ids = None if active is None else np.flatnonzero(active)
@@ -427,7 +498,7 @@ class TransportEnv:
         velocities = np.stack([ee_vel, payload_vel], axis=1)
         st.acc[:] = (velocities - st.prev_vel) / self.dt
         st.prev_vel[:] = velocities
-        reward_inputs, reasons = self._evaluate(action, st.action, wrench, unstable)
+        reward_inputs, reasons, fell = self._evaluate(action, st.action, robot_wrench, unstable)
         terminated = reasons != 0
         truncated = (st.step >= cfg.max_steps) & ~terminated
         reward, terms = compute_rewards(reward_inputs, cfg.rewards, self.dt)
@@ -439,8 +510,8 @@ class TransportEnv:
         _push(st.history, frame)
         _push(st.noisy_history, noisy)
 
-        info = {"reward_terms": terms, "termination_reason": reasons, "wrench": wrench,
-                "base_command": base_cmd, "arm_command": arm_cmd,
+        info = {"reward_terms": terms, "termination_reason": reasons, "fell": fell,
+                "wrench": wrench, "base_command": base_cmd, "arm_command": arm_cmd,
                 "episode_step": st.step.copy(), "mass_kg": st.mass_kg.copy()}
         self._snapshot = None
         done = np.flatnonzero(terminated | truncated)
@@ -449,118 +520,173 @@ class TransportEnv:
         return self.observe(), reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
-    def _proprio_frame(self, ids=slice(None)) -> tuple[np.ndarray, np.ndarray]:
-        """Current (n, 18) proprioceptive frame, noise-free and noisy."""
+    def _proprio_frame(self, ids=None) -> tuple[np.ndarray, np.ndarray]:
+        """The current o_trans frame of every robot row of environments ``ids`` (all when
+        None), (k * R, 18), noise-free and noisy."""
         st, nc = self.state, self.config.noise
-        q = self._qpos[ids][:, self._arm_q]
-        qd = self._qvel[ids][:, self._arm_qd]
-        frame = np.concatenate([q, qd, st.arm_command[ids]], axis=1)
-        step = np.minimum(st.step[ids], self.config.max_steps)
-        eps = st.noise[ids][np.arange(frame.shape[0]), step]  # (n, 21)
+        envs = np.arange(self.n) if ids is None else np.asarray(ids, dtype=int)
+        rows = self.robot_rows(envs)
+        q = self._qpos[envs][:, self._arm_q].reshape(rows.size, -1)
+        qd = self._qvel[envs][:, self._arm_qd].reshape(rows.size, -1)
+        frame = np.concatenate([q, qd, st.arm_command[rows]], axis=1)
+        step = np.minimum(st.step[envs], self.config.max_steps)
+        eps = st.noise[envs, step].reshape(rows.size, -1)  # (k * R, 21)
         noisy = frame.copy()
         noisy[:, :6] += nc.arm_q_std_rad * eps[:, :6]
         noisy[:, 6:12] += nc.arm_qd_std_rad_s * eps[:, 6:12]
         return frame, noisy
 
     def _refresh_derived(self) -> None:
-        """Recompute the cached twist, kinematics and payload height of every environment."""
+        """Recompute the cached twist, kinematics, payload height and received wrench of every
+        robot row."""
         self._twist = self._compute_base_twist()
         self._kinematics = self._relative_kinematics()
         self._payload_height = self._compute_payload_height()
+        if self.robots > 1:
+            self._received = self._received_wrench()
+
+    def _base_pose_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, 3) base positions and (rows, 4) orientations."""
+        qpos = self._qpos
+        return (qpos[:, self._base_pos_q].reshape(self.rows, 3),
+                qpos[:, self._base_quat_q].reshape(self.rows, 4))
+
+    def _leader_yaw(self) -> np.ndarray:
+        """(n,) heading of the leader frame (rad): robot 0's heading less its mount yaw."""
+        return yaw_of(self._qpos[:, self._base_quat_q[0]]) - self._leader_yaw_offset
 
     def _relative_kinematics(self):
-        """EE and payload (position, velocity) relative to the base, heading frame, (n, 3) each."""
-        qpos = self._qpos
-        base_pos = qpos[:, self._base_q:self._base_q + 3]
-        yaw = yaw_of(qpos[:, self._base_q + 3:self._base_q + 7])
-        base_vel = self._qvel[:, self._base_qd:self._base_qd + 3]
+        """EE and payload (position, velocity) relative to the base, heading frame, (rows, 3)
+        each."""
+        rows = self.rows
+        base_pos, base_quat = self._base_pose_rows()
+        yaw = yaw_of(base_quat)
+        base_vel = self._qvel[:, self._base_lin_qd].reshape(rows, 3)
         sites, sensors = self._site_xpos, self._sensordata
-        ee_pos = world_to_heading(sites[:, self._site["r0/grip"]] - base_pos, yaw)
-        pl_pos = world_to_heading(sites[:, self._site["payload/com"]] - base_pos, yaw)
-        ee_vel = world_to_heading(sensors[:, self._sensor["r0/grip_linvel"]] - base_vel, yaw)
-        pl_vel = world_to_heading(sensors[:, self._sensor["payload/linvel"]] - base_vel, yaw)
+        payload_pos = np.repeat(sites[:, self._site["payload/com"]], self.robots, axis=0)
+        payload_vel = np.repeat(sensors[:, self._sensor["payload/linvel"]], self.robots, axis=0)
+        ee_pos = world_to_heading(sites[:, self._grip_site].reshape(rows, 3) - base_pos, yaw)
+        pl_pos = world_to_heading(payload_pos - base_pos, yaw)
+        ee_vel = world_to_heading(sensors[:, self._grip_sensor].reshape(rows, 3) - base_vel, yaw)
+        pl_vel = world_to_heading(payload_vel - base_vel, yaw)
         return (ee_pos, ee_vel), (pl_pos, pl_vel)
 
     def _compute_base_twist(self) -> np.ndarray:
-        quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
-        vel = world_to_heading(self._qvel[:, self._base_qd:self._base_qd + 3], yaw_of(quat))
-        omega_body = self._qvel[:, self._base_qd + 3:self._base_qd + 6]
-        rot = self._xmat[:, self._base_body].reshape(-1, 3, 3)
-        yaw_rate = np.einsum("nj,nj->n", rot[:, 2, :], omega_body)  # world z of R @ omega
+        rows = self.rows
+        _, quat = self._base_pose_rows()
+        vel = world_to_heading(self._qvel[:, self._base_lin_qd].reshape(rows, 3), yaw_of(quat))
+        omega_body = np.ascontiguousarray(self._qvel[:, self._base_ang_qd].reshape(rows, 3))
+        rot = self._xmat[:, self._base_body].reshape(rows, 3, 3)
+        # Contiguous operands: einsum's summation order (its last bits) depends on the layout.
+        yaw_rate = np.einsum("nj,nj->n", np.ascontiguousarray(rot[:, 2, :]), omega_body)
         return np.concatenate([vel[:, :2], yaw_rate[:, None]], axis=1)
 
     def _compute_payload_height(self) -> np.ndarray:
-        quat = self._qpos[:, self._base_q + 3:self._base_q + 7]
-        rel = self._site_xpos[:, self._site["payload/com"]] - self._qpos[:, self._base_q:
-                                                                          self._base_q + 3]
-        return quat_rotate_inverse(quat, rel)[:, 2]
+        base_pos, quat = self._base_pose_rows()
+        payload = np.repeat(self._site_xpos[:, self._site["payload/com"]], self.robots, axis=0)
+        return quat_rotate_inverse(quat, payload - base_pos)[:, 2]
 
     def _grasp_wrench(self) -> np.ndarray:
-        """(n, 6) force (N) and torque about the grip site (N·m) the gripper exerts on the
+        """(n, R, 6) force (N) and torque about the grip site (N·m) each gripper exerts on the
         payload, world frame (from the weld constraint, via ``cfrc_ext``)."""
         cfrc = self._cfrc_ext[:, self._gripper_body]  # on the gripper: [torque, force] at com
-        force_on_gripper = cfrc[:, 3:]
-        point = self._site_xpos[:, self._site["r0/grip"]]
+        force_on_gripper = cfrc[..., 3:]
+        point = self._site_xpos[:, self._grip_site]
         com = self._subtree_com[:, self._root_body]
-        torque_on_gripper = cfrc[:, :3] + cross(com - point, force_on_gripper)
-        return -np.concatenate([force_on_gripper, torque_on_gripper], axis=1)
+        torque_on_gripper = cfrc[..., :3] + cross(com - point, force_on_gripper)
+        return -np.concatenate([force_on_gripper, torque_on_gripper], axis=-1)
+
+    def _received_wrench(self) -> np.ndarray:
+        """(rows, 3) the planar wrench each robot receives through its grasp: the payload's
+        force on the gripper Fx, Fy (N, the robot's heading frame) and yaw moment about the
+        grip (N·m)."""
+        on_gripper = -self._grasp_wrench().reshape(self.rows, 6)
+        _, quat = self._base_pose_rows()
+        force = world_to_heading(on_gripper[:, :3], yaw_of(quat))
+        return np.concatenate([force[:, :2], on_gripper[:, 5:6]], axis=1)
+
+    def _privileged_wrench(self) -> np.ndarray:
+        """(rows, 3) the noise-free ``wrench`` observation: the intent the next step applies
+        (R = 1) or each robot's received wrench (teams)."""
+        if self.robots == 1:
+            return self._next_intent()
+        if self.config.team_wrench == "received":
+            return self._received.copy()
+        intent, yaw = self._next_intent(), self._leader_yaw()
+        c, s = np.cos(yaw), np.sin(yaw)
+        force = np.zeros((self.n, 3))
+        force[:, 0] = c * intent[:, 0] - s * intent[:, 1]
+        force[:, 1] = s * intent[:, 0] + c * intent[:, 1]
+        grips = self._site_xpos[:, self._grip_site]  # (n, R, 3)
+        arm = grips.mean(axis=1, keepdims=True) - grips
+        torque = intent[:, None, 2] + cross(arm, force[:, None, :])[..., 2]
+        _, quat = self._base_pose_rows()
+        heading = world_to_heading(np.repeat(force, self.robots, axis=0), yaw_of(quat))
+        return np.concatenate([heading[:, :2], torque.reshape(-1, 1)], axis=1)
 
     def _evaluate(self, action, prev_action, wrench, unstable):
         cfg, st = self.config, self.state
         qpos, qvel = self._qpos, self._qvel
-        base_pos = qpos[:, self._base_q:self._base_q + 3]
-        quat = qpos[:, self._base_q + 3:self._base_q + 7]
+        base_pos, quat = self._base_pose_rows()
         up_z = 1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)
         ground = self.scene.terrain.height_at(base_pos[:, :2])
         payload_com = self._site_xpos[:, self._site["payload/com"]]
         payload_quat = qpos[:, self._payload_q + 3:self._payload_q + 7]
         payload_up = 1.0 - 2.0 * (payload_quat[:, 1] ** 2 + payload_quat[:, 2] ** 2)
-        fell = (base_pos[:, 2] - ground < cfg.fall_height_m) | (up_z < cfg.fall_tilt_cos)
+        fell = self.per_robot((base_pos[:, 2] - ground < cfg.fall_height_m)
+                              | (up_z < cfg.fall_tilt_cos))
         dropped = ((payload_com[:, 2] - self.scene.terrain.height_at(payload_com[:, :2])
                     < cfg.drop_height_m)
                    | (payload_up < np.cos(np.deg2rad(cfg.drop_tilt_deg))))
-        reasons = np.select([unstable, fell, dropped], [3, 1, 2], default=0)
+        reasons = np.select([unstable, fell.any(axis=1), dropped], [3, 1, 2], default=0)
 
         twist = self._twist.copy()  # copies: the NaN guard below writes into them
-        arm_qvel = qvel[:, self._arm_qd]  # joint penalties cover the arm (rewards.py)
+        arm_qvel = qvel[:, self._arm_qd].reshape(self.rows, -1)  # joint terms: the arm
         joint_acc = (arm_qvel - st.prev_qvel) / self.dt
         st.prev_qvel[:] = arm_qvel
+        row_terminated = np.repeat(reasons != 0, self.robots)
         inputs = RewardInputs(
             wrench=wrench, base_lin_vel=twist[:, :2], base_yaw_rate=twist[:, 2],
             payload_height=self._payload_height.copy(),
-            joint_torque=self._act_force[:, self._arm_actuators], joint_vel=arm_qvel,
-            joint_acc=joint_acc, action=action, prev_action=prev_action,
-            terminated=reasons != 0, arm_q=qpos[:, self._arm_q], arm_default=spot.ARM_DEFAULT)
-        if unstable.any():  # keep NaNs out of rewards and observations of dead episodes
+            joint_torque=self._act_force[:, self._arm_actuators].reshape(self.rows, -1),
+            joint_vel=arm_qvel, joint_acc=joint_acc, action=action, prev_action=prev_action,
+            terminated=row_terminated, arm_q=qpos[:, self._arm_q].reshape(self.rows, -1),
+            arm_default=spot.ARM_DEFAULT)
+        row_unstable = np.repeat(unstable, self.robots)
+        if row_unstable.any():  # keep NaNs out of rewards and observations of dead episodes
             for name in ("base_lin_vel", "joint_torque", "joint_vel", "joint_acc", "arm_q"):
                 value = getattr(inputs, name)
-                value[unstable] = np.nan_to_num(value[unstable], nan=0.0, posinf=0.0,
-                                                neginf=0.0)
-            inputs.base_yaw_rate[unstable] = 0.0
-            inputs.payload_height[unstable] = 0.0
-        return inputs, reasons
+                value[row_unstable] = np.nan_to_num(value[row_unstable], nan=0.0, posinf=0.0,
+                                                    neginf=0.0)
+            inputs.base_yaw_rate[row_unstable] = 0.0
+            inputs.payload_height[row_unstable] = 0.0
+        return inputs, reasons, fell
 
     def observe(self) -> dict[str, np.ndarray]:
         """Observation groups for the current state (see the module docstring)."""
         st, nc = self.state, self.config.noise
-        n = self.n
+        rows = self.rows
         step = np.minimum(st.step, self.config.max_steps)
-        true_wrench = self._next_intent()
-        eps = st.noise[np.arange(n), step, 18:21]
+        true_wrench = self._privileged_wrench()
+        eps = st.noise[np.arange(self.n), step, :, 18:21].reshape(rows, 3)
         noisy_wrench = true_wrench + eps * np.array([nc.force_std_n, nc.force_std_n,
                                                      nc.torque_std_nm])
         (ee_pos, ee_vel), (pl_pos, pl_vel) = self._kinematics
         ee_acc, pl_acc = st.acc[:, 0], st.acc[:, 1]
-        grip_rot = self._site_xmat[:, self._site["r0/grip"]].reshape(n, 3, 3)
-        base_yaw = yaw_of(self._qpos[:, self._base_q + 3:self._base_q + 7])
-        ee_yaw = wrap_angle(np.arctan2(grip_rot[:, 1, 0], grip_rot[:, 0, 0]) - base_yaw)
+        _, base_quat = self._base_pose_rows()
+        ee_yaw = self._grip_yaw(yaw_of(base_quat))
         critic = np.concatenate([
-            st.history.reshape(n, -1), true_wrench, self._twist, ee_pos, ee_vel, ee_acc,
-            pl_pos, pl_vel, pl_acc, ee_yaw[:, None], st.mass_kg[:, None],
-            self._payload_height[:, None]], axis=1)
-        obs = {"policy": st.noisy_history.reshape(n, -1), "wrench": noisy_wrench,
+            st.history.reshape(rows, -1), true_wrench, self._twist, ee_pos, ee_vel, ee_acc,
+            pl_pos, pl_vel, pl_acc, ee_yaw[:, None],
+            np.repeat(st.mass_kg, self.robots)[:, None], self._payload_height[:, None]], axis=1)
+        obs = {"policy": st.noisy_history.reshape(rows, -1), "wrench": noisy_wrench,
                "critic": critic}
         return {k: np.nan_to_num(v).astype(np.float32) for k, v in obs.items()}
+
+    def _grip_yaw(self, base_yaw: np.ndarray) -> np.ndarray:
+        """(rows,) grip-site yaw relative to the base heading (rad)."""
+        grip_rot = self._site_xmat[:, self._grip_site].reshape(self.rows, 3, 3)
+        return wrap_angle(np.arctan2(grip_rot[:, 1, 0], grip_rot[:, 0, 0]) - base_yaw)
 
     def restore(self, sim: dict[str, np.ndarray], mass_kg: np.ndarray) -> None:
         """Put environments ``0 .. k-1`` into ``k`` recorded simulator states, simulating
@@ -613,7 +739,7 @@ class TransportEnv:
         sub["time"][rows] = self._time[rows]
 
     def _next_intent(self) -> np.ndarray:
-        """(n, 3) the intent the next step applies (heading frame, N and N·m)."""
+        """(n, 3) the intent the next step applies (leader frame, N and N·m)."""
         st = self.state
         return wrench_at(st.plan, np.minimum(st.step, self.config.max_steps) * self.dt)
 
@@ -628,32 +754,37 @@ class TransportEnv:
         return self._snapshot
 
     def _build_snapshot(self) -> TransportState:
-        st, n = self.state, self.n
+        st, rows = self.state, self.rows
         qpos, qvel = self._qpos, self._qvel
-        base_pos = qpos[:, self._base_q:self._base_q + 3].copy()
-        base_quat = qpos[:, self._base_q + 3:self._base_q + 7].copy()
+        base_pos, base_quat = (a.copy() for a in self._base_pose_rows())
         yaw = yaw_of(base_quat)
-        grip = self._site["r0/grip"]
-        grip_rot = self._site_xmat[:, grip].reshape(n, 3, 3)
+        grip_rot = self._site_xmat[:, self._grip_site].reshape(rows, 3, 3)
         payload_quat = qpos[:, self._payload_q + 3:self._payload_q + 7].copy()
         up_z = np.clip(1.0 - 2.0 * (payload_quat[:, 1] ** 2 + payload_quat[:, 2] ** 2), -1, 1)
         (ee_pos, ee_vel), (pl_pos, pl_vel) = self._kinematics
-        one = lambda a: np.ascontiguousarray(a)[:, None]  # noqa: E731 - (n, ...) -> (n, 1, ...)
+        team = lambda a: np.ascontiguousarray(self.per_robot(a))  # noqa: E731 - rows -> (n, R)
+        intent = self._next_intent()
+        leader_yaw = self._leader_yaw()
+        c, s = np.cos(leader_yaw), np.sin(leader_yaw)
+        leader_world = np.stack([c * intent[:, 0] - s * intent[:, 1],
+                                 s * intent[:, 0] + c * intent[:, 1], intent[:, 2]], axis=1)
         return TransportState(
             episode_step=st.step.copy(), time_s=st.step * self.dt,
             episode_seed=st.episode_seed.copy(), mass_kg=st.mass_kg.copy(),
-            intent=self._next_intent(),
-            base_pos=one(base_pos), base_quat=one(base_quat), base_yaw=one(yaw),
-            base_twist=one(self._twist.copy()),
-            grip_pos=one(self._site_xpos[:, grip].copy()),
-            grip_quat=one(rotation_to_quat(grip_rot)),
-            grip_vel=one(self._sensordata[:, self._sensor["r0/grip_linvel"]].copy()),
-            grip_offset=one(ee_pos.copy()), grip_rel_vel=one(ee_vel.copy()),
-            grip_yaw=one(wrap_angle(np.arctan2(grip_rot[:, 1, 0], grip_rot[:, 0, 0]) - yaw)),
-            grasp_wrench=one(self._grasp_wrench()), hl_frame=one(st.history[:, -1].copy()),
-            joint_pos=one(qpos[:, self._joint_q]), joint_vel=one(qvel[:, self._joint_qd]),
-            payload_offset=one(pl_pos.copy()), payload_rel_vel=one(pl_vel.copy()),
-            payload_height_in_base=one(self._payload_height.copy()),
+            intent=intent, leader_wrench_world=leader_world,
+            base_pos=team(base_pos), base_quat=team(base_quat), base_yaw=team(yaw),
+            base_twist=team(self._twist.copy()),
+            grip_pos=self._site_xpos[:, self._grip_site].copy(),
+            grip_quat=team(rotation_to_quat(grip_rot)),
+            grip_vel=self._sensordata[:, self._grip_sensor].copy(),
+            grip_offset=team(ee_pos.copy()), grip_rel_vel=team(ee_vel.copy()),
+            grip_yaw=team(self._grip_yaw(yaw)),
+            grasp_wrench=np.ascontiguousarray(self._grasp_wrench()),
+            wrench=team(self._privileged_wrench()),
+            hl_frame=team(st.history[:, -1].copy()),
+            joint_pos=qpos[:, self._joint_q].copy(), joint_vel=qvel[:, self._joint_qd].copy(),
+            payload_offset=team(pl_pos.copy()), payload_rel_vel=team(pl_vel.copy()),
+            payload_height_in_base=team(self._payload_height.copy()),
             payload_pos=self._site_xpos[:, self._site["payload/com"]].copy(),
             payload_quat=payload_quat,
             payload_vel=self._sensordata[:, self._sensor["payload/linvel"]].copy(),
@@ -677,6 +808,13 @@ class TransportEnv:
 
 
 # ---------------------------------------------------------------------- helpers
+def env_scene(config: EnvConfig, assets=None) -> Scene:
+    """The scene an :class:`EnvConfig` describes: its payload and terrain, ``robots`` robots
+    at the payload preset's grasp points."""
+    return build_scene(config.payload, config.terrain,
+                       grasp_mounts(config.payload, config.robots), assets=assets)
+
+
 def episode_seed(seed: int, index: int) -> int:
     """The seed of episode ``index`` of a run seeded with ``seed`` (a 63-bit integer)."""
     return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint64)[0] >> 1)

@@ -24,7 +24,7 @@ def quat_rotate_inverse(quat_wxyz: np.ndarray, vec: np.ndarray) -> np.ndarray:
 
 def yaw_of(quat_wxyz: np.ndarray) -> np.ndarray:
     """Heading (rad) of (..., 4) wxyz quaternions."""
-    w, x, y, z = quat_wxyz.T
+    w, x, y, z = (quat_wxyz[..., k] for k in range(4))
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 

@@ -39,11 +39,12 @@ class SceneRenderer:
         model: the compiled scene (``TransportEnv.model`` or a replayed scene's).
         width, height: frame size (pixels).
         camera: one of :data:`CAMERAS`.
-        distance_m: camera distance from the payload (m).
+        distance_m: camera distance from the payload (m); None: 3.5 m for one robot, 5.5 m
+            for a team.
     """
 
     def __init__(self, model: mujoco.MjModel, width: int = 640, height: int = 480,
-                 camera: str = "follow", distance_m: float = 3.5):
+                 camera: str = "follow", distance_m: float | None = None):
         if camera not in CAMERAS:
             raise RenderError(f"unknown --camera {camera!r}; choose one of {', '.join(CAMERAS)}")
         if width < 16 or height < 16:
@@ -67,7 +68,8 @@ class SceneRenderer:
         self._data = mujoco.MjData(model)
         self._camera = mujoco.MjvCamera()
         self._camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        self._camera.distance = distance_m
+        team = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "r1/body") >= 0
+        self._camera.distance = distance_m if distance_m is not None else (5.5 if team else 3.5)
         self._payload_body = model.body("payload").id
 
     def close(self) -> None:

@@ -1,11 +1,16 @@
 """The cooperative-transport scene, built with ``mujoco.MjSpec``: 1-4 Spots, a payload, terrain.
 
 Each robot is the judo-rai ``spot_primitive`` model (mesh geoms stripped, collision geoms made
-visible) attached under the prefix ``r{k}/``. The payload is a free box; robot ``k`` grasps it
-rigidly with a site weld between its gripper site ``r{k}/grip`` and the payload site
-``payload/grasp{k}``. The partner acts at the site ``payload/partner`` (the payload end opposite
-robot 0). Robot base poses follow from the grasp points: at the default arm pose each gripper
-site coincides with its grasp site, so every episode starts without constraint violation.
+visible) attached under the prefix ``r{k}/``. The payload is a free body (a box, or an upright
+cylinder for the ``barrel``); robot ``k`` grasps it rigidly with a site weld between its
+gripper site ``r{k}/grip`` and the payload site ``payload/grasp{k}``. The partner (the leader)
+acts at the site ``payload/partner``, the payload's +x end. Robot base poses follow from the
+grasp points: at the default arm pose each gripper site coincides with its grasp site, so
+every episode starts without constraint violation.
+
+Grasp points per preset and team size (:data:`GRASP_LAYOUTS`, payload frame, on the top face):
+a robot on an end faces along +x; a robot on a side faces into the payload; on the barrel
+every robot faces its axis. ``paint-data layouts`` draws them (README, "Teams").
 
 Collision filtering: robots collide with the ground and each other (contype 1, conaffinity 1);
 the payload collides only with the ground (contype 2, conaffinity 0; ground conaffinity 3).
@@ -26,7 +31,10 @@ from paint_data.sim.terrain import Terrain, TerrainConfig, make_terrain
 from paint_data.validation import check_mass
 
 __all__ = [
+    "GRASP_LAYOUTS",
     "PAYLOAD_PRESETS",
+    "grasp_mounts",
+    "max_robots",
     "PayloadConfig",
     "RobotMount",
     "Scene",
@@ -34,7 +42,15 @@ __all__ = [
     "robot_spec",
 ]
 
-PAYLOAD_PRESETS = {"short": 0.8, "long": 1.6}  # box length (m)
+# preset: (shape, length, width, thickness) in m; a barrel's length and width are its diameter
+# and its thickness its height.
+PAYLOAD_PRESETS = {
+    "short": ("box", 0.8, 0.35, 0.06),
+    "long": ("box", 1.6, 0.35, 0.06),
+    "desk": ("box", 1.6, 1.0, 0.04),
+    "sofa": ("box", 2.0, 0.9, 0.4),
+    "barrel": ("cylinder", 0.7, 0.7, 0.45),
+}
 MIN_PAYLOAD_MASS_KG = 0.3  # lighter boxes are simulated at this mass (numerical stability)
 GRIP_SITE_POS = (0.19, 0.0, -0.02)  # m, between the jaws, in the arm_link_wr1 frame
 MAX_ROBOTS = 4
@@ -42,20 +58,23 @@ MAX_ROBOTS = 4
 
 @dataclass
 class PayloadConfig:
-    """The carried box.
+    """The carried payload.
 
     Attributes:
-        preset: ``short`` (0.8 m) or ``long`` (1.6 m); sets ``length_m`` unless it is given.
-        length_m: box length along its x axis (m); None takes the preset's.
-        width_m: box width (m).
-        thickness_m: box thickness (m).
-        mass_kg: box mass (kg); values below 0.3 kg are simulated as 0.3 kg.
+        preset: ``short`` (0.8 m box), ``long`` (1.6 m box), ``desk`` (1.6 x 1.0 m plate),
+            ``sofa`` (2.0 x 0.9 x 0.4 m box) or ``barrel`` (upright cylinder, 0.7 m across,
+            0.45 m tall); sets the shape and every size not given.
+        length_m: extent along the payload's x axis (m; a barrel's diameter); None takes the
+            preset's.
+        width_m: extent along y (m; ignored for a barrel); None takes the preset's.
+        thickness_m: extent along z (m; a barrel's height); None takes the preset's.
+        mass_kg: payload mass (kg); values below 0.3 kg are simulated as 0.3 kg.
     """
 
     preset: str = "short"
     length_m: float | None = None
-    width_m: float = 0.35
-    thickness_m: float = 0.06
+    width_m: float | None = None
+    thickness_m: float | None = None
     mass_kg: float = 4.0
 
     def __post_init__(self) -> None:
@@ -64,16 +83,31 @@ class PayloadConfig:
                 f"unknown payload preset {self.preset!r}; "
                 f"choose one of {', '.join(PAYLOAD_PRESETS)}"
             )
-        if self.length_m is None:
-            self.length_m = PAYLOAD_PRESETS[self.preset]
+        _, length, width, thickness = PAYLOAD_PRESETS[self.preset]
+        self.length_m = length if self.length_m is None else self.length_m
+        self.width_m = width if self.width_m is None else self.width_m
+        self.thickness_m = thickness if self.thickness_m is None else self.thickness_m
+        if self.shape == "cylinder":
+            self.width_m = self.length_m
         for name in ("length_m", "width_m", "thickness_m"):
-            if getattr(self, name) <= 0:
-                raise ConfigError(f"payload {name} must be > 0, got {getattr(self, name)}")
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not 0 < value <= 10:
+                raise ConfigError(f"payload {name} must be a size in (0, 10] m, got {value!r}")
         check_mass(self.mass_kg, "payload mass")
+
+    @property
+    def shape(self) -> str:
+        """``box`` or ``cylinder``."""
+        return PAYLOAD_PRESETS[self.preset][0]
 
     @property
     def sim_mass_kg(self) -> float:
         return max(self.mass_kg, MIN_PAYLOAD_MASS_KG)
+
+    @property
+    def handle_xy(self) -> tuple[float, float]:
+        """The leader's handle, payload frame (m): the middle of the +x end."""
+        return (0.5 * self.length_m, 0.0)
 
 
 @dataclass
@@ -89,8 +123,60 @@ class RobotMount:
     yaw: float = 0.0
 
 
-def _single_robot_mount(payload: PayloadConfig) -> list[RobotMount]:
-    return [RobotMount(grasp_xy=(-0.5 * payload.length_m, 0.0), yaw=0.0)]
+# Grasp points per preset and team size, in units of the payload's half length / half width
+# (x, y) and the robot's heading relative to the payload's x axis (deg). Box presets: "end" is
+# the -x end, sides are y = -1 (the robot faces +y) and y = +1 (faces -y). Barrel: polar angle
+# around the axis (deg), the robot facing the axis. Bases sit 1.0 m behind their grasp point
+# (the arm's default reach), so these layouts keep bases >= 0.9 m apart.
+GRASP_LAYOUTS: dict[str, dict[int, list[tuple[float, float, float]]]] = {
+    "short": {1: [(-1, 0, 0)],
+              2: [(0.0, -1, 90), (0.0, 1, -90)],
+              3: [(-1, 0, 0), (0.25, -1, 90), (0.25, 1, -90)]},
+    "long": {1: [(-1, 0, 0)],
+             2: [(-0.375, -1, 90), (-0.375, 1, -90)],
+             3: [(-1, 0, 0), (0.125, -1, 90), (0.125, 1, -90)],
+             4: [(-0.5625, -1, 90), (-0.5625, 1, -90), (0.5625, -1, 90), (0.5625, 1, -90)]},
+    "desk": {1: [(-1, 0, 0)],
+             2: [(-1, -1, 30), (-1, 1, -30)],
+             3: [(-1, 0, 0), (0.375, -1, 90), (0.375, 1, -90)],
+             4: [(-1, -1, 30), (-1, 1, -30), (0.375, -1, 90), (0.375, 1, -90)]},
+    "sofa": {1: [(-1, 0, 0)],
+             2: [(-0.4, -1, 90), (-0.4, 1, -90)],
+             3: [(-1, 0, 0), (0.2, -1, 90), (0.2, 1, -90)],
+             4: [(-0.55, -1, 90), (-0.55, 1, -90), (0.55, -1, 90), (0.55, 1, -90)]},
+    "barrel": {1: [(180, 0, 0)],
+               2: [(135, 0, 0), (225, 0, 0)],
+               3: [(120, 0, 0), (180, 0, 0), (240, 0, 0)],
+               4: [(90, 0, 0), (150, 0, 0), (210, 0, 0), (270, 0, 0)]},
+}
+
+
+def max_robots(preset: str) -> int:
+    """The largest team the preset has grasp points for."""
+    return max(GRASP_LAYOUTS[preset])
+
+
+def grasp_mounts(payload: PayloadConfig, robots: int = 1) -> list[RobotMount]:
+    """The :class:`RobotMount` of each of ``robots`` robots on ``payload`` (its preset's layout
+    scaled to its size); ConfigError when the preset has no layout for that many."""
+    layouts = GRASP_LAYOUTS[payload.preset]
+    if robots not in layouts:
+        raise ConfigError(
+            f"payload preset {payload.preset!r} has grasp points for 1 to "
+            f"{max_robots(payload.preset)} robots, not {robots}; choose another --payload "
+            f"({', '.join(p for p in GRASP_LAYOUTS if robots in GRASP_LAYOUTS[p])} hold "
+            f"{robots}) or fewer --robots")
+    half_l, half_w = 0.5 * payload.length_m, 0.5 * payload.width_m
+    mounts = []
+    for a, b, yaw_deg in layouts[robots]:
+        if payload.shape == "cylinder":
+            angle = np.radians(a)
+            mounts.append(RobotMount(grasp_xy=(half_l * np.cos(angle), half_l * np.sin(angle)),
+                                     yaw=float(angle + np.pi)))
+        else:
+            mounts.append(RobotMount(grasp_xy=(a * half_l, b * half_w),
+                                     yaw=float(np.radians(yaw_deg))))
+    return mounts
 
 
 def robot_spec(assets: Assets) -> mujoco.MjSpec:
@@ -202,14 +288,22 @@ def _add_payload(spec: mujoco.MjSpec, payload: PayloadConfig, mounts: list[Robot
     body.explicitinertial = True
     body.mass = mass
     body.ipos = [0, 0, -0.5 * thick]
-    body.inertia = (mass / 12.0 * np.array([width**2 + thick**2, length**2 + thick**2,
-                                            length**2 + width**2])).tolist()
     # The body frame sits on the top face, so the grasp and partner sites are at z = 0.
-    body.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, -0.5 * thick],
-                  size=[0.5 * length, 0.5 * width, 0.5 * thick], contype=2, conaffinity=0,
-                  rgba=[0.55, 0.35, 0.2, 1.0], mass=0)
+    shape = dict(contype=2, conaffinity=0, rgba=[0.55, 0.35, 0.2, 1.0], mass=0,
+                 pos=[0, 0, -0.5 * thick])
+    if payload.shape == "cylinder":
+        radius = 0.5 * length
+        side = mass / 12.0 * (3 * radius**2 + thick**2)
+        body.inertia = [side, side, 0.5 * mass * radius**2]
+        body.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                      size=[radius, 0.5 * thick, 0], **shape)
+    else:
+        body.inertia = (mass / 12.0 * np.array([width**2 + thick**2, length**2 + thick**2,
+                                                length**2 + width**2])).tolist()
+        body.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_BOX,
+                      size=[0.5 * length, 0.5 * width, 0.5 * thick], **shape)
     body.add_site(name="payload/com", pos=[0, 0, -0.5 * thick], size=[0.01] * 3)
-    body.add_site(name="payload/partner", pos=[0.5 * length, 0, 0], size=[0.03] * 3,
+    body.add_site(name="payload/partner", pos=[*payload.handle_xy, 0], size=[0.03] * 3,
                   rgba=[0.2, 0.6, 1.0, 1.0])
     for k, mount in enumerate(mounts):
         body.add_site(name=f"payload/grasp{k}", pos=[mount.grasp_xy[0], mount.grasp_xy[1], 0],
@@ -238,13 +332,14 @@ def build_scene(
     Args:
         payload: the box; defaults to the ``short`` preset at 4 kg.
         terrain: the ground; defaults to ``flat``.
-        mounts: one per robot (1-4); defaults to one robot holding the -x end, facing +x.
+        mounts: one per robot (1-4); defaults to one robot at the preset's single-robot grasp
+            point (the -x end, facing +x; :func:`grasp_mounts`).
         assets: the verified judo-rai files; fetched on first use when None.
         payload_yaw: initial payload heading in the world (rad).
     """
     payload = payload or PayloadConfig()
     terrain_grid = make_terrain(terrain or TerrainConfig())
-    mounts = list(mounts) if mounts is not None else _single_robot_mount(payload)
+    mounts = list(mounts) if mounts is not None else grasp_mounts(payload, 1)
     if not 1 <= len(mounts) <= MAX_ROBOTS:
         raise ConfigError(f"a scene holds 1 to {MAX_ROBOTS} robots, got {len(mounts)}")
     assets = assets or ensure_assets()

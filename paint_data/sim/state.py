@@ -2,7 +2,7 @@
 
 :class:`~paint_data.sim.env.TransportEnv` computes it once after every step and reset
 (``env.snapshot``); the recorder, the evaluation, the benchmarks and the envelope read only
-this. Per-robot arrays are shaped ``(n_envs, n_robots, ...)`` (n_robots = 1 today), per-scene
+this. Per-robot arrays are shaped ``(n_envs, n_robots, ...)``, per-scene
 arrays ``(n_envs, ...)``. Frames: "world" is MuJoCo's; "heading" is the robot's yaw-only
 frame (x forward, z up); quaternions are wxyz.
 
@@ -30,8 +30,12 @@ class TransportState:
         time_s: (n,) episode time (s).
         episode_seed: (n,) seed of the current episode.
         mass_kg: (n,) simulated payload mass (kg).
-        intent: (n, 3) the partner's true intent Fx, Fy (N), tau_z (N·m) that the *next* step
-            applies, heading frame of robot 0, expressed at its grasp (what observations show).
+        intent: (n, 3) the leader's true intent Fx, Fy (N), tau_z (N·m) that the *next* step
+            applies, leader frame (robot 0's heading less its mount yaw), expressed at the
+            centroid of the grasp points (for one robot: its heading and grasp, what its
+            observation shows).
+        leader_wrench_world: (n, 3) the same intent's planar force in the world frame (N) and
+            tau_z (N·m).
 
     Robots (n, R, ...):
         base_pos: base position, world (m).
@@ -46,6 +50,10 @@ class TransportState:
         grip_yaw: grip-site yaw relative to the base heading (rad).
         grasp_wrench: force (N) and torque about the grip site (N·m) the gripper exerts on the
             payload, world frame (from the grasp weld).
+        wrench: the noise-free privileged wrench the robot's ``wrench`` observation shows,
+            Fx, Fy (N, its heading frame), tau_z (N·m): the intent for one robot; in a team
+            the wrench it receives through its grasp (payload on gripper, yaw moment about
+            the grip).
         hl_frame: the newest noise-free o_trans frame (the embodiment's channels).
         joint_pos: the 19 actuated joint positions (legs, arm, gripper; MuJoCo order; rad),
             what the LL reads.
@@ -76,6 +84,7 @@ class TransportState:
     episode_seed: np.ndarray
     mass_kg: np.ndarray
     intent: np.ndarray
+    leader_wrench_world: np.ndarray
     base_pos: np.ndarray
     base_quat: np.ndarray
     base_yaw: np.ndarray
@@ -87,6 +96,7 @@ class TransportState:
     grip_rel_vel: np.ndarray
     grip_yaw: np.ndarray
     grasp_wrench: np.ndarray
+    wrench: np.ndarray
     hl_frame: np.ndarray
     joint_pos: np.ndarray
     joint_vel: np.ndarray
