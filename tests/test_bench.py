@@ -19,6 +19,22 @@ def _bench(queue):
     queue.put(bench_env((1, 4), seconds=0.3))
 
 
+def _bench_team(queue):
+    queue.put(bench_env((2,), seconds=0.3, robots=4))
+
+
+def test_bench_env_of_a_team_reports_robot_steps_against_the_same_model():
+    queue = mp.get_context("spawn").Queue()
+    process = mp.get_context("spawn").Process(target=_bench_team, args=(queue,))
+    process.start()
+    result = queue.get(timeout=120)
+    process.join()
+    assert result["robots"] == 4
+    assert result["robot_steps_per_s"] == 4 * result["env_steps_per_s"]
+    assert result["physics_robot_steps_per_s"] == 4 * result["physics_steps_per_s"]
+    assert 0 < result["ratio"] < 2
+
+
 def _finite_positive(value):
     return isinstance(value, float) and math.isfinite(value) and value > 0
 
@@ -35,8 +51,9 @@ def test_bench_env_reports_rates_per_n_and_for_the_largest_n():
     assert isinstance(result["cpu"], int)  # pinned (Linux has sched_setaffinity)
     assert set(result["per_n"]) == {"1", "4"}
     for n, entry in result["per_n"].items():
-        assert set(entry) == {"env_steps_per_s", "ratio"}, n
+        assert set(entry) == {"env_steps_per_s", "robot_steps_per_s", "ratio"}, n
         assert _finite_positive(entry["env_steps_per_s"]) and _finite_positive(entry["ratio"])
+        assert entry["robot_steps_per_s"] == entry["env_steps_per_s"]  # one robot
     for key in ("mj_step_per_s", "physics_steps_per_s", "env_steps_per_s", "ratio"):
         assert _finite_positive(result[key]), key
     # the top-level figures are those of the largest N, not of the last or the first

@@ -195,3 +195,27 @@ def test_layouts_figure(tmp_path):
     result = run_in_process("layouts", "--out", str(tmp_path / "layouts.png"))
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "layouts.png").stat().st_size > 20_000
+
+
+def test_leader_oracle_wrench_is_the_intent_at_each_grasp(assets):
+    """team_wrench="leader": each robot's privileged wrench is the leader's intent turned into
+    its heading frame, with the moment of the push moved to its own grip."""
+    from paint_data.policies import make_policy
+    from paint_data.sim.math3d import cross, yaw_of
+
+    env = _env(robots=2, team_wrench="leader")
+    obs = env.reset(seed=5)
+    policy = make_policy("zero", env)
+    for _ in range(40):
+        obs, *_ = env.step(policy.act(obs))
+    state = env.snapshot
+    yaw = yaw_of(state.base_quat)
+    c, s = np.cos(yaw), np.sin(yaw)
+    fx, fy = state.wrench[..., 0], state.wrench[..., 1]
+    world = np.stack([c * fx - s * fy, s * fx + c * fy], axis=-1)  # (n, R, 2)
+    leader = state.leader_wrench_world
+    np.testing.assert_allclose(world, np.repeat(leader[:, None, :2], 2, axis=1), atol=1e-9)
+    arm = state.grip_pos.mean(axis=1, keepdims=True) - state.grip_pos
+    force = np.concatenate([leader[:, :2], np.zeros((2, 1))], axis=1)[:, None, :]
+    np.testing.assert_allclose(state.wrench[..., 2], leader[:, None, 2] + cross(arm, force)[..., 2],
+                               atol=1e-9)

@@ -29,6 +29,9 @@ class RslVecEnv(VecEnv):
     def __init__(self, envs: list[TransportEnv], estimator=None):
         if not envs or any(not env.config.auto_reset for env in envs):
             raise ValueError("RslVecEnv needs at least one auto-resetting TransportEnv")
+        if any(env.robots != 1 for env in envs):
+            raise ValueError("PPO trains single-robot environments (robots=1); teams run the "
+                             "single-robot weights, one copy per robot")
         self.envs = envs
         self.num_envs = sum(env.n for env in envs)
         self.num_actions = envs[0].action_dim
