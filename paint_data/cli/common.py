@@ -17,6 +17,7 @@ from paint_data.cli.options import (
     HISTORY,
     MASS,
     MASS_RANGE,
+    PARTNER,
     PAYLOAD,
     POLICY,
     PROFILE,
@@ -42,6 +43,10 @@ Terrain = Annotated[str, option(TERRAIN, "Ground: flat, rough or steps.")]
 Payload = Annotated[str, option(PAYLOAD, "Payload preset: short (0.8 m box), long (1.6 m box), "
                                          "desk (1.6 x 1.0 m plate), sofa (2.0 x 0.9 x 0.4 m) "
                                          "or barrel (0.7 m cylinder).")]
+Partner = Annotated[str | None, option(
+    PARTNER, "Who leads at the handle: scripted (the intent profile; the default) or a leader "
+             "whose wrench emerges from walking a hidden path through an impedance: "
+             "impedance-leader, human-walker or robot-leader.", "--partner")]
 Robots = Annotated[int, option(ROBOTS, "R, robots carrying the payload (1-4), at the payload "
                                        "preset's grasp points; each runs its own copy of the "
                                        "policy on its own observation.")]
@@ -84,10 +89,12 @@ def _parse_range(text: str) -> tuple[float, float]:
 
 def env_config(*, terrain: str, payload: str, mass: float | None, mass_range: str | None,
                profile: str, episode_seconds: float, history: int, seed: int,
-               num_envs: int, config_file: Path | None = None, **extra):
+               num_envs: int, config_file: Path | None = None, partner: str | None = None,
+               **extra):
     """Build an EnvConfig from a YAML file (optional) and the shared command-line options."""
     from paint_data.config import from_dict, load_config
     from paint_data.sim.env import EnvConfig
+    from paint_data.sim.leaders import LeaderConfig
     from paint_data.sim.profiles import ProfileConfig
     from paint_data.sim.scene import PayloadConfig
     from paint_data.sim.terrain import TerrainConfig
@@ -103,6 +110,8 @@ def env_config(*, terrain: str, payload: str, mass: float | None, mass_range: st
         mass_range_kg=None if mass is not None else (
             _parse_range(mass_range) if mass_range else base.mass_range_kg),
         **extra)
+    if partner is not None:
+        overrides["leader"] = LeaderConfig(**{**vars(base.leader), "kind": partner})
     merged = {**{k: v for k, v in vars(base).items()}, **overrides}
     return from_dict(EnvConfig, merged)
 

@@ -19,6 +19,7 @@ from paint_data.cli.common import (
     Json,
     Mass,
     MassRange,
+    Partner,
     Payload,
     Profile,
     Robots,
@@ -83,6 +84,7 @@ def collect(
     terrain: Terrain = "flat",
     payload: Payload = "short",
     robots: Robots = 1,
+    partner: Partner = None,
     mass: Mass = None,
     mass_range: MassRange = None,
     profile: Profile = "ramp-hold-ramp",
@@ -103,7 +105,7 @@ def collect(
 
     env = env_config(terrain=terrain, payload=payload, mass=mass, mass_range=mass_range,
                      profile=profile, episode_seconds=episode_seconds, history=history,
-                     seed=seed, num_envs=1, config_file=config, robots=robots)
+                     seed=seed, num_envs=1, config_file=config, robots=robots, partner=partner)
     policies = policy or ["admittance"]
     cfg = CollectConfig(out=str(out), policy=policies[0] if len(policies) == 1 else policies,
                         episodes=episodes, env=env, seed=seed,

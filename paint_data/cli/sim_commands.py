@@ -19,6 +19,7 @@ from paint_data.cli.common import (
     Json,
     Mass,
     MassRange,
+    Partner,
     Payload,
     PolicyName,
     Profile,
@@ -160,6 +161,7 @@ def eval_command(
     terrain: Terrain = "flat",
     payload: Payload = "short",
     robots: Robots = 1,
+    partner: Partner = None,
     profile: Profile = "ramp-hold-ramp",
     episode_seconds: EpisodeSeconds = 20.0,
     history: History = 8,
@@ -199,7 +201,7 @@ def eval_command(
     base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
                       profile=profile, episode_seconds=episode_seconds, history=history,
                       seed=seed, num_envs=1, config_file=config,
-                      nthread=resolve_threads(threads), robots=robots)
+                      nthread=resolve_threads(threads), robots=robots, partner=partner)
     policies = policy or ["admittance"]
     check_team_size(policies, robots)
     for name in policies:

@@ -32,6 +32,7 @@ from paint_data.datasets.schema import (
     EE_VELOCITY_KEY,
     EE_WRENCH_KEY,
     ESTIMATE_KEY,
+    LEADER_REFERENCE_KEY,
     LEADER_WRENCH_KEY,
     MASS_KEY,
     PARTNER_HANDLE_KEY,
@@ -52,7 +53,7 @@ __all__ = ["EpisodeRecorder", "RecordedBatch", "observation_frame", "outcome_fra
 
 OBSERVATION_KEYS = (STATE_KEY, WRENCH_KEY, MASS_KEY, BASE_TWIST_KEY, BASE_POSE_KEY,
                     EE_POSE_KEY, EE_VELOCITY_KEY, EE_WRENCH_KEY, PAYLOAD_POSE_KEY,
-                    PARTNER_HANDLE_KEY, LEADER_WRENCH_KEY)
+                    PARTNER_HANDLE_KEY, LEADER_WRENCH_KEY, LEADER_REFERENCE_KEY)
 
 
 def observation_frame(state: TransportState, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -68,6 +69,7 @@ def observation_frame(state: TransportState, obs: dict[str, np.ndarray]) -> dict
         STATE_KEY: team(obs["policy"][:, obs["policy"].shape[1] - frame_dim:]),
         WRENCH_KEY: team(np.nan_to_num(state.wrench)),
         LEADER_WRENCH_KEY: np.nan_to_num(state.leader_wrench_world),
+        LEADER_REFERENCE_KEY: state.leader_reference,
         MASS_KEY: state.mass_kg[:, None],
         BASE_TWIST_KEY: team(np.nan_to_num(state.base_twist)),
         BASE_POSE_KEY: team(np.concatenate([state.base_pos, state.base_quat], axis=-1)),

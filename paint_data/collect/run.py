@@ -239,7 +239,8 @@ def run_task(task: dict) -> list[Episode]:
                 "terrain": env.config.terrain.kind, "profile": env.config.profile.name,
                 "policy": "+".join(names) if len(set(names)) > 1 else names[0],
                 "termination": TERMINATION_REASONS[batch.reasons[slot]],
-                "return": float(frames[REWARD_KEY].sum()), "robots": env.robots}
+                "return": float(frames[REWARD_KEY].sum()), "robots": env.robots,
+                "partner": env.config.leader.kind}
         videos = {} if renderer is None else {IMAGE_PREFIX + camera: render_episode(
             renderer, frames, float(batch.mass_kg[slot]))}
         if not keep_state:
@@ -267,7 +268,8 @@ def task_features(task: dict, model) -> dict[str, dict]:
         estimator=task.get("estimator") is not None,
         sim_dims=sim_state_dims(model) if task.get("sim_state") else None,
         videos={camera: tuple(task["video_size"])} if camera else None,
-        robots=task["env"].get("robots", 1))
+        robots=task["env"].get("robots", 1),
+        leader=task["env"].get("leader", {}).get("kind", "scripted") != "scripted")
 
 
 # ---------------------------------------------------------------- parent side

@@ -24,7 +24,7 @@ __all__ = ["FPS", "TASK", "ROBOT_TYPE", "features", "EPISODE_META", "DEFAULT_COL
            "PARTNER_HANDLE_KEY", "ACTION_KEY", "ACTION_NORMALIZED_KEY", "REWARD_KEY",
            "REWARD_TERMS_KEY", "DONE_KEY", "TEACHER_MEAN_KEY", "TEACHER_STD_KEY",
            "ESTIMATE_KEY", "SIM_STATE_FIELDS", "sim_state_dims", "IMAGE_PREFIX",
-           "LEADER_WRENCH_KEY",
+           "LEADER_WRENCH_KEY", "LEADER_REFERENCE_KEY",
            "PER_ROBOT_KEYS", "robot_columns"]
 
 TASK = "carry the payload with the partner, following the partner's intent wrench"
@@ -54,6 +54,7 @@ TEACHER_MEAN_KEY = "teacher.action_mean"
 TEACHER_STD_KEY = "teacher.action_std"
 ESTIMATE_KEY = "observation.estimated.wrench"
 LEADER_WRENCH_KEY = "observation.leader.wrench"
+LEADER_REFERENCE_KEY = "observation.leader.reference"
 
 # Features with one value per robot (R x D wide in a team dataset).
 PER_ROBOT_KEYS = (STATE_KEY, ACTION_KEY, ACTION_NORMALIZED_KEY, WRENCH_KEY, BASE_TWIST_KEY,
@@ -63,6 +64,11 @@ _TEAM_FEATURES = {
     LEADER_WRENCH_KEY: (3, ["fx", "fy", "tz"],
                         "the leader's true intent: planar force Fx, Fy (N) in the world frame "
                         "and tau_z (N·m) about the centroid of the grasp points"),
+}
+_LEADER_FEATURES = {
+    LEADER_REFERENCE_KEY: (3, ["x", "y", "heading"],
+                           "an emergent leader's hidden reference for its hand: position (m) "
+                           "and the payload heading it steers to (rad), world frame"),
 }
 _TEAM_WRENCH = ("the wrench each robot receives through its grasp (payload on gripper): Fx, "
                 "Fy (N) in its heading frame, yaw moment about its grip (N·m)")
@@ -118,6 +124,7 @@ EPISODE_META = {
     "paint/termination": "string",
     "paint/return": "float64",
     "paint/robots": "int64",
+    "paint/partner": "string",
 }
 
 
@@ -145,7 +152,8 @@ def sim_state_dims(model) -> dict[str, int]:
     return {f"sim.{name}": widths[name] for name in SIM_STATE_FIELDS}
 
 
-def _table(teacher: bool, estimator: bool, sim_dims: dict | None, robots: int = 1) -> dict:
+def _table(teacher: bool, estimator: bool, sim_dims: dict | None, robots: int = 1,
+           leader: bool = False) -> dict:
     table = {**_BASE_FEATURES, **(_TEACHER_FEATURES if teacher else {}),
              **(_ESTIMATOR_FEATURES if estimator else {})}
     for key, width in (sim_dims or {}).items():
@@ -162,6 +170,9 @@ def _table(teacher: bool, estimator: bool, sim_dims: dict | None, robots: int = 
                                            for name in names],
                           f"per robot (robot 0 first): {text}")
         table.update(_TEAM_FEATURES)
+    if leader:  # an emergent leader: its applied wrench and its hidden reference
+        table.update(_TEAM_FEATURES)
+        table.update(_LEADER_FEATURES)
     return table
 
 
@@ -175,14 +186,15 @@ def robot_columns(key: str, width: int, robot: int, robots: int) -> slice:
 
 
 def descriptions(teacher: bool = False, estimator: bool = False,
-                 sim_dims: dict | None = None, robots: int = 1) -> dict[str, str]:
+                 sim_dims: dict | None = None, robots: int = 1,
+                 leader: bool = False) -> dict[str, str]:
     return {name: desc for name, (_, _, desc) in
-            _table(teacher, estimator, sim_dims, robots).items()}
+            _table(teacher, estimator, sim_dims, robots, leader).items()}
 
 
 def features(teacher: bool = False, estimator: bool = False, sim_dims: dict | None = None,
              videos: dict[str, tuple[int, int]] | None = None,
-             robots: int = 1) -> dict[str, dict]:
+             robots: int = 1, leader: bool = False) -> dict[str, dict]:
     """LeRobot feature dict (with the five default columns) for a collection run.
 
     Args:
@@ -192,9 +204,11 @@ def features(teacher: bool = False, estimator: bool = False, sim_dims: dict | No
             state for exact replay (float64), or None.
         videos: camera -> (height, width) of ``observation.images.<camera>`` video features.
         robots: R, robots in the team (per-robot features R x wider, see the module doc).
+        leader: an emergent leader acts (``partner`` other than ``scripted``): record its
+            applied wrench and hidden reference.
     """
     out = {}
-    for name, (dim, names, _) in _table(teacher, estimator, sim_dims, robots).items():
+    for name, (dim, names, _) in _table(teacher, estimator, sim_dims, robots, leader).items():
         dtype = "bool" if name == "next.done" else (
             "float64" if name.startswith("sim.") else "float32")
         out[name] = {"dtype": dtype, "shape": (dim,), "names": names}

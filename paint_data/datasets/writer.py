@@ -27,6 +27,9 @@ import pyarrow.parquet as pq
 from paint_data.datasets.schema import DEFAULT_COLUMNS, EPISODE_META, FPS, ROBOT_TYPE, TASK
 from paint_data.errors import PaintDataError
 
+# Episode metadata added after the first datasets: what an episode without it means.
+META_DEFAULTS = {"robots": 1, "partner": "scripted"}
+
 __all__ = ["Episode", "DatasetWriter", "episode_stats", "aggregate_stats", "arrow_schema",
            "DatasetError"]
 
@@ -392,7 +395,8 @@ class DatasetWriter:
                 row[f"stats/{name}/{stat}"] = value.tolist()
         for key in EPISODE_META:
             name = key.removeprefix("paint/")
-            row[key] = episode.meta.get(name, 1) if name == "robots" else episode.meta[name]
+            row[key] = episode.meta.get(name, META_DEFAULTS[name]) if name in META_DEFAULTS \
+                else episode.meta[name]
         return row
 
     def _stats_from_episodes(self) -> dict | None:

@@ -22,6 +22,7 @@ from paint_data.eval.metrics import (
     episode_metrics,
     episode_standard_errors,
 )
+from paint_data.eval.partner_metrics import PARTNER_METRIC_NAMES, partner_metrics
 from paint_data.eval.rollout import team_rollout, team_trajectories_from_dataset
 from paint_data.eval.team_metrics import TEAM_METRIC_NAMES, team_metrics, team_standard_errors
 from paint_data.policies import make_policy
@@ -51,7 +52,9 @@ UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force":
          "force_est_error": "N", "torque_est_error": "N·m", "payload_alignment": "",
          "spacing_cov": "", "payload_tilt_p50_deg": "deg", "payload_tilt_p95_deg": "deg",
          "success_rate": "", "internal_force_share": "", "received_lin_tracking_error": "m/s",
-         "received_ang_tracking_error": "rad/s"}
+         "received_ang_tracking_error": "rad/s", "leader_force_mean_n": "N",
+         "leader_force_p95_n": "N", "leader_impulse_n_s_per_m": "N·s/m",
+         "path_deviation_m": "m", "sparc": ""}
 
 
 def mass_key(mass: float) -> str:
@@ -93,7 +96,8 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
              episodes: int = 8,
              seed: int = 0, out: str | Path | None = None, progress=None,
              estimator: str | Path | None = None, estimator_mode: str = "drive",
-             clip: bool = True, report_team: bool | None = None) -> dict:
+             clip: bool = True, report_team: bool | None = None,
+             report_partner: bool | None = None) -> dict:
     """Run ``episodes`` episodes per mass with ``policy``; return (and write) the metrics.
 
     ``policy`` is one policy name, or one per robot for a team (``base.robots`` > 1; each
@@ -111,6 +115,9 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
     video ``clip.mp4`` of episode 0 at the last mass (:func:`write_clip`; skipped, with the
     reason in ``clip_error``, where no OpenGL back end is available). ``report_team=True``
     reports the team metrics for a single robot too (the scalability sweep compares them).
+    With an emergent leader (``base.leader``; ``report_partner=True`` for any) the partner
+    metrics (:mod:`paint_data.eval.partner_metrics`: leader effort, path deviation, SPARC) are
+    added, and with ``out`` a trace figure ``partner_<mass>kg.png``.
     """
     check_count(episodes, "--episodes", 1, MAX_ENVS)
     check_seed(seed, "--seed")
@@ -138,6 +145,10 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
         key = mass_key(mass)
         per_mass[key], per_mass_se[key], robots = scored_metrics(trajectories, env.dt,
                                                                  report_team)
+        partner = base.leader.emergent if report_partner is None else report_partner
+        if partner:
+            per_mass[key].update(partner_metrics(traj, env.dt))
+            per_mass_se[key].update(_partner_errors(traj, env.dt))
         if robots is not None:
             per_robot[key] = robots
         if out is not None:
@@ -145,6 +156,12 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
 
             plot_episode(traj, Path(out) / f"episode_{mass_key(mass)}kg.png",
                          title=f"{policy}: episode 0, {mass:g} kg, ended by {traj.reason[0]}")
+            if partner:
+                from paint_data.eval.plots import plot_partner_episode
+
+                plot_partner_episode(traj, Path(out) / f"partner_{mass_key(mass)}kg.png",
+                                     title=f"{policy} with the {base.leader.kind} leader, "
+                                           f"{mass:g} kg, episode 0")
             if len(trajectories) > 1:
                 from paint_data.eval.plots import plot_team_paths
 
@@ -160,6 +177,7 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
               "estimator_mode": None if estimator is None else estimator_mode,
               "terrain": base.terrain.kind, "profile": base.profile.name,
               "episode_seconds": base.episode_seconds, "payload": base.payload.preset,
+              "partner": base.leader.kind,
               "robots": base.robots}
     if per_robot:
         result["per_robot"] = per_robot
@@ -173,6 +191,18 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
     if out is not None:
         write_result(result, out)
     return result
+
+
+def _partner_errors(traj, dt: float) -> dict:
+    """Standard errors over episodes of the partner metrics."""
+    scores = [partner_metrics(traj, dt, episodes=[i]) for i in range(traj.alive.shape[1])]
+    errors = {}
+    for name in PARTNER_METRIC_NAMES:
+        values = np.array([s[name] for s in scores], dtype=float)
+        values = values[np.isfinite(values)]
+        errors[name] = (float(values.std(ddof=1) / np.sqrt(values.size)) if values.size > 1
+                        else float("nan"))
+    return errors
 
 
 def write_clip(model, frames: dict, mass_kg: float, path: Path, fps: int = CLIP_FPS,
@@ -254,7 +284,8 @@ def markdown_table(results: list[dict]) -> str:
     header = "| metric (" + " / ".join(f"{m} kg" for m in masses) + ") | " + " | ".join(
         f"`{r['policy']}`" for r in results) + " |"
     lines = [header, "|---" * (len(results) + 1) + "|"]
-    names = [*METRIC_NAMES] + [n for n in (*ESTIMATION_METRIC_NAMES, *TEAM_METRIC_NAMES)
+    names = [*METRIC_NAMES] + [n for n in (*ESTIMATION_METRIC_NAMES, *TEAM_METRIC_NAMES,
+                                           *PARTNER_METRIC_NAMES)
                                if n not in METRIC_NAMES
                                and all(n in r["per_mass"][masses[0]] for r in results)]
     for name in names:

@@ -208,3 +208,41 @@ def plot_team_paths(robots: list[Trajectory], path: str | Path, episode: int = 0
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
+
+
+def plot_partner_episode(traj: Trajectory, path: str | Path, episode: int = 0,
+                         title: str = "") -> Path:
+    """One episode with an emergent leader: its hidden reference path, the handle's and the
+    payload's paths (top view), and the leader's planar force and yaw torque over time."""
+    alive = traj.alive[:, episode]
+    fig, (ax, ax_force) = plt.subplots(1, 2, figsize=(12, 4.8))
+    if traj.leader_reference is not None:
+        ref = traj.leader_reference[alive, episode]
+        ax.plot(ref[:, 0], ref[:, 1], color="0.4", ls=":", lw=2, label="leader's reference")
+    handle = traj.partner_xy[alive, episode]
+    payload = traj.payload_xy[alive, episode]
+    base = traj.base_xy[alive, episode]
+    ax.plot(handle[:, 0], handle[:, 1], color="tab:blue", label="handle")
+    ax.plot(payload[:, 0], payload[:, 1], color="#8c5a33", lw=2.5, label="payload")
+    ax.plot(base[:, 0], base[:, 1], color="tab:red", label="robot base")
+    ax.plot(*handle[0], "o", color="tab:blue")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    time_s = traj.time_s[alive]
+    if traj.leader_wrench is not None:
+        force = traj.leader_wrench[alive, episode]
+        ax_force.plot(time_s, np.linalg.norm(force[:, :2], axis=-1), color="tab:blue",
+                      label="|F_leader| (N)")
+        ax_force.plot(time_s, force[:, 2], color="tab:green",
+                      label="tau_z about the grasp (N·m)")
+    ax_force.set_xlabel("time (s)")
+    ax_force.legend(fontsize=8)
+    ax_force.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

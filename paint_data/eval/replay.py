@@ -24,6 +24,7 @@ from paint_data.config import from_dict
 from paint_data.datasets.loader import episode_frames, episode_metadata
 from paint_data.datasets.schema import (
     ESTIMATE_KEY,
+    LEADER_REFERENCE_KEY,
     LEADER_WRENCH_KEY,
     MASS_KEY,
     SIM_STATE_FIELDS,
@@ -42,8 +43,8 @@ __all__ = ["replay_episode", "render_episodes", "dataset_env_config", "REPLAYED_
 SIM_KEYS = [f"sim.{name}" for name in SIM_STATE_FIELDS]
 # What a restored state derives and a dataset records (the intent and the policy's noisy
 # o_trans belong to the episode's bookkeeping, not to the physical state).
-REPLAYED_KEYS = [k for k in OBSERVATION_KEYS
-                 if k not in (STATE_KEY, WRENCH_KEY, LEADER_WRENCH_KEY)]
+REPLAYED_KEYS = [k for k in OBSERVATION_KEYS if k not in
+                 (STATE_KEY, WRENCH_KEY, LEADER_WRENCH_KEY, LEADER_REFERENCE_KEY)]
 
 
 def dataset_env_config(root: str | Path) -> EnvConfig:

@@ -10,6 +10,8 @@ the file opens from disk without a server. Recognised run directories (by the fi
     teacher     train_summary.json (``train-teacher``), learning_curve.png
     saliency    saliency.json, saliency.png, components.png, saliency.md
     table       table2.json (``pipelines/table2.py``) or ablation.json (estimator ablation)
+    partners    matrix.md (``pipelines/partners.py``), effort.png, trace_*.png, estimators.md
+    teams       scalability.md (``pipelines/scalability.py``), mass.png, geometry.png
 
 Evaluations are gathered into one Table II style table (methods side by side, masses as
 a / b / c) and per-mass bar charts; every section names its source directory, the command that
@@ -218,6 +220,18 @@ def _run_sections(run: Path) -> tuple[list[str], tuple[Path, dict] | None]:
             for png in sorted(run.glob(f"{name}*.png")):
                 body += _img(png, png.name)
             sections.append(_section(title, run, body))
+    for name, title, figures in (
+            ("matrix", "Partner matrix", ["effort.png", *sorted(
+                p.name for p in run.glob("trace_*.png"))]),
+            ("scalability", "Teams: scalability", ["mass.png", "geometry.png"])):
+        if (run / f"{name}.md").exists():
+            body = markdown_tables_to_html((run / f"{name}.md").read_text())
+            if name == "matrix" and (run / "estimators.md").exists():
+                body += markdown_tables_to_html((run / "estimators.md").read_text())
+            for png in figures:
+                if (run / png).exists():
+                    body += _img(run / png, png)
+            sections.append(_section(title, run, body))
     return sections, evaluation
 
 
@@ -232,7 +246,8 @@ def build_report(runs: list[str | Path], out: str | Path, title: str = "paint-da
         found, evaluation = _run_sections(run)
         if not found:
             raise ConfigError(f"{run} holds no run paint-data can report (no metrics.json, "
-                              "train_summary.json, saliency.json, table2.md or ablation.md)")
+                              "train_summary.json, saliency.json, table2.md, ablation.md, "
+                              "matrix.md or scalability.md)")
         sections += found
         if evaluation is not None:
             evals.append(evaluation)

@@ -27,6 +27,7 @@ from paint_data.datasets.schema import (
     EE_VELOCITY_KEY,
     EE_WRENCH_KEY,
     ESTIMATE_KEY,
+    LEADER_REFERENCE_KEY,
     LEADER_WRENCH_KEY,
     MASS_KEY,
     PARTNER_HANDLE_KEY,
@@ -84,6 +85,8 @@ class Trajectory:
             else None.
         leader_wrench: (T, n, 3) the leader's intent applied during the step: planar force in
             the world frame (N) and tau_z (N·m), when recorded, else None.
+        leader_reference: (T, n, 3) an emergent leader's hidden reference at the step's start:
+            hand x, y (m, world), payload heading (rad); None when not recorded.
         ee_velocity_world: (T, n, 3) gripper-site velocity after the step, world (m/s).
         robot_fell: (n,) bool this robot fell in the step that ended the episode, when
             known, else None.
@@ -111,6 +114,7 @@ class Trajectory:
     episode_steps: np.ndarray
     estimated_wrench: np.ndarray | None = None
     leader_wrench: np.ndarray | None = None
+    leader_reference: np.ndarray | None = None
     ee_velocity_world: np.ndarray | None = None
     robot_fell: np.ndarray | None = None
     frames: list[dict[str, np.ndarray]] | None = None
@@ -175,6 +179,8 @@ def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
     estimate = drive(ESTIMATE_KEY) if all(ESTIMATE_KEY in f for f in episodes) else None
     leader = (drive(LEADER_WRENCH_KEY) if all(LEADER_WRENCH_KEY in f for f in episodes)
               else None)
+    reference = (drive(LEADER_REFERENCE_KEY)
+                 if all(LEADER_REFERENCE_KEY in f for f in episodes) else None)
     return Trajectory(
         time_s=np.arange(steps) * dt, alive=np.arange(steps)[:, None] < lengths[None, :],
         base_xy=base_pose[..., :2], payload_xy=payload_pose[..., :2],
@@ -187,7 +193,7 @@ def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
         reward_terms={name: terms[..., j] for j, name in enumerate(REWARD_TERMS)},
         mass_kg=mass, reason=list(reasons) if reasons is not None else ["unknown"] * len(
             episodes), episode_steps=lengths, estimated_wrench=estimate, leader_wrench=leader,
-        ee_velocity_world=ee_velocity_world)
+        leader_reference=reference, ee_velocity_world=ee_velocity_world)
 
 
 def robot_frames(frames: dict[str, np.ndarray], robot: int, robots: int) -> dict[str, np.ndarray]:
@@ -219,7 +225,8 @@ def team_trajectories_from_dataset(root: str | Path, episodes=None,
     """Per robot (all, or the indices ``robots``), the :class:`Trajectory` of its view of a
     dataset's episodes."""
     frames, meta = episode_frames(root, [*TRAJECTORY_FEATURES, MASS_KEY],
-                                  optional=[ESTIMATE_KEY, LEADER_WRENCH_KEY], episodes=episodes)
+                                  optional=[ESTIMATE_KEY, LEADER_WRENCH_KEY, LEADER_REFERENCE_KEY],
+                                  episodes=episodes)
     team = int(meta[0].get("paint/robots", 1)) if meta else 1
     reasons = [m.get("paint/termination", "unknown") for m in meta]
     return [trajectory_from_frames([robot_frames(f, k, team) for f in frames], reasons=reasons)
@@ -254,6 +261,8 @@ def team_rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
     dims = {k: specs[k]["shape"][0] for k in
             [*TRAJECTORY_FEATURES, MASS_KEY, ESTIMATE_KEY, STATE_KEY] if k in specs}
     dims[LEADER_WRENCH_KEY] = 3
+    if env.config.leader.emergent:
+        dims[LEADER_REFERENCE_KEY] = 3
     if keep_frames:
         dims[QPOS_KEY] = env.model.nq
     batch = record_episodes(env, policy, dims, env.config.seed if seed is None else seed,

@@ -63,6 +63,14 @@ from paint_data.assets import ensure_assets
 from paint_data.errors import ConfigError, SimulationError
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.embodiment import check_history_length, get_embodiment
+from paint_data.sim.leaders import (
+    LeaderConfig,
+    LeaderPlan,
+    assign_leader_plan,
+    leader_wrench,
+    reference_at,
+    sample_leader_plans,
+)
 from paint_data.sim.locomotion import CommandEnvelope, Locomotion
 from paint_data.sim.math3d import (
     cross,
@@ -93,6 +101,7 @@ __all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS", "e
 
 TERMINATION_REASONS = ("none", "fall", "payload_drop", "unstable", "timeout")
 TEAM_WRENCHES = ("received", "leader")
+LEADER_MEMORY_STEPS = 16  # perceived states kept: covers the longest reaction delay (0.3 s)
 CRITIC_EXTRA_DIM = 3 + 3 + 9 + 9 + 3
 BAD_STATE_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
                       int(mujoco.mjtWarning.mjWARN_BADQACC)]
@@ -134,6 +143,9 @@ class EnvConfig:
             use ``payload.mass_kg``.
         profile: the partner's intent profile.
         partner: the partner's vertical support.
+        leader: who produces the planar intent: ``scripted`` (``profile``, the default and
+            the training partner) or a leader whose wrench emerges from tracking a hidden
+            path through an impedance (:mod:`paint_data.sim.leaders`).
         rewards: reward weights and constants.
         noise: observation noise.
         envelope: LL command limits (vx forward, vx backward, vy, wz in m/s and rad/s, and the
@@ -166,6 +178,7 @@ class EnvConfig:
     mass_range_kg: tuple[float, float] | None = (0.0, 10.0)
     profile: ProfileConfig = field(default_factory=ProfileConfig)
     partner: PartnerConfig = field(default_factory=PartnerConfig)
+    leader: LeaderConfig = field(default_factory=LeaderConfig)
     rewards: RewardConfig = field(default_factory=RewardConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     envelope: tuple[float, float, float, float, float] = (1.0, 1.0, 1.0, 1.0, 2.0)
@@ -220,6 +233,12 @@ class EnvState:
     acc: np.ndarray  # (rows, 2, 3) EE and payload accelerations over the last step
     prev_qvel: np.ndarray  # (rows, 6) arm joint velocities, for joint accelerations
     target_z: np.ndarray  # (n,) partner handle target height above ground (m)
+    leader: LeaderPlan | None = None  # emergent leaders: parameters and hidden reference
+    leader_noise: np.ndarray | None = None  # (n, max_steps + 1, 3) tremor draws
+    leader_start: np.ndarray | None = None  # (n, 3) handle x, y (m) and payload yaw at start
+    leader_seen: np.ndarray | None = None  # (n, B, 6) what the leader perceived, newest last
+    leader_intent: np.ndarray | None = None  # (n, 3) intent the next step applies
+    leader_reference: np.ndarray | None = None  # (n, 3) reference x, y (m), heading (rad)
 
 
 class TransportEnv:
@@ -287,6 +306,7 @@ class TransportEnv:
         self._base_q = base_q
         payload_joint = model.joint("payload")
         self._payload_q = payload_joint.qposadr[0]
+        self._payload_qd = payload_joint.dofadr[0]
         self._payload_body = model.body("payload").id
         self._gripper_body = np.array([model.body(f"r{k}/{spot.GRIPPER_BODY}").id
                                        for k in robots])
@@ -366,6 +386,14 @@ class TransportEnv:
             arm_command=np.tile(spot.ARM_DEFAULT, (rows, 1)),
             prev_vel=np.zeros((rows, 2, 3)), acc=np.zeros((rows, 2, 3)),
             prev_qvel=np.zeros((rows, 6)), target_z=np.zeros(n))
+        if self.config.leader.emergent:
+            st = self.state
+            st.leader = sample_leader_plans(self.config.leader, self.config.episode_seconds,
+                                            self.dt, [np.random.default_rng(0)] * n)
+            st.leader_noise = np.zeros((n, self.config.max_steps + 1, 3))
+            st.leader_start = np.zeros((n, 3))
+            st.leader_seen = np.zeros((n, LEADER_MEMORY_STEPS, 6))
+            st.leader_intent, st.leader_reference = np.zeros((n, 3)), np.zeros((n, 3))
         self.reset_envs(np.arange(n))
         return self.observe()
 
@@ -422,6 +450,15 @@ class TransportEnv:
         frame, noisy = self._proprio_frame(ids)
         st.history[rows] = frame[:, None, :]  # padded with the first frame, like lerobot
         st.noisy_history[rows] = noisy[:, None, :]
+        if cfg.leader.emergent:  # drawn after everything else: scripted episodes unchanged
+            assign_leader_plan(st.leader, ids, sample_leader_plans(
+                cfg.leader, cfg.episode_seconds, self.dt, rngs))
+            st.leader_noise[ids] = np.stack([r.standard_normal((cfg.max_steps + 1, 3))
+                                             for r in rngs])
+            seen = self._leader_perception()[ids]
+            st.leader_start[ids] = seen[:, [0, 1, 4]]
+            st.leader_seen[ids] = seen[:, None, :]
+            self._update_leader(ids)
         self._snapshot = None
 
     # ------------------------------------------------------------------ step
@@ -452,7 +489,7 @@ class TransportEnv:
         action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         base_cmd, arm_cmd = self.decode_action(action)
         t = st.step * self.dt
-        wrench = wrench_at(st.plan, t)
+        wrench = st.leader_intent.copy() if cfg.leader.emergent else wrench_at(st.plan, t)
         robot_wrench = self._privileged_wrench()  # what each robot's `wrench` showed
 
         qpos, qvel = self._qpos, self._qvel
@@ -509,6 +546,11 @@ class TransportEnv:
         frame, noisy = self._proprio_frame()
         _push(st.history, frame)
         _push(st.noisy_history, noisy)
+        if cfg.leader.emergent:
+            moved = np.arange(self.n) if active is None else np.flatnonzero(active)
+            st.leader_seen[moved, :-1] = st.leader_seen[moved, 1:]
+            st.leader_seen[moved, -1] = self._leader_perception()[moved]
+            self._update_leader(moved)
 
         info = {"reward_terms": terms, "termination_reason": reasons, "fell": fell,
                 "wrench": wrench, "base_command": base_cmd, "arm_command": arm_cmd,
@@ -741,7 +783,50 @@ class TransportEnv:
     def _next_intent(self) -> np.ndarray:
         """(n, 3) the intent the next step applies (leader frame, N and N·m)."""
         st = self.state
+        if self.config.leader.emergent:
+            return st.leader_intent.copy()
         return wrench_at(st.plan, np.minimum(st.step, self.config.max_steps) * self.dt)
+
+    def _leader_perception(self) -> np.ndarray:
+        """(n, 6) what a leader reacts to now: handle x, y (m), its velocity x, y (m/s),
+        payload yaw (rad) and yaw rate (rad/s), world frame."""
+        handle = self._site_xpos[:, self._site["payload/partner"], :2]
+        velocity = self._sensordata[:, self._sensor["payload/partner_linvel"]][:, :2]
+        quat = self._qpos[:, self._payload_q + 3:self._payload_q + 7]
+        rot = self._xmat[:, self._payload_body].reshape(-1, 3, 3)
+        omega = self._qvel[:, self._payload_qd + 3:self._payload_qd + 6]
+        yaw_rate = np.einsum("nj,nj->n", np.ascontiguousarray(rot[:, 2, :]),
+                             np.ascontiguousarray(omega))
+        return np.concatenate([handle, velocity, yaw_of(quat)[:, None], yaw_rate[:, None]], 1)
+
+    def _update_leader(self, ids: np.ndarray) -> None:
+        """The emergent leader's wrench for the next step of environments ``ids``, as intent
+        (leader frame, tau_z about the grasp centroid), and its reference."""
+        st, cfg = self.state, self.config
+        plan = LeaderPlan(**{name: getattr(st.leader, name)[ids]
+                             for name in LeaderPlan.__dataclass_fields__})
+        steps = np.minimum(st.step[ids], cfg.max_steps)
+        t = steps * self.dt
+        local_pos, local_vel, local_heading = reference_at(plan, t)
+        start = st.leader_start[ids]
+        c, s = np.cos(start[:, 2]), np.sin(start[:, 2])
+        turn = lambda v: np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], 1)  # noqa: E731
+        reference = (start[:, :2] + turn(local_pos), turn(local_vel), start[:, 2] + local_heading)
+        seen = st.leader_seen[ids, -1 - plan.delay_steps]  # (k, 6), delayed for human walkers
+        now = st.leader_seen[ids, -1]
+        applied = leader_wrench(plan, reference, seen[:, 0:2], now[:, 2:4], seen[:, 4],
+                                now[:, 5], t, st.leader_noise[ids, steps])
+        handle = self._site_xpos[ids, self._site["payload/partner"]]
+        centroid = self._site_xpos[ids][:, self._grip_site].mean(axis=1)
+        force = np.concatenate([applied[:, :2], np.zeros((len(ids), 1))], axis=1)
+        torque = applied[:, 2]
+        if cfg.partner.intent_reference == "grasp":  # the same resultant, moment at the grasp
+            torque = torque + cross(handle - centroid, force)[:, 2]
+        yaw = self._leader_yaw()[ids]
+        cy, sy = np.cos(yaw), np.sin(yaw)
+        st.leader_intent[ids] = np.stack([cy * applied[:, 0] + sy * applied[:, 1],
+                                          -sy * applied[:, 0] + cy * applied[:, 1], torque], 1)
+        st.leader_reference[ids] = np.concatenate([reference[0], reference[2][:, None]], 1)
 
     @property
     def snapshot(self) -> TransportState:
@@ -772,6 +857,8 @@ class TransportEnv:
             episode_step=st.step.copy(), time_s=st.step * self.dt,
             episode_seed=st.episode_seed.copy(), mass_kg=st.mass_kg.copy(),
             intent=intent, leader_wrench_world=leader_world,
+            leader_reference=(st.leader_reference.copy() if st.leader_reference is not None
+                              else np.zeros((self.n, 3))),
             base_pos=team(base_pos), base_quat=team(base_quat), base_yaw=team(yaw),
             base_twist=team(self._twist.copy()),
             grip_pos=self._site_xpos[:, self._grip_site].copy(),

@@ -36,6 +36,8 @@ class TransportState:
             observation shows).
         leader_wrench_world: (n, 3) the same intent's planar force in the world frame (N) and
             tau_z (N·m).
+        leader_reference: (n, 3) an emergent leader's hidden reference for its hand: x, y
+            (m, world) and the payload heading it steers to (rad); zeros for ``scripted``.
 
     Robots (n, R, ...):
         base_pos: base position, world (m).
@@ -85,6 +87,7 @@ class TransportState:
     mass_kg: np.ndarray
     intent: np.ndarray
     leader_wrench_world: np.ndarray
+    leader_reference: np.ndarray
     base_pos: np.ndarray
     base_quat: np.ndarray
     base_yaw: np.ndarray
