@@ -23,12 +23,20 @@ def _bench_team(queue):
     queue.put(bench_env((2,), seconds=0.3, robots=4))
 
 
-def test_bench_env_of_a_team_reports_robot_steps_against_the_same_model():
+def _in_child(target) -> dict:
+    """``target(queue)``'s result from a child process (the benchmark pins its process to one
+    core); the child must exit cleanly."""
     queue = mp.get_context("spawn").Queue()
-    process = mp.get_context("spawn").Process(target=_bench_team, args=(queue,))
+    process = mp.get_context("spawn").Process(target=target, args=(queue,))
     process.start()
     result = queue.get(timeout=120)
     process.join()
+    assert process.exitcode == 0
+    return result
+
+
+def test_bench_env_of_a_team_reports_robot_steps_against_the_same_model():
+    result = _in_child(_bench_team)
     assert result["robots"] == 4
     assert result["robot_steps_per_s"] == 4 * result["env_steps_per_s"]
     assert result["physics_robot_steps_per_s"] == 4 * result["physics_steps_per_s"]
@@ -40,13 +48,7 @@ def _finite_positive(value):
 
 
 def test_bench_env_reports_rates_per_n_and_for_the_largest_n():
-    # in a child process: the benchmark pins its process to one core
-    queue = mp.get_context("spawn").Queue()
-    process = mp.get_context("spawn").Process(target=_bench, args=(queue,))
-    process.start()
-    result = queue.get(timeout=120)
-    process.join()
-    assert process.exitcode == 0
+    result = _in_child(_bench)
     assert result["substeps"] == 2 and result["n_envs"] == 4
     assert isinstance(result["cpu"], int)  # pinned (Linux has sched_setaffinity)
     assert set(result["per_n"]) == {"1", "4"}

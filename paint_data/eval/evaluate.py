@@ -21,6 +21,7 @@ from paint_data.eval.metrics import (
     METRIC_NAMES,
     episode_metrics,
     episode_standard_errors,
+    standard_errors,
 )
 from paint_data.eval.partner_metrics import PARTNER_METRIC_NAMES, partner_metrics
 from paint_data.eval.rollout import team_rollout, team_trajectories_from_dataset
@@ -196,13 +197,7 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
 def _partner_errors(traj, dt: float) -> dict:
     """Standard errors over episodes of the partner metrics."""
     scores = [partner_metrics(traj, dt, episodes=[i]) for i in range(traj.alive.shape[1])]
-    errors = {}
-    for name in PARTNER_METRIC_NAMES:
-        values = np.array([s[name] for s in scores], dtype=float)
-        values = values[np.isfinite(values)]
-        errors[name] = (float(values.std(ddof=1) / np.sqrt(values.size)) if values.size > 1
-                        else float("nan"))
-    return errors
+    return standard_errors(scores, PARTNER_METRIC_NAMES)
 
 
 def write_clip(model, frames: dict, mass_kg: float, path: Path, fps: int = CLIP_FPS,

@@ -39,7 +39,7 @@ from paint_data.task import (
     hold_mask,
 )
 
-__all__ = ["episode_metrics", "episode_standard_errors", "METRIC_NAMES",
+__all__ = ["episode_metrics", "episode_standard_errors", "standard_errors", "METRIC_NAMES",
            "ESTIMATION_METRIC_NAMES"]
 
 METRIC_NAMES = ("lin_tracking_error", "ang_tracking_error", "ee_force", "ee_torque",
@@ -109,11 +109,18 @@ def episode_standard_errors(traj: Trajectory, dt: float = CONTROL_DT_S, **kwargs
     """
     n = traj.alive.shape[1]
     scores = [episode_metrics(traj, dt, episodes=[i], **kwargs) for i in range(n)]
+    return standard_errors(scores, list(scores[0]), binomial=("fall_rate",))
+
+
+def standard_errors(scores: list[dict], names, binomial: tuple[str, ...] = ()) -> dict:
+    """Standard error over episodes of each metric in ``names``, from per-episode ``scores``:
+    ``std / sqrt(n)`` over the episodes where it is defined; for the rates in ``binomial``
+    ``sqrt(p (1 - p) / n)``."""
     errors = {}
-    for name in scores[0]:
+    for name in names:
         values = np.array([s[name] for s in scores], dtype=float)
         values = values[np.isfinite(values)]
-        if name == "fall_rate":
+        if name in binomial:
             p = float(values.mean()) if values.size else float("nan")
             errors[name] = float(np.sqrt(p * (1.0 - p) / max(values.size, 1)))
         else:

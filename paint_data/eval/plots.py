@@ -199,10 +199,15 @@ def plot_team_paths(robots: list[Trajectory], path: str | Path, episode: int = 0
     for k, traj in enumerate(robots):
         ax_force.plot(time_s, np.linalg.norm(traj.wrench[alive, episode, :2], axis=-1),
                       color=colors[k % 4], alpha=0.8, label=f"|robot {k} received| (N)")
-    ax_force.set_xlabel("time (s)")
     ax_force.set_ylabel("planar force (N)")
-    ax_force.legend(fontsize=8)
-    ax_force.grid(alpha=0.3)
+    return _save_with_time_axis(fig, ax_force, path, title)
+
+
+def _save_with_time_axis(fig, ax, path: str | Path, title: str) -> Path:
+    """Label ``ax``'s time axis, title and save ``fig``, close it."""
+    ax.set_xlabel("time (s)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -238,11 +243,4 @@ def plot_partner_episode(traj: Trajectory, path: str | Path, episode: int = 0,
                       label="|F_leader| (N)")
         ax_force.plot(time_s, force[:, 2], color="tab:green",
                       label="tau_z about the grasp (N·m)")
-    ax_force.set_xlabel("time (s)")
-    ax_force.legend(fontsize=8)
-    ax_force.grid(alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save_with_time_axis(fig, ax_force, path, title)

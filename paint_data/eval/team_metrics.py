@@ -33,7 +33,7 @@ from itertools import combinations
 
 import numpy as np
 
-from paint_data.eval.metrics import episode_metrics
+from paint_data.eval.metrics import episode_metrics, standard_errors
 from paint_data.eval.rollout import Trajectory
 from paint_data.task import CONTROL_DT_S, MIN_ALIGNMENT_FORCE_N
 
@@ -131,14 +131,4 @@ def team_standard_errors(robots: list[Trajectory], dt: float = CONTROL_DT_S, **k
     binomial)."""
     n = robots[0].alive.shape[1]
     scores = [team_metrics(robots, dt, episodes=[i], **kwargs) for i in range(n)]
-    errors = {}
-    for name in TEAM_METRIC_NAMES:
-        values = np.array([s[name] for s in scores], dtype=float)
-        values = values[np.isfinite(values)]
-        if name == "success_rate":
-            p = float(values.mean()) if values.size else float("nan")
-            errors[name] = float(np.sqrt(p * (1.0 - p) / max(values.size, 1)))
-        else:
-            errors[name] = (float(values.std(ddof=1) / np.sqrt(values.size))
-                            if values.size > 1 else float("nan"))
-    return errors
+    return standard_errors(scores, TEAM_METRIC_NAMES, binomial=("success_rate",))
