@@ -16,9 +16,11 @@ per metre), the handle's deviation from the leader's hidden path and SPARC
 
 Stage 2 (``--estimators``), the estimator per partner: teacher datasets of every partner and
 of ``random-steps`` (``--train-episodes`` each, seed 101, 0-10 kg), an estimator trained on
-their mix, then, on fresh test datasets (seed 202), the offline force / torque MAE of the
-shipped (scripted-only) and the mixed estimator, and their online error with each driving the
-teacher (4 kg). Writes ``estimators.md`` / ``.json``.
+their mix, one DAgger round on the mix (the teacher acting on the mixed estimator's estimate
+for every source, seed 111, the true wrench recorded; retrained on both), then, on fresh test
+datasets (seed 202), the offline force / torque MAE of the shipped (scripted-only), the mixed
+and the mixed + DAgger estimator, and their online error with each driving the teacher (4 kg).
+Writes ``estimators.md`` / ``.json``.
 """
 
 from __future__ import annotations
@@ -161,13 +163,15 @@ def effort_figure(rows: list[dict], out: Path) -> None:
     plt.close(fig)
 
 
-def _collect(out: Path, partner: str, profile: str, episodes: int, seed: int, teacher: str):
+def _collect(out: Path, partner: str, profile: str, episodes: int, seed: int, teacher: str,
+             estimator: str | None = None):
     from paint_data.collect.run import CollectConfig, collect
 
     env = EnvConfig(leader=LeaderConfig(kind=partner), profile=ProfileConfig(name=profile))
     if not (out / "meta" / "info.json").exists():
         collect(CollectConfig(out=str(out), policy=f"teacher:{teacher}", episodes=episodes,
-                              env=env, seed=seed, workers=2, formats=("lerobot",)))
+                              env=env, seed=seed, workers=2, formats=("lerobot",),
+                              estimator=estimator))
     return out
 
 
@@ -200,8 +204,17 @@ def estimator_study(args) -> None:
         train_estimator(EstimatorTrainConfig(dataset=[str(p) for p in train.values()],
                                              history=8, out=str(mixed_dir), threads=2),
                         command="pipelines/partners.py --estimators")
+    dagger = {name: _collect(data / f"dagger_{name}", partner, profile, args.train_episodes,
+                             111, args.teacher, str(mixed_dir / "estimator.onnx"))
+              for (partner, profile), name in zip(sources, train)}
+    dagger_dir = args.out / "estimator_mixed_dagger"
+    if not (dagger_dir / "estimator.onnx").exists():
+        train_estimator(EstimatorTrainConfig(
+            dataset=[str(p) for p in [*train.values(), *dagger.values()]], history=8,
+            out=str(dagger_dir), threads=2), command="pipelines/partners.py --estimators")
     estimators = {"scripted-only (shipped)": args.estimator,
-                  "mixed": str(mixed_dir / "estimator.onnx")}
+                  "mixed": str(mixed_dir / "estimator.onnx"),
+                  "mixed + DAgger": str(dagger_dir / "estimator.onnx")}
     results = {}
     for label, path in estimators.items():
         for name, dataset in test.items():
