@@ -87,6 +87,7 @@ def run_job(job: dict, episodes: int, seconds: float, seed: int) -> dict:
     terrain = TerrainConfig(kind=job["terrain"])  # rough: 5 cm bumps (the default)
     base = EnvConfig(robots=job["robots"], payload=PayloadConfig(preset=job["payload"]),
                      terrain=terrain, episode_seconds=seconds, nthread=1,
+                     grasp_time_constant_s=job["args"].grasp_time_constant,
                      team_wrench="leader" if job["method"] == "teacher_leader" else "received")
     started = time.perf_counter()
     result = evaluate(policy, base, masses=[job["mass"]], episodes=episodes, seed=seed,
@@ -114,7 +115,8 @@ def _cell(row: dict, name: str, digits: int = 3) -> str:
 def markdown(rows: list[dict], args) -> str:
     lines = ["# Scalability: one robot vs decentralised teams (same single-robot weights)", "",
              f"{args.episodes} episodes of {args.seconds:g} s per cell (ramp-hold-ramp), "
-             f"seed {args.seed}; ± one standard error over episodes. Intent alignment is the "
+             f"seed {args.seed}, grasp weld time constant {args.grasp_time_constant:g} s; ± one "
+             "standard error over episodes. Intent alignment is the "
              "paper's cos(F_leader, v_ee) (world frame, steps with ||F|| >= 5 N), averaged "
              "over robots.", ""]
     for method in args.methods:
@@ -231,6 +233,11 @@ def main() -> None:
     parser.add_argument("--geometry-mass", type=float, default=16.0,
                         help="payload mass of the geometry and rough sweeps (kg)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--grasp-time-constant", type=float, default=0.02,
+                        help="grasp weld time constant (s): 0.02 rigid, 0.1-0.2 compliant")
+    parser.add_argument("--sweeps", default="mass,geometry,rough",
+                        type=lambda text: [s for s in text.split(",") if s],
+                        help="comma-separated subset of mass, geometry, rough")
     parser.add_argument("--workers", type=int, default=available_cpus(),
                         help="cells evaluated side by side (one core each)")
     parser.add_argument("--out", type=Path, default=Path("runs/scalability"))
@@ -238,7 +245,7 @@ def main() -> None:
     for method in args.methods:
         _policy(method, args)
     args.out.mkdir(parents=True, exist_ok=True)
-    jobs = [{**job, "args": args} for job in _jobs(args)]
+    jobs = [{**job, "args": args} for job in _jobs(args) if job["sweep"] in args.sweeps]
     started = time.perf_counter()
     rows = []
     with ProcessPoolExecutor(args.workers) as pool:

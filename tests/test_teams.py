@@ -219,3 +219,14 @@ def test_leader_oracle_wrench_is_the_intent_at_each_grasp(assets):
     force = np.concatenate([leader[:, :2], np.zeros((2, 1))], axis=1)[:, None, :]
     np.testing.assert_allclose(state.wrench[..., 2], leader[:, None, 2] + cross(arm, force)[..., 2],
                                atol=1e-9)
+
+
+def test_grasp_time_constant_is_checked_and_reaches_the_welds(assets):
+    from paint_data.errors import ConfigError
+    from paint_data.sim.env import EnvConfig, env_scene
+    from paint_data.sim.scene import PayloadConfig
+
+    config = EnvConfig(robots=2, payload=PayloadConfig(preset="long"), grasp_time_constant_s=0.1)
+    np.testing.assert_allclose(env_scene(config, assets).model.eq_solref[:, 0], 0.1)
+    with pytest.raises(ConfigError, match="grasp time constant"):
+        EnvConfig(grasp_time_constant_s=0.001)

@@ -83,7 +83,14 @@ from paint_data.sim.math3d import (
 from paint_data.sim.partner import PartnerConfig, partner_xfrc
 from paint_data.sim.profiles import ProfileConfig, WrenchPlan, sample_plans, wrench_at
 from paint_data.sim.rewards import RewardConfig, RewardInputs, compute_rewards
-from paint_data.sim.scene import MAX_ROBOTS, PayloadConfig, Scene, build_scene, grasp_mounts
+from paint_data.sim.scene import (
+    MAX_ROBOTS,
+    PayloadConfig,
+    Scene,
+    build_scene,
+    check_grasp_time_constant,
+    grasp_mounts,
+)
 from paint_data.sim.state import TransportState, rotation_to_quat
 from paint_data.sim.terrain import TerrainConfig
 from paint_data.task import CONTROL_DT_S
@@ -168,6 +175,9 @@ class EnvConfig:
             wrench through its own grasp, what its estimator must infer) or ``leader`` (an
             oracle: the leader's intent expressed at its own grasp, heading frame: the force
             F and tau_z + ((p_centroid - p_grip) x F)_z). Ignored for one robot.
+        grasp_time_constant_s: time constant of the grasp welds (s): 0.02 holds rigidly (as
+            every shipped model was trained); 0.1-0.2 is a compliant grasp that lets teams
+            absorb the wrenches their robots exert on each other (README, "Teams").
     """
 
     num_envs: int = 16
@@ -194,11 +204,13 @@ class EnvConfig:
     embodiment: str = "arm"
     robots: int = 1
     team_wrench: str = "received"
+    grasp_time_constant_s: float = 0.02
 
     def __post_init__(self) -> None:
         check_count(self.num_envs, "num_envs", 1, MAX_ENVS)
         check_count(self.robots, "robots", 1, MAX_ROBOTS)
         grasp_mounts(self.payload, self.robots)  # the preset must hold that many
+        check_grasp_time_constant(self.grasp_time_constant_s)
         if self.team_wrench not in TEAM_WRENCHES:
             raise ConfigError(f"unknown team_wrench {self.team_wrench!r}; choose "
                               f"{' or '.join(TEAM_WRENCHES)}")
@@ -899,7 +911,8 @@ def env_scene(config: EnvConfig, assets=None) -> Scene:
     """The scene an :class:`EnvConfig` describes: its payload and terrain, ``robots`` robots
     at the payload preset's grasp points."""
     return build_scene(config.payload, config.terrain,
-                       grasp_mounts(config.payload, config.robots), assets=assets)
+                       grasp_mounts(config.payload, config.robots), assets=assets,
+                       grasp_time_constant_s=config.grasp_time_constant_s)
 
 
 def episode_seed(seed: int, index: int) -> int:

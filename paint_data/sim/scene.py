@@ -34,6 +34,7 @@ __all__ = [
     "GRASP_LAYOUTS",
     "PAYLOAD_PRESETS",
     "grasp_mounts",
+    "check_grasp_time_constant",
     "max_robots",
     "PayloadConfig",
     "RobotMount",
@@ -149,6 +150,15 @@ GRASP_LAYOUTS: dict[str, dict[int, list[tuple[float, float, float]]]] = {
                3: [(120, 0, 0), (180, 0, 0), (240, 0, 0)],
                4: [(90, 0, 0), (150, 0, 0), (210, 0, 0), (270, 0, 0)]},
 }
+
+
+def check_grasp_time_constant(value) -> float:
+    """``value`` (s), or ConfigError unless it is a grasp weld time constant of at least two
+    physics steps and at most 1 s."""
+    if not (isinstance(value, (int, float)) and 2 * spot.PHYSICS_DT - 1e-12 <= value <= 1.0):
+        raise ConfigError(f"grasp time constant must be in [{2 * spot.PHYSICS_DT:g}, 1] s, got "
+                          f"{value!r}")
+    return float(value)
 
 
 def max_robots(preset: str) -> int:
@@ -326,6 +336,7 @@ def build_scene(
     mounts: Sequence[RobotMount] | None = None,
     assets: Assets | None = None,
     payload_yaw: float = 0.0,
+    grasp_time_constant_s: float = 0.02,
 ) -> Scene:
     """Build and compile the transport scene.
 
@@ -336,7 +347,11 @@ def build_scene(
             point (the -x end, facing +x; :func:`grasp_mounts`).
         assets: the verified judo-rai files; fetched on first use when None.
         payload_yaw: initial payload heading in the world (rad).
+        grasp_time_constant_s: time constant of the grasp welds (MuJoCo ``solref[0]``, s):
+            0.02 holds rigidly (the default everywhere), larger values give a compliant grasp
+            (a passive wrist); at least two physics steps (0.02 s).
     """
+    check_grasp_time_constant(grasp_time_constant_s)
     payload = payload or PayloadConfig()
     terrain_grid = make_terrain(terrain or TerrainConfig())
     mounts = list(mounts) if mounts is not None else grasp_mounts(payload, 1)
@@ -380,7 +395,7 @@ def build_scene(
         spec.body(f"r{k}/{spot.BASE_BODY}").quat = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
         spec.add_equality(name=f"grasp{k}", type=mujoco.mjtEq.mjEQ_WELD,
                           objtype=mujoco.mjtObj.mjOBJ_SITE, name1=f"r{k}/grip",
-                          name2=f"payload/grasp{k}", solref=[0.02, 1.0])
+                          name2=f"payload/grasp{k}", solref=[grasp_time_constant_s, 1.0])
         spec.add_sensor(name=f"r{k}/grip_linvel", type=mujoco.mjtSensor.mjSENS_FRAMELINVEL,
                         objtype=mujoco.mjtObj.mjOBJ_SITE, objname=f"r{k}/grip")
 
