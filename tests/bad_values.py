@@ -85,6 +85,10 @@ ON_FILE_PATHS = [  # an input file expected
     ("directory for a file", st.just("{dir}")),
     ("inside a file", st.sampled_from(["{file}/x.onnx", "{file}/a/b.onnx"])),
 ]
+ON_DIR_PATHS = [  # an input directory expected
+    ("empty", EMPTY), ("missing", st.just("{missing}")),
+    ("file for a directory", st.just("{file}")), ("inside a file", st.just("{file}/x")),
+]
 ENVS_LIST = [("zero", st.just("0")), ("negative", st.integers(-10**6, -1).map("1,{}".format)),
              ("huge", st.integers(MAX_ENVS + 1, 10**30).map(str)),
              ("fraction", st.just("1.5")), ("nan", NAN), ("empty", EMPTY),
@@ -140,13 +144,9 @@ BAD = {
                                     ("an estimator, not a policy", st.just("{estimator}"))],
     k.ESTIMATOR_FILE: ON_FILE_PATHS + [("not ONNX", st.just("{file}")),
                                        ("a policy, not an estimator", st.just("{teacher}"))],
-    k.DATASET: [("empty", EMPTY), ("missing", st.just("{missing}")),
-                ("file for a directory", st.just("{file}")),
-                ("directory without a dataset", st.just("{dir}")),
-                ("inside a file", st.just("{file}/x"))],
-    k.INPUT_DIR: [("empty", EMPTY), ("missing", st.just("{missing}")),
-                  ("file for a directory", st.just("{file}")),
-                  ("inside a file", st.just("{file}/x"))],
+    k.DATASET: ON_DIR_PATHS[:3] + [("directory without a dataset", st.just("{dir}"))]
+    + ON_DIR_PATHS[3:],
+    k.INPUT_DIR: ON_DIR_PATHS,
     k.CONFIG_FILE: [("empty", EMPTY), ("missing", st.just("{missing}.yaml")),
                     ("directory for a file", st.just("{dir}")),
                     ("inside a file", st.just("{file}/x.yaml")),

@@ -150,7 +150,7 @@ class CollectConfig:
     @property
     def policies(self) -> list[str]:
         """The acting policy names (one, or one per robot)."""
-        return [self.policy] if isinstance(self.policy, str) else list(self.policy)
+        return _policy_names(self.policy)
 
     @property
     def task_threads(self) -> int:
@@ -208,7 +208,7 @@ def run_task(task: dict) -> list[Episode]:
     EnvConfig as a dict), ``policy``, ``seed``, ``first``, ``count``, ``formats``.
     """
     env = _env_for(task["env"], task["count"])
-    names = _policy_names(task)
+    names = _policy_names(task["policy"])
     acting = team_policy(names, env, make_policy)
     teacher = None
     if task.get("label_teacher"):
@@ -253,15 +253,15 @@ def run_task(task: dict) -> list[Episode]:
     return episodes
 
 
-def _policy_names(task: dict) -> list[str]:
-    policy = task["policy"]
+def _policy_names(policy: str | list[str]) -> list[str]:
+    """One policy name, or one per robot, as a list."""
     return [policy] if isinstance(policy, str) else list(policy)
 
 
 def task_features(task: dict, model) -> dict[str, dict]:
     """The dataset features a collection task records (``model``: its compiled scene)."""
     camera = task.get("video")
-    names = _policy_names(task)
+    names = _policy_names(task["policy"])
     return dataset_features(
         teacher=bool(task.get("label_teacher")) or (len(set(names)) == 1
                                                      and names[0].startswith("teacher:")),

@@ -52,8 +52,7 @@ UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force":
          "base_alignment": "", "fall_rate": "", "payload_tilt_deg": "deg",
          "force_est_error": "N", "torque_est_error": "N·m", "payload_alignment": "",
          "spacing_cov": "", "payload_tilt_p50_deg": "deg", "payload_tilt_p95_deg": "deg",
-         "success_rate": "", "internal_force_share": "", "received_lin_tracking_error": "m/s",
-         "received_ang_tracking_error": "rad/s", "leader_force_mean_n": "N",
+         "success_rate": "", "internal_force_share": "", "leader_force_mean_n": "N",
          "leader_force_p95_n": "N", "leader_impulse_n_s_per_m": "N·s/m",
          "path_deviation_m": "m", "sparc": ""}
 
@@ -84,12 +83,8 @@ def scored_metrics(trajectories: list, dt: float, team: bool | None = None
                    for name in per_robot[0]}
         errors = {name: float(np.nanmean([e[name] for e in robots_se]))
                   for name in robots_se[0]}
-    # Each robot's Table II tracking already is against its own received wrench.
-    duplicates = ("received_lin_tracking_error", "received_ang_tracking_error")
-    team = team_metrics(trajectories, dt)
-    metrics.update({k: v for k, v in team.items() if k not in duplicates})
-    errors.update({k: v for k, v in team_standard_errors(trajectories, dt).items()
-                   if k not in duplicates})
+    metrics.update(team_metrics(trajectories, dt))
+    errors.update(team_standard_errors(trajectories, dt))
     return metrics, errors, per_robot
 
 

@@ -22,9 +22,10 @@ Averages run over the steps an episode was alive; SI units.
     success_rate         share of episodes that ran to their end (no fall, drop or
                          instability)
     falls_per_robot      per robot, the share of episodes it fell in
-    received_lin_tracking_error, received_ang_tracking_error
-                         per robot, Table II's tracking errors against its own received
-                         wrench (F / 40 m/s, tau / 10 rad/s), averaged over robots
+
+Each robot's Table II metrics against its own received wrench are
+:func:`~paint_data.eval.metrics.episode_metrics` of its trajectory
+(:func:`paint_data.eval.evaluate.scored_metrics` averages them over the team).
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from itertools import combinations
 
 import numpy as np
 
-from paint_data.eval.metrics import episode_metrics, standard_errors
+from paint_data.eval.metrics import standard_errors
 from paint_data.eval.rollout import Trajectory
 from paint_data.task import CONTROL_DT_S, MIN_ALIGNMENT_FORCE_N
 
@@ -41,8 +42,7 @@ __all__ = ["team_metrics", "team_standard_errors", "TEAM_METRIC_NAMES"]
 
 TEAM_METRIC_NAMES = ("intent_alignment", "payload_alignment", "spacing_cov",
                      "payload_tilt_deg", "payload_tilt_p50_deg", "payload_tilt_p95_deg",
-                     "internal_force_share", "success_rate", "received_lin_tracking_error",
-                     "received_ang_tracking_error")
+                     "internal_force_share", "success_rate")
 
 
 def _cosine(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -83,7 +83,6 @@ def team_metrics(robots: list[Trajectory], dt: float = CONTROL_DT_S,
     payload_alignment = _cosine(force, _payload_velocity(lead, dt)[:, select])
     tilt = lead.payload_tilt_deg[:, select]
     reasons = [lead.reason[i] for i in select]
-    per_robot = [episode_metrics(r, dt, episodes=select) for r in robots]
     metrics = {
         "intent_alignment": _mean(ee_alignment, pushed),
         "payload_alignment": _mean(payload_alignment, pushed),
@@ -95,10 +94,6 @@ def team_metrics(robots: list[Trajectory], dt: float = CONTROL_DT_S,
         float("nan"),
         "internal_force_share": _mean(_internal_share(robots, select), alive),
         "success_rate": float(np.mean([r == "timeout" for r in reasons])),
-        "received_lin_tracking_error": float(np.mean([m["lin_tracking_error"]
-                                                      for m in per_robot])),
-        "received_ang_tracking_error": float(np.mean([m["ang_tracking_error"]
-                                                      for m in per_robot])),
         "falls_per_robot": [float(np.mean(r.robot_fell[select])) if r.robot_fell is not None
                             else float("nan") for r in robots],
     }

@@ -55,16 +55,15 @@ class TeamPolicy:
         if rows % self.robots:
             raise ConfigError(f"{rows} observation rows do not split into teams of "
                               f"{self.robots}")
-        actions, estimates = None, None
+        actions = None
+        estimates = np.zeros((rows, 3)) if hasattr(self, "last_estimate") else None
         for k, policy in enumerate(self.policies):
             action = policy.act({key: value[k::self.robots] for key, value in obs.items()})
             if actions is None:
                 actions = np.zeros((rows, action.shape[1]))
             actions[k::self.robots] = action
-            if hasattr(self, "last_estimate"):
-                estimates = np.zeros((rows, 3)) if estimates is None else estimates
-                if hasattr(policy, "last_estimate"):
-                    estimates[k::self.robots] = policy.last_estimate
+            if estimates is not None and hasattr(policy, "last_estimate"):
+                estimates[k::self.robots] = policy.last_estimate
         if estimates is not None:
             self.last_estimate = estimates
         return actions

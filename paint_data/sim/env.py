@@ -80,7 +80,7 @@ from paint_data.sim.math3d import (
     wrap_angle,
     yaw_of,
 )
-from paint_data.sim.partner import PartnerConfig, partner_xfrc
+from paint_data.sim.partner import PartnerConfig, heading_to_world, partner_xfrc
 from paint_data.sim.profiles import ProfileConfig, WrenchPlan, sample_plans, wrench_at
 from paint_data.sim.rewards import RewardConfig, RewardInputs, compute_rewards
 from paint_data.sim.scene import (
@@ -502,11 +502,11 @@ class TransportEnv:
         base_cmd, arm_cmd = self.decode_action(action)
         t = st.step * self.dt
         wrench = st.leader_intent.copy() if cfg.leader.emergent else wrench_at(st.plan, t)
-        robot_wrench = self._privileged_wrench()  # what each robot's `wrench` showed
+        robot_wrench = self._privileged_wrench(wrench)  # what each robot's `wrench` showed
 
         qpos, qvel = self._qpos, self._qvel
         rows = self.rows
-        base_quat = qpos[:, self._base_quat_q].reshape(rows, 4)
+        _, base_quat = self._base_pose_rows()
         handle = self._site_xpos[:, self._site["payload/partner"]]
         ground = self.scene.terrain.height_at(handle[:, :2])
         self._xfrc[:, self._payload_body] = partner_xfrc(
@@ -629,10 +629,8 @@ class TransportEnv:
         rows = self.rows
         _, quat = self._base_pose_rows()
         vel = world_to_heading(self._qvel[:, self._base_lin_qd].reshape(rows, 3), yaw_of(quat))
-        omega_body = np.ascontiguousarray(self._qvel[:, self._base_ang_qd].reshape(rows, 3))
-        rot = self._xmat[:, self._base_body].reshape(rows, 3, 3)
-        # Contiguous operands: einsum's summation order (its last bits) depends on the layout.
-        yaw_rate = np.einsum("nj,nj->n", np.ascontiguousarray(rot[:, 2, :]), omega_body)
+        yaw_rate = _world_yaw_rate(self._xmat[:, self._base_body].reshape(rows, 3, 3),
+                                   self._qvel[:, self._base_ang_qd].reshape(rows, 3))
         return np.concatenate([vel[:, :2], yaw_rate[:, None]], axis=1)
 
     def _compute_payload_height(self) -> np.ndarray:
@@ -659,18 +657,16 @@ class TransportEnv:
         force = world_to_heading(on_gripper[:, :3], yaw_of(quat))
         return np.concatenate([force[:, :2], on_gripper[:, 5:6]], axis=1)
 
-    def _privileged_wrench(self) -> np.ndarray:
+    def _privileged_wrench(self, intent: np.ndarray | None = None) -> np.ndarray:
         """(rows, 3) the noise-free ``wrench`` observation: the intent the next step applies
-        (R = 1) or each robot's received wrench (teams)."""
+        (R = 1; ``intent`` when the caller has it) or each robot's received wrench (teams)."""
+        intent = self._next_intent() if intent is None else intent
         if self.robots == 1:
-            return self._next_intent()
+            return intent.copy()
         if self.config.team_wrench == "received":
             return self._received.copy()
-        intent, yaw = self._next_intent(), self._leader_yaw()
-        c, s = np.cos(yaw), np.sin(yaw)
         force = np.zeros((self.n, 3))
-        force[:, 0] = c * intent[:, 0] - s * intent[:, 1]
-        force[:, 1] = s * intent[:, 0] + c * intent[:, 1]
+        force[:, :2] = heading_to_world(intent[:, :2], self._leader_yaw())
         grips = self._site_xpos[:, self._grip_site]  # (n, R, 3)
         arm = grips.mean(axis=1, keepdims=True) - grips
         torque = intent[:, None, 2] + cross(arm, force[:, None, :])[..., 2]
@@ -805,10 +801,8 @@ class TransportEnv:
         handle = self._site_xpos[:, self._site["payload/partner"], :2]
         velocity = self._sensordata[:, self._sensor["payload/partner_linvel"]][:, :2]
         quat = self._qpos[:, self._payload_q + 3:self._payload_q + 7]
-        rot = self._xmat[:, self._payload_body].reshape(-1, 3, 3)
-        omega = self._qvel[:, self._payload_qd + 3:self._payload_qd + 6]
-        yaw_rate = np.einsum("nj,nj->n", np.ascontiguousarray(rot[:, 2, :]),
-                             np.ascontiguousarray(omega))
+        yaw_rate = _world_yaw_rate(self._xmat[:, self._payload_body].reshape(-1, 3, 3),
+                                   self._qvel[:, self._payload_qd + 3:self._payload_qd + 6])
         return np.concatenate([handle, velocity, yaw_of(quat)[:, None], yaw_rate[:, None]], 1)
 
     def _update_leader(self, ids: np.ndarray) -> None:
@@ -821,9 +815,8 @@ class TransportEnv:
         t = steps * self.dt
         local_pos, local_vel, local_heading = reference_at(plan, t)
         start = st.leader_start[ids]
-        c, s = np.cos(start[:, 2]), np.sin(start[:, 2])
-        turn = lambda v: np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], 1)  # noqa: E731
-        reference = (start[:, :2] + turn(local_pos), turn(local_vel), start[:, 2] + local_heading)
+        reference = (start[:, :2] + heading_to_world(local_pos, start[:, 2]),
+                     heading_to_world(local_vel, start[:, 2]), start[:, 2] + local_heading)
         seen = st.leader_seen[ids, -1 - plan.delay_steps]  # (k, 6), delayed for human walkers
         now = st.leader_seen[ids, -1]
         applied = leader_wrench(plan, reference, seen[:, 0:2], now[:, 2:4], seen[:, 4],
@@ -834,10 +827,8 @@ class TransportEnv:
         torque = applied[:, 2]
         if cfg.partner.intent_reference == "grasp":  # the same resultant, moment at the grasp
             torque = torque + cross(handle - centroid, force)[:, 2]
-        yaw = self._leader_yaw()[ids]
-        cy, sy = np.cos(yaw), np.sin(yaw)
-        st.leader_intent[ids] = np.stack([cy * applied[:, 0] + sy * applied[:, 1],
-                                          -sy * applied[:, 0] + cy * applied[:, 1], torque], 1)
+        heading = world_to_heading(force, self._leader_yaw()[ids])
+        st.leader_intent[ids] = np.concatenate([heading[:, :2], torque[:, None]], axis=1)
         st.leader_reference[ids] = np.concatenate([reference[0], reference[2][:, None]], 1)
 
     @property
@@ -861,10 +852,8 @@ class TransportEnv:
         (ee_pos, ee_vel), (pl_pos, pl_vel) = self._kinematics
         team = lambda a: np.ascontiguousarray(self.per_robot(a))  # noqa: E731 - rows -> (n, R)
         intent = self._next_intent()
-        leader_yaw = self._leader_yaw()
-        c, s = np.cos(leader_yaw), np.sin(leader_yaw)
-        leader_world = np.stack([c * intent[:, 0] - s * intent[:, 1],
-                                 s * intent[:, 0] + c * intent[:, 1], intent[:, 2]], axis=1)
+        leader_world = np.concatenate([heading_to_world(intent[:, :2], self._leader_yaw()),
+                                       intent[:, 2:]], axis=1)
         return TransportState(
             episode_step=st.step.copy(), time_s=st.step * self.dt,
             episode_seed=st.episode_seed.copy(), mass_kg=st.mass_kg.copy(),
@@ -879,7 +868,7 @@ class TransportEnv:
             grip_offset=team(ee_pos.copy()), grip_rel_vel=team(ee_vel.copy()),
             grip_yaw=team(self._grip_yaw(yaw)),
             grasp_wrench=np.ascontiguousarray(self._grasp_wrench()),
-            wrench=team(self._privileged_wrench()),
+            wrench=team(self._privileged_wrench(intent)),
             hl_frame=team(st.history[:, -1].copy()),
             joint_pos=qpos[:, self._joint_q].copy(), joint_vel=qvel[:, self._joint_qd].copy(),
             payload_offset=team(pl_pos.copy()), payload_rel_vel=team(pl_vel.copy()),
@@ -907,6 +896,14 @@ class TransportEnv:
 
 
 # ---------------------------------------------------------------------- helpers
+def _world_yaw_rate(rot: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
+    """(k,) yaw rate (rad/s) of bodies with (k, 3, 3) orientations and (k, 3) body-frame
+    angular velocities: the world z component of R @ omega."""
+    # Contiguous operands: einsum's summation order (its last bits) depends on the layout.
+    return np.einsum("nj,nj->n", np.ascontiguousarray(rot[:, 2, :]),
+                     np.ascontiguousarray(omega_body))
+
+
 def env_scene(config: EnvConfig, assets=None) -> Scene:
     """The scene an :class:`EnvConfig` describes: its payload and terrain, ``robots`` robots
     at the payload preset's grasp points."""
