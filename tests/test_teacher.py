@@ -90,3 +90,62 @@ def test_train_teacher_cli_reads_a_yaml_config(tmp_path):
     saved = json.loads((out / "teacher_config.json").read_text())
     assert saved["arm_posture_weight"] == -0.15 and saved["iterations"] == 1
     assert saved["envs"] == 2 and saved["learning_rate"] == 3e-4  # defaults fill the rest
+
+
+ESTIMATOR = Path(__file__).resolve().parent.parent / "artifacts" / "estimator" / "estimator.onnx"
+
+
+def test_online_estimator_learns_the_states_it_is_shown():
+    """Shown a real environment's o_trans with the true wrench, the in-loop estimator updates
+    every ``update_every`` steps and ends closer to the truth on those states than the file
+    it started from."""
+    from paint_data.formats.estimator_file import load_estimator
+    from paint_data.models.online_estimator import OnlineEstimator
+    from paint_data.sim.env import EnvConfig, TransportEnv
+    from paint_data.sim.vec_env import true_wrench
+
+    env = TransportEnv(EnvConfig(num_envs=8, history=8, episode_seconds=3.0))
+    online = OnlineEstimator(ESTIMATOR, update_every=5, gradient_steps=20,
+                             learning_rate=1e-3, batch_size=256)
+    windows, truths = [], []
+    obs = env.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        obs, *_ = env.step(rng.uniform(-1, 1, (env.n, env.action_dim)))
+        online.observe(obs["policy"], true_wrench(obs))
+        windows.append(obs["policy"])
+        truths.append(true_wrench(obs))
+    assert online.updates_ == 20
+    windows, truths = np.concatenate(windows), np.concatenate(truths)
+    start = np.abs(load_estimator(ESTIMATOR).predict_last(windows) - truths).mean()
+    learned = np.abs(online.predict_last(windows) - truths).mean()
+    assert learned < 0.8 * start, (start, learned)
+    assert np.allclose(true_wrench(env.observe()), env.observe()["critic"][:, 144:147])
+
+
+def test_force_estimator_baseline_trains_its_estimator_inside_the_ppo_loop(tmp_path):
+    """--estimator-online: the trained estimator is written beside the policy, embedded in
+    it, and differs from the file it started from."""
+    import onnx
+    from onnx import numpy_helper
+
+    from paint_data.formats.policy_file import read_spec
+
+    config = TeacherConfig(out=str(tmp_path / "fe"), iterations=2, envs=8, episode_seconds=2.0,
+                           steps_per_env=16, estimator=str(ESTIMATOR), estimator_online=True)
+    summary = train_teacher(config, command="pytest force est online")
+    trained = Path(config.out) / "estimator_online.onnx"
+    assert summary["estimator"] == str(trained) and trained.exists()
+    assert read_spec(summary["teacher"]).kind == "student"
+
+    def weights(path):
+        return {i.name: numpy_helper.to_array(i) for i in onnx.load(str(path)).graph.initializer}
+
+    before, after = weights(ESTIMATOR), weights(trained)
+    assert set(before) == set(after)
+    assert any(not np.array_equal(before[k], after[k]) for k in before)
+
+
+def test_estimator_online_needs_an_estimator(tmp_path):
+    with pytest.raises(ConfigError, match="--estimator PATH"):
+        TeacherConfig(out=str(tmp_path / "x"), estimator_online=True)

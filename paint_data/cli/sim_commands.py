@@ -239,6 +239,10 @@ def train_teacher_command(
         ESTIMATOR_FILE, "Train the Force-Estimator baseline: the actor reads this estimator's "
                         "output instead of the true wrench; exports force_estimator.onnx "
                         "(estimator inside).", "--estimator")] = None,
+    estimator_online: Annotated[bool, typer.Option(
+        "--estimator-online", help="With --estimator: keep training the estimator inside "
+                                   "the PPO loop on the policy's own rollouts (supervised on "
+                                   "the true wrench); writes estimator_online.onnx.")] = False,
     config: Annotated[Path | None, option(
         CONFIG_FILE, "YAML file of TeacherConfig fields; options override it.",
         "--config")] = None,
@@ -253,6 +257,7 @@ def train_teacher_command(
     options = {"iterations": iterations, "envs": envs, "seed": seed, "history": history,
                "privileged": False if pure_rl else None,
                "estimator": None if estimator is None else str(estimator),
+               "estimator_online": estimator_online or None,
                "threads": resolve_threads(threads)}
     config = config_with_overrides(TeacherConfig, config, options,
                                    {"out": str(out), "resume": resume})

@@ -30,6 +30,7 @@ from paint_data.formats.estimator_file import load_estimator, torch_estimator
 from paint_data.formats.policy_file import PolicySpec, export_policy
 from paint_data.models.behaviour_cloning import behaviour_clone
 from paint_data.models.learning_curve import plot_learning_curve
+from paint_data.models.online_estimator import OnlineEstimator
 from paint_data.models.teacher_config import TeacherConfig, rsl_train_cfg
 from paint_data.networks.policy_module import ExportedActor
 from paint_data.sim.embodiment import check_history_fits
@@ -38,7 +39,7 @@ from paint_data.sim.vec_env import RslVecEnv
 from paint_data.threads import on_torch_threads, set_torch_threads, torch_threads
 
 __all__ = ["train_teacher", "build_runner", "export_teacher", "export_checkpoint",
-           "load_run_estimator"]
+           "load_run_estimator", "run_estimator_file", "ONLINE_ESTIMATOR_FILE"]
 
 
 def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by: str,
@@ -52,13 +53,28 @@ def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by:
     return export_policy(module, path, spec)
 
 
+ONLINE_ESTIMATOR_FILE = "estimator_online.onnx"
+
+
+def run_estimator_file(config: TeacherConfig) -> str | None:
+    """The estimator file the run's policy embeds: ``config.estimator``, or for an in-loop
+    estimator the one the run trained (``estimator_online.onnx`` in ``out``) once written."""
+    trained = Path(config.out) / ONLINE_ESTIMATOR_FILE
+    if config.estimator_online and trained.exists():
+        return str(trained)
+    return config.estimator
+
+
 def load_run_estimator(config: TeacherConfig):
     """The estimator whose output the run's actor reads instead of the wrench (checked to fit
-    the run's H), or None when the run reads the true wrench or none."""
-    if not config.estimator:
+    the run's H): an :class:`OnlineEstimator` when it trains in the loop (resuming from the
+    run's own file), or None when the run reads the true wrench or none."""
+    path = run_estimator_file(config)
+    if not path:
         return None
-    estimator = load_estimator(config.estimator)
-    check_history_fits(estimator.history, config.history, f"estimator {config.estimator}")
+    estimator = (OnlineEstimator(path, update_every=config.steps_per_env, seed=config.seed)
+                 if config.estimator_online else load_estimator(path))
+    check_history_fits(estimator.history, config.history, f"estimator {path}")
     return estimator
 
 
@@ -99,16 +115,19 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     learn_started = time.perf_counter()
     runner.learn(config.iterations)
     learn_seconds = time.perf_counter() - learn_started
+    if config.estimator_online:
+        vec_env.estimator.export(out / ONLINE_ESTIMATOR_FILE, f"{command} (in-loop estimator)")
     env_steps = config.iterations * config.steps_per_env * vec_env.num_envs
     teacher = export_teacher(runner, out / config.policy_file, env_configs[0], command or
                              f"train_teacher({asdict(config)})", privileged=config.privileged,
-                             estimator=config.estimator)
+                             estimator=run_estimator_file(config))
     curve = plot_learning_curve(out, out / "learning_curve.png")
     summary = {"out": str(out), "iterations": config.iterations, "env_steps": env_steps,
                "bc_loss": bc_loss, "bc_seconds": bc_seconds, "learn_seconds": learn_seconds,
                "env_steps_per_s": env_steps / learn_seconds, "threads": config.threads,
                "total_seconds": time.perf_counter() - started, "teacher": str(teacher),
-               "learning_curve": str(curve) if curve else None}
+               "learning_curve": str(curve) if curve else None,
+               "estimator": run_estimator_file(config)}
     (out / "train_summary.json").write_text(json.dumps(summary, indent=2))
     return summary
 
@@ -133,4 +152,4 @@ def export_checkpoint(run_dir: str | Path, checkpoint: str | Path | None = None,
     target = Path(path) if path else run_dir / f"{stem}_{Path(checkpoint).stem}.onnx"
     return export_teacher(runner, target, envs[0].config,
                           produced_by or f"export_checkpoint({checkpoint})",
-                          privileged=config.privileged, estimator=config.estimator)
+                          privileged=config.privileged, estimator=run_estimator_file(config))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from paint_data.errors import ConfigError
 from paint_data.sim.embodiment import check_history_length
 from paint_data.sim.env import EnvConfig
 from paint_data.sim.rewards import RewardConfig
@@ -57,6 +58,11 @@ class TeacherConfig:
             actor reads o_trans and this estimator's output instead of the true wrench (no
             teacher, no KL); exported with the estimator inside as a ``student`` kind file
             ``force_estimator.onnx``.
+        estimator_online: with ``estimator``: train the estimator inside the PPO loop on the
+            policy's own rollouts, supervised on the true wrench, as the Force-Estimator
+            baseline's sources do (:class:`paint_data.models.online_estimator.OnlineEstimator`;
+            ``estimator`` only initialises it). The trained estimator is written beside the
+            policy as ``estimator_online.onnx`` (and embedded in it). False keeps it frozen.
         threads: CPU threads of the physics batch, the LL and torch (rollouts and PPO
             updates); the run is bit-identical at any count (``paint_data.threads``). The
             command line's default is every CPU available to the process.
@@ -94,6 +100,7 @@ class TeacherConfig:
     payload_height_weight: float = -3.0e-3
     privileged: bool = True
     estimator: str | None = None
+    estimator_online: bool = False
     threads: int = 1
 
     @property
@@ -118,6 +125,9 @@ class TeacherConfig:
         check_number(self.rough_share, "rough_share", 0.0, 1.0)
         check_history_length(self.history, "--history")
         check_duration(self.episode_seconds, "episode_seconds")
+        if self.estimator_online and not self.estimator:
+            raise ConfigError("--estimator-online trains an estimator inside PPO and needs the "
+                              "file that starts it: pass --estimator PATH")
         check_count(self.threads, "--threads", 1, MAX_WORKERS)
 
     def env_configs(self) -> list[EnvConfig]:

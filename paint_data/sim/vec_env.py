@@ -6,7 +6,9 @@ on a mixture of terrains. Observation groups: ``policy`` (o_trans), ``wrench`` (
 intent), ``critic`` (privileged state); ``extras["log"]`` carries each reward term as
 ``/reward/<name>`` (mean per step) for TensorBoard. With an intent estimator, the group
 ``estimated_wrench`` holds its output on the last H frames of ``policy`` (the Force-Estimator
-baseline trains its actor on it).
+baseline trains its actor on it). An estimator that has ``observe(o_trans, wrench)`` (the
+in-loop :class:`paint_data.models.online_estimator.OnlineEstimator`) is shown every step's
+o_trans with the true (noise-free) wrench, so it learns on the policy's own states.
 """
 
 from __future__ import annotations
@@ -20,6 +22,13 @@ from paint_data.config import dump_config
 from paint_data.sim.env import TransportEnv
 
 __all__ = ["RslVecEnv"]
+
+
+def true_wrench(obs: dict) -> np.ndarray:
+    """(n, 3) noise-free intent from a ``TransportEnv`` observation: the ``critic`` group
+    holds the o_trans history (as wide as ``policy``) followed by the true wrench."""
+    width = obs["policy"].shape[1]
+    return obs["critic"][:, width:width + 3]
 
 
 class RslVecEnv(VecEnv):
@@ -64,6 +73,8 @@ class RslVecEnv(VecEnv):
         for k, env in enumerate(self.envs):
             part = actions[self._splits[k]:self._splits[k + 1]]
             obs, reward, terminated, truncated, info = env.step(part)
+            if hasattr(self.estimator, "observe"):
+                self.estimator.observe(obs["policy"], true_wrench(obs))
             self.batch_observations[k] = self._with_estimate(obs)
             rewards.append(reward)
             dones.append(terminated | truncated)
