@@ -12,6 +12,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from paint_data.cli.options import (
     CONFIG_FILE,
     DURATION,
+    EMBODIMENT,
     ESTIMATOR_FILE,
     ESTIMATOR_MODE,
     HISTORY,
@@ -47,6 +48,10 @@ Partner = Annotated[str | None, option(
     PARTNER, "Who leads at the handle: scripted (the intent profile; the default) or a leader "
              "whose wrench emerges from walking a hidden path through an impedance: "
              "impedance-leader, human-walker or robot-leader.", "--partner")]
+Embodiment = Annotated[str | None, option(
+    EMBODIMENT, "Robot embodiment: arm (the payload in the 6-DoF arm's gripper; the default) or "
+                "legs (on a mount on the base, arm stowed; o_trans from the leg joints, base "
+                "commands only).", "--embodiment")]
 Robots = Annotated[int, option(ROBOTS, "R, robots carrying the payload (1-4), at the payload "
                                        "preset's grasp points; each runs its own copy of the "
                                        "policy on its own observation.")]
@@ -90,7 +95,7 @@ def _parse_range(text: str) -> tuple[float, float]:
 def env_config(*, terrain: str, payload: str, mass: float | None, mass_range: str | None,
                profile: str, episode_seconds: float, history: int, seed: int,
                num_envs: int, config_file: Path | None = None, partner: str | None = None,
-               **extra):
+               embodiment: str | None = None, **extra):
     """Build an EnvConfig from a YAML file (optional) and the shared command-line options."""
     from paint_data.config import from_dict, load_config
     from paint_data.sim.env import EnvConfig
@@ -110,6 +115,8 @@ def env_config(*, terrain: str, payload: str, mass: float | None, mass_range: st
         mass_range_kg=None if mass is not None else (
             _parse_range(mass_range) if mass_range else base.mass_range_kg),
         **extra)
+    if embodiment is not None:
+        overrides["embodiment"] = embodiment
     if partner is not None:
         overrides["leader"] = LeaderConfig(**{**vars(base.leader), "kind": partner})
     merged = {**{k: v for k, v in vars(base).items()}, **overrides}

@@ -12,6 +12,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from paint_data.cli.common import (
     ConfigFile,
+    Embodiment,
     EpisodeSeconds,
     EstimatorFile,
     EstimatorMode,
@@ -84,6 +85,7 @@ def collect(
     terrain: Terrain = "flat",
     payload: Payload = "short",
     robots: Robots = 1,
+    embodiment: Embodiment = None,
     partner: Partner = None,
     mass: Mass = None,
     mass_range: MassRange = None,
@@ -105,7 +107,8 @@ def collect(
 
     env = env_config(terrain=terrain, payload=payload, mass=mass, mass_range=mass_range,
                      profile=profile, episode_seconds=episode_seconds, history=history,
-                     seed=seed, num_envs=1, config_file=config, robots=robots, partner=partner)
+                     seed=seed, num_envs=1, config_file=config, robots=robots, partner=partner,
+                     embodiment=embodiment)
     policies = policy or ["admittance"]
     cfg = CollectConfig(out=str(out), policy=policies[0] if len(policies) == 1 else policies,
                         episodes=episodes, env=env, seed=seed,

@@ -51,7 +51,7 @@ __all__ = ["Kind", "option", "argument", "kind_of", "COUNT", "COUNT_OR_ZERO", "E
            "ESTIMATOR_KIND", "OBJECTIVE", "FORMATS", "POLICY", "POLICY_FILE", "ESTIMATOR_FILE",
            "DATASET", "INPUT_DIR", "CONFIG_FILE", "OUTPUT_DIR", "DATASET_OUT", "OUTPUT_FILE",
            "REPO_ID", "TEXT", "CAMERA", "FRAME_SIZE", "FRAME_RATE", "EPISODE_INDEX",
-           "EPISODE_LIST", "ROBOTS", "ROBOT_VIEW", "PARTNER"]
+           "EPISODE_LIST", "ROBOTS", "ROBOT_VIEW", "PARTNER", "EMBODIMENT"]
 
 
 @dataclass(frozen=True)
@@ -267,6 +267,7 @@ TERRAIN = Kind("terrain", "KIND", _choice("paint_data.sim.terrain", "TERRAIN_KIN
 PAYLOAD = Kind("payload", "PRESET", _choice("paint_data.sim.scene", "PAYLOAD_PRESETS"))
 PROFILE = Kind("profile", "NAME", _choice("paint_data.sim.profiles", "PROFILES"))
 PARTNER = Kind("partner", "NAME", _choice("paint_data.sim.leaders", "LEADERS"))
+EMBODIMENT = Kind("embodiment", "NAME", _choice("paint_data.sim.embodiment", "EMBODIMENTS"))
 ESTIMATOR_MODE = Kind("estimator mode", "MODE", _choice("paint_data.policies.estimated",
                                                         "ESTIMATOR_MODES"))
 BACKEND = Kind("backend", "NAME", _choice("paint_data.collect.run", "BACKENDS"))

@@ -12,6 +12,7 @@ from rich.table import Table
 
 from paint_data.cli.common import (
     ConfigFile,
+    Embodiment,
     EpisodeSeconds,
     EstimatorFile,
     EstimatorMode,
@@ -161,6 +162,7 @@ def eval_command(
     terrain: Terrain = "flat",
     payload: Payload = "short",
     robots: Robots = 1,
+    embodiment: Embodiment = None,
     partner: Partner = None,
     profile: Profile = "ramp-hold-ramp",
     episode_seconds: EpisodeSeconds = 20.0,
@@ -201,7 +203,8 @@ def eval_command(
     base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
                       profile=profile, episode_seconds=episode_seconds, history=history,
                       seed=seed, num_envs=1, config_file=config,
-                      nthread=resolve_threads(threads), robots=robots, partner=partner)
+                      nthread=resolve_threads(threads), robots=robots, partner=partner,
+                     embodiment=embodiment)
     policies = policy or ["admittance"]
     check_team_size(policies, robots)
     for name in policies:
@@ -243,6 +246,7 @@ def train_teacher_command(
         "--estimator-online", help="With --estimator: keep training the estimator inside "
                                    "the PPO loop on the policy's own rollouts (supervised on "
                                    "the true wrench); writes estimator_online.onnx.")] = False,
+    embodiment: Embodiment = None,
     config: Annotated[Path | None, option(
         CONFIG_FILE, "YAML file of TeacherConfig fields; options override it.",
         "--config")] = None,
@@ -257,7 +261,7 @@ def train_teacher_command(
     options = {"iterations": iterations, "envs": envs, "seed": seed, "history": history,
                "privileged": False if pure_rl else None,
                "estimator": None if estimator is None else str(estimator),
-               "estimator_online": estimator_online or None,
+               "estimator_online": estimator_online or None, "embodiment": embodiment,
                "threads": resolve_threads(threads)}
     config = config_with_overrides(TeacherConfig, config, options,
                                    {"out": str(out), "resume": resume})

@@ -88,8 +88,7 @@ def outcome_frame(action: np.ndarray, reward: np.ndarray, done: np.ndarray,
     wide: ``action`` and ``reward`` come in robot rows, ``done`` per environment)."""
     n = done.shape[0]
     return {
-        ACTION_KEY: np.concatenate([info["base_command"], info["arm_command"]],
-                                   axis=1).reshape(n, -1),
+        ACTION_KEY: info["command"].reshape(n, -1),
         ACTION_NORMALIZED_KEY: np.clip(action, -1.0, 1.0).reshape(n, -1),
         REWARD_KEY: reward.reshape(n, -1),
         REWARD_TERMS_KEY: np.stack(list(info["reward_terms"].values()), axis=1).reshape(n, -1),

@@ -269,7 +269,8 @@ def task_features(task: dict, model) -> dict[str, dict]:
         sim_dims=sim_state_dims(model) if task.get("sim_state") else None,
         videos={camera: tuple(task["video_size"])} if camera else None,
         robots=task["env"].get("robots", 1),
-        leader=task["env"].get("leader", {}).get("kind", "scripted") != "scripted")
+        leader=task["env"].get("leader", {}).get("kind", "scripted") != "scripted",
+        embodiment=task["env"].get("embodiment", "arm"))
 
 
 # ---------------------------------------------------------------- parent side

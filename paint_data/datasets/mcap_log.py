@@ -5,6 +5,7 @@ Topics (JSON messages with JSON-schema channels, zstd chunks, log_time = simulat
     /wrench/true        {fx, fy, tz}                     N, N·m, heading frame at the grasp
     /wrench/estimated   {fx, fy, tz}                     when an estimator ran
     /arm/joints         {position[6], velocity[6], command[6]}  rad, rad/s
+    /legs/joints        {position[12], velocity[12], command[12]} (the legs embodiment)
     /base/command       {vx, vy, wz}                     m/s, rad/s, heading frame
     /base/twist         {vx, vy, wz}                     m/s, rad/s, heading frame
     /ee/wrench          {force{x,y,z}, torque{x,y,z}}    N, N·m, world
@@ -56,6 +57,8 @@ TOPICS = {
     "/wrench/estimated": ("paint.Wrench2D", _object("fx", "fy", "tz")),
     "/arm/joints": ("paint.ArmJoints", {"type": "object", "properties": {
         "position": _ARRAY, "velocity": _ARRAY, "command": _ARRAY}}),
+    "/legs/joints": ("paint.LegJoints", {"type": "object", "properties": {
+        "position": _ARRAY, "velocity": _ARRAY, "command": _ARRAY}}),
     "/base/command": ("paint.Twist2D", _object("vx", "vy", "wz")),
     "/base/twist": ("paint.Twist2D", _object("vx", "vy", "wz")),
     "/ee/wrench": ("paint.Wrench", {"type": "object", "properties": {
@@ -91,11 +94,14 @@ def _robot_messages(frames: dict[str, np.ndarray], robot: int, robots: int,
         value = value.reshape(len(value), -1)
         return value[:, robot_columns(key, value.shape[1], robot, robots)]
 
+    state = column("observation.state")
+    joints = state.shape[1] // 3  # o_trans frame: positions, velocities, commands
     messages = {
         f"{prefix}/wrench/true": _rows('{"fx":%.6g,"fy":%.6g,"tz":%.6g}',
                                        column("observation.privileged.wrench")),
-        f"{prefix}/arm/joints": _rows('{"position":[%s],"velocity":[%s],"command":[%s]}'.replace(
-            "%s", ",".join(["%.6g"] * 6)), column("observation.state")),
+        f"{prefix}/{'arm' if joints == 6 else 'legs'}/joints": _rows(
+            '{"position":[%s],"velocity":[%s],"command":[%s]}'.replace(
+                "%s", ",".join(["%.6g"] * joints)), state),
         f"{prefix}/base/command": _rows('{"vx":%.6g,"vy":%.6g,"wz":%.6g}',
                                         column("action")[:, :3]),
         f"{prefix}/base/twist": _rows('{"vx":%.6g,"vy":%.6g,"wz":%.6g}',

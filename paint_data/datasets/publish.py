@@ -21,7 +21,8 @@ def dataset_card(root: Path, repo_id: str) -> str:
     info = json.loads((root / "meta" / "info.json").read_text())
     run = json.loads((root / "meta" / "paint_data.json").read_text())
     text = descriptions(teacher="teacher.action_mean" in info["features"],
-                        estimator="observation.estimated.wrench" in info["features"])
+                        estimator="observation.estimated.wrench" in info["features"],
+                        embodiment=run.get("env", {}).get("embodiment", "arm"))
     rows = "\n".join(f"| `{name}` | {tuple(spec['shape'])} | {text.get(name, 'lerobot index')} |"
                      for name, spec in info["features"].items())
     env = run.get("env", {})

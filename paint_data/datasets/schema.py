@@ -8,17 +8,22 @@ holds the R robots' values side by side, robot 0 first (width R x D, element nam
 ``r0.``, ``r1.``, ...), the way LeRobot stores two-arm robots in one ``observation.state``;
 ``observation.privileged.wrench`` is then each robot's *received* wrench and the leader's
 intent is ``observation.leader.wrench``. Scene features (payload, partner handle, mass, done,
-``sim.*``) keep one value per frame. Feature names, units and frames are documented in
+``sim.*``) keep one value per frame.
+
+Embodiments (``features(embodiment=...)``): ``observation.state`` holds the embodiment's o_trans
+frame (``arm``: 18 arm channels; ``legs``: 36 leg channels) and the actions its action (9 or 3),
+with the embodiment's channel names; ``info.json``'s ``robot_type`` says which (``spot_arm``,
+``spot_legs``). Feature names, units and frames are documented in
 ``data/README.md``; this module is the single source the writer, loader and docs use.
 """
 
 from __future__ import annotations
 
-from paint_data.sim.embodiment import ARM
+from paint_data.sim.embodiment import ARM, get_embodiment
 from paint_data.sim.rewards import REWARD_TERMS
 from paint_data.task import FPS
 
-__all__ = ["FPS", "TASK", "ROBOT_TYPE", "features", "EPISODE_META", "DEFAULT_COLUMNS",
+__all__ = ["FPS", "TASK", "ROBOT_TYPE", "robot_type", "features", "EPISODE_META", "DEFAULT_COLUMNS",
            "STATE_KEY", "WRENCH_KEY", "MASS_KEY", "BASE_POSE_KEY", "BASE_TWIST_KEY",
            "EE_POSE_KEY", "EE_VELOCITY_KEY", "EE_WRENCH_KEY", "PAYLOAD_POSE_KEY",
            "PARTNER_HANDLE_KEY", "ACTION_KEY", "ACTION_NORMALIZED_KEY", "REWARD_KEY",
@@ -152,10 +157,33 @@ def sim_state_dims(model) -> dict[str, int]:
     return {f"sim.{name}": widths[name] for name in SIM_STATE_FIELDS}
 
 
+def _embodiment_features(name: str) -> dict:
+    """The state and action features of embodiment ``name`` (``arm``: as in the tables above)."""
+    body = get_embodiment(name)
+    if body is ARM:
+        return {}
+    joints = "leg" if body.carries_on_base else body.name
+    actions = list(body.action_names)
+    return {
+        "observation.state": (body.frame_dim, list(body.frame_names),
+                              f"{joints} q (rad), {joints} qd (rad/s), previous {joints} joint "
+                              "targets (rad); with the observation noise the policy saw"),
+        "action": (body.action_dim, actions, "base command vx, vy (m/s), wz (rad/s) after "
+                                             "envelope clipping, heading frame"),
+        "action.normalized": (body.action_dim, actions, "the policy's raw action in [-1, 1]"),
+        "teacher.action_mean": (body.action_dim, actions,
+                                "teacher Gaussian mean, normalised action"),
+        "teacher.action_std": (body.action_dim, actions,
+                               "teacher Gaussian std, normalised action"),
+    }
+
+
 def _table(teacher: bool, estimator: bool, sim_dims: dict | None, robots: int = 1,
-           leader: bool = False) -> dict:
+           leader: bool = False, embodiment: str = "arm") -> dict:
     table = {**_BASE_FEATURES, **(_TEACHER_FEATURES if teacher else {}),
              **(_ESTIMATOR_FEATURES if estimator else {})}
+    table.update({key: value for key, value in _embodiment_features(embodiment).items()
+                  if key in table})
     for key, width in (sim_dims or {}).items():
         table[key] = (width, None, _SIM_DESCRIPTIONS[key.removeprefix("sim.")])
     if robots > 1:
@@ -187,14 +215,19 @@ def robot_columns(key: str, width: int, robot: int, robots: int) -> slice:
 
 def descriptions(teacher: bool = False, estimator: bool = False,
                  sim_dims: dict | None = None, robots: int = 1,
-                 leader: bool = False) -> dict[str, str]:
+                 leader: bool = False, embodiment: str = "arm") -> dict[str, str]:
     return {name: desc for name, (_, _, desc) in
-            _table(teacher, estimator, sim_dims, robots, leader).items()}
+            _table(teacher, estimator, sim_dims, robots, leader, embodiment).items()}
+
+
+def robot_type(embodiment: str = "arm") -> str:
+    """The dataset ``robot_type`` of an embodiment (``spot_arm``, ``spot_legs``)."""
+    return get_embodiment(embodiment).robot_type
 
 
 def features(teacher: bool = False, estimator: bool = False, sim_dims: dict | None = None,
              videos: dict[str, tuple[int, int]] | None = None,
-             robots: int = 1, leader: bool = False) -> dict[str, dict]:
+             robots: int = 1, leader: bool = False, embodiment: str = "arm") -> dict[str, dict]:
     """LeRobot feature dict (with the five default columns) for a collection run.
 
     Args:
@@ -206,9 +239,12 @@ def features(teacher: bool = False, estimator: bool = False, sim_dims: dict | No
         robots: R, robots in the team (per-robot features R x wider, see the module doc).
         leader: an emergent leader acts (``partner`` other than ``scripted``): record its
             applied wrench and hidden reference.
+        embodiment: the robots' embodiment (``arm``, ``legs``): the width and channel names of
+            ``observation.state`` and of the actions.
     """
     out = {}
-    for name, (dim, names, _) in _table(teacher, estimator, sim_dims, robots, leader).items():
+    for name, (dim, names, _) in _table(teacher, estimator, sim_dims, robots, leader,
+                                        embodiment).items():
         dtype = "bool" if name == "next.done" else (
             "float64" if name.startswith("sim.") else "float32")
         out[name] = {"dtype": dtype, "shape": (dim,), "names": names}

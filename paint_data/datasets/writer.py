@@ -24,7 +24,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from paint_data.datasets.schema import DEFAULT_COLUMNS, EPISODE_META, FPS, ROBOT_TYPE, TASK
+from paint_data.datasets.schema import DEFAULT_COLUMNS, EPISODE_META, FPS, TASK, robot_type
 from paint_data.errors import PaintDataError
 
 # Episode metadata added after the first datasets: what an episode without it means.
@@ -173,7 +173,9 @@ class DatasetWriter:
     # --------------------------------------------------------------- construction
     @classmethod
     def create(cls, root: str | Path, features: dict, run: dict) -> DatasetWriter:
-        """Start a new, empty dataset; ``root`` must not hold one already."""
+        """Start a new, empty dataset; ``root`` must not hold one already. ``run`` (the
+        collection's record) names the embodiment (``run["env"]["embodiment"]``, default
+        ``arm``) that sets ``robot_type``."""
         root = Path(root)
         if (root / "meta" / "info.json").exists():
             raise DatasetError(f"{root} already holds a dataset: pass --resume to continue it "
@@ -186,7 +188,7 @@ class DatasetWriter:
             "video_files_size_in_mb": 200, "data_path": "data/" + "chunk-{chunk_index:03d}/"
             "file-{file_index:03d}.parquet", "video_path": VIDEO_PATH if any(
                 v["dtype"] == "video" for v in features.values()) else None,
-            "robot_type": ROBOT_TYPE,
+            "robot_type": robot_type(run.get("env", {}).get("embodiment", "arm")),
             "splits": {},
         }
         import pandas as pd

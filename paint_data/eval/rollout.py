@@ -67,6 +67,7 @@ class Trajectory:
         base_xy: (T, n, 2) base position after the step, world (m).
         payload_xy: (T, n, 2) payload centre after the step, world (m).
         partner_xy: (T, n, 2) partner handle after the step, world (m).
+        base_yaw: (T, n) base heading after the step, world (rad).
         base_command: (T, n, 3) LL command vx, vy (m/s), wz (rad/s), heading frame.
         base_twist: (T, n, 3) achieved vx, vy (m/s), yaw rate (rad/s), heading frame.
         wrench: (T, n, 3) true intent applied during the step: Fx, Fy (N), tau_z (N·m),
@@ -99,6 +100,7 @@ class Trajectory:
     base_xy: np.ndarray
     payload_xy: np.ndarray
     partner_xy: np.ndarray
+    base_yaw: np.ndarray
     base_command: np.ndarray
     base_twist: np.ndarray
     wrench: np.ndarray
@@ -184,7 +186,7 @@ def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
     return Trajectory(
         time_s=np.arange(steps) * dt, alive=np.arange(steps)[:, None] < lengths[None, :],
         base_xy=base_pose[..., :2], payload_xy=payload_pose[..., :2],
-        partner_xy=response(PARTNER_HANDLE_KEY)[..., :2],
+        partner_xy=response(PARTNER_HANDLE_KEY)[..., :2], base_yaw=yaw.reshape(steps, -1),
         base_command=drive(ACTION_KEY)[..., :3], base_twist=response(BASE_TWIST_KEY),
         wrench=drive(WRENCH_KEY), ee_force=grasp[..., :3], ee_torque=grasp[..., 3:],
         ee_velocity=ee_velocity.reshape(steps, -1, 3),
@@ -257,7 +259,8 @@ def team_rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
     (its own received wrench as ``wrench``, the leader's intent as ``leader_wrench``). The
     arguments are :func:`rollout`'s; ``frames`` (with ``keep_frames``) hold the team's whole
     frames in every robot's trajectory."""
-    specs = dataset_features(estimator=hasattr(policy, "last_estimate"), robots=env.robots)
+    specs = dataset_features(estimator=hasattr(policy, "last_estimate"), robots=env.robots,
+                             embodiment=env.embodiment.name)
     dims = {k: specs[k]["shape"][0] for k in
             [*TRAJECTORY_FEATURES, MASS_KEY, ESTIMATE_KEY, STATE_KEY] if k in specs}
     dims[LEADER_WRENCH_KEY] = 3

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from paint_data.errors import ConfigError
-from paint_data.sim.embodiment import check_history_length
+from paint_data.sim.embodiment import check_history_length, get_embodiment
 from paint_data.sim.env import EnvConfig
 from paint_data.sim.rewards import RewardConfig
 from paint_data.sim.terrain import TerrainConfig
@@ -63,6 +63,10 @@ class TeacherConfig:
             baseline's sources do (:class:`paint_data.models.online_estimator.OnlineEstimator`;
             ``estimator`` only initialises it). The trained estimator is written beside the
             policy as ``estimator_online.onnx`` (and embedded in it). False keeps it frozen.
+        embodiment: the robot trained: ``arm`` or ``legs`` (the payload on a base mount, arm
+            stowed, o_trans from the leg joints, base commands only). For ``legs`` the arm
+            posture term has nothing to act on (the arm is held stowed) and the joint terms
+            are the stowed arm's, constant to the HL: they stay in the sum, carrying no signal.
         threads: CPU threads of the physics batch, the LL and torch (rollouts and PPO
             updates); the run is bit-identical at any count (``paint_data.threads``). The
             command line's default is every CPU available to the process.
@@ -101,6 +105,7 @@ class TeacherConfig:
     privileged: bool = True
     estimator: str | None = None
     estimator_online: bool = False
+    embodiment: str = "arm"
     threads: int = 1
 
     @property
@@ -120,6 +125,7 @@ class TeacherConfig:
     def __post_init__(self) -> None:
         check_output_dir(self.out)
         check_count(self.iterations, "--iterations")
+        get_embodiment(self.embodiment)
         check_count(self.envs, "--envs", 1, MAX_ENVS)
         check_seed(self.seed, "--seed")
         check_number(self.rough_share, "rough_share", 0.0, 1.0)
@@ -143,7 +149,7 @@ class TeacherConfig:
                                payload_height=self.payload_height_weight)
         base = EnvConfig(history=self.history, episode_seconds=self.episode_seconds,
                          seed=self.seed, mass_range_kg=(0.0, 10.0), rewards=rewards,
-                         nthread=self.threads)
+                         nthread=self.threads, embodiment=self.embodiment)
         configs = []
         if flat:
             configs.append(replace(base, num_envs=flat))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from paint_data.errors import ConfigError
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.env import TransportEnv
 from paint_data.task import FORCE_GAIN_N_PER_M_S, TORQUE_GAIN_NM_PER_RAD_S
@@ -33,8 +34,9 @@ class ZeroPolicy:
 class AdmittancePolicy:
     """Classical admittance on the *true* wrench: v = F / 40 (m/s), w = tau / 10 (rad/s).
 
-    The arm holds its default pose. It reads the privileged ``wrench`` group, so it is a
-    physics sanity check and a data-collection policy, not a deployable baseline.
+    The arm holds its default pose (``legs``: it stays stowed). It reads the privileged
+    ``wrench`` group, so it is a physics sanity check and a data-collection policy, not a
+    deployable baseline.
 
     Args:
         env: the environment whose action scaling to use.
@@ -57,7 +59,7 @@ class AdmittancePolicy:
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         wrench = obs["wrench"].astype(np.float64)
         arm = np.broadcast_to(spot.ARM_DEFAULT, (wrench.shape[0], 6))
-        return self.env.encode_action(wrench / self.gains, arm)
+        return self.env.encode_action(wrench / self.gains, arm)  # legs: the arm is ignored
 
 
 class DampedArmPolicy:
@@ -87,6 +89,9 @@ class DampedArmPolicy:
     def __init__(self, env: TransportEnv, compliance: float = 0.8,
                  kp_per_s: tuple[float, float] = (17.0, 0.6),
                  kd: float = 0.2, k_yaw_per_s: float = 2.0, filter_alpha: float = 0.2):
+        if env.embodiment.arm_target_slice is None:
+            raise ConfigError(f"damped-arm drives the arm, and the {env.embodiment.name!r} "
+                              "embodiment has none; use admittance or a trained policy")
         self.env = env
         self.compliance, self.kp, self.kd = compliance, np.asarray(kp_per_s), kd
         self.k_yaw, self.alpha = k_yaw_per_s, filter_alpha

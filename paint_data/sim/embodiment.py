@@ -7,13 +7,26 @@ embed its name and frame layout (:meth:`Embodiment.contract`), so a file is refu
 reason, in an environment of another embodiment (:meth:`Embodiment.mismatches`). Files written
 before the contract existed carry none and load as the ``arm`` embodiment.
 
-``arm`` (the paper's robot, the only one so far): Spot holding the payload in its 6-DoF arm.
+``arm`` (the paper's robot): Spot holding the payload in its 6-DoF arm.
 
     o_trans frame (18)  [arm q (6, rad), arm qd (6, rad/s), previous arm command (6, rad)]
     action (9)          [base vx, vy (m/s), wz (rad/s)] / envelope maxima, then
                         [arm targets - default pose] / arm_scale_rad; all in [-1, 1]
     LL command          base velocity <- action[0:3] (heading frame, clipped to the
                         envelope); arm joint targets <- action[3:9]; gripper closed
+
+``legs`` (the paper's arm-less cross-embodiment robot, Sec. V-E): the payload rides on a mount
+on top of the base; the arm stays folded at its stow pose for the whole episode (no arm-less
+Spot locomotion policy exists, and the judo-rai LL expects the arm in its observation, so the
+LL holds it stowed). The wrench reaches the HL only through the legs.
+
+    o_trans frame (36)  [leg q (12, rad), leg qd (12, rad/s), the LL's previous leg joint
+                        targets (12, rad)], MuJoCo leg order (fl, fr, hl, hr x hx, hy, kn)
+    action (3)          [base vx, vy (m/s), wz (rad/s)] / envelope maxima, in [-1, 1]
+    LL command          base velocity <- action; arm targets <- the stow pose; gripper closed
+
+The previous leg targets play the role the previous arm command plays for ``arm``: what the
+controller asked of the joints, beside what they did (their difference is the load).
 
 The o_trans observation is H frames, oldest first, flattened: ``(n, H * frame_dim)``. A model
 reading h <= H frames takes the last h (:meth:`Embodiment.last_frames`).
@@ -29,10 +42,11 @@ from paint_data.errors import ConfigError
 from paint_data.sim import spot_constants as spot
 from paint_data.validation import MAX_HISTORY
 
-__all__ = ["Embodiment", "ARM", "EMBODIMENTS", "get_embodiment", "check_history_length",
+__all__ = ["Embodiment", "ARM", "LEGS", "EMBODIMENTS", "get_embodiment", "check_history_length",
            "check_history_fits"]
 
 _ARM_JOINTS = tuple(name.removeprefix("arm_") for name in spot.ARM_JOINTS)
+_BASE_ACTION = ("base.vx", "base.vy", "base.wz")
 
 
 @dataclass(frozen=True)
@@ -47,6 +61,10 @@ class Embodiment:
         base_command_slice: where the LL's base velocity command sits in the action.
         arm_target_slice: where the arm joint targets sit in the action (None: arm stowed).
         robot_type: the dataset's ``robot_type``.
+        carries_on_base: the payload is mounted on the base (``legs``) instead of held in the
+            gripper (``arm``).
+        proprio_joints: the joints whose positions and velocities the o_trans frame holds
+            (MuJoCo names), in frame order.
     """
 
     name: str
@@ -56,6 +74,13 @@ class Embodiment:
     base_command_slice: slice
     arm_target_slice: slice | None
     robot_type: str
+    carries_on_base: bool = False
+    proprio_joints: tuple[str, ...] = spot.ARM_JOINTS
+
+    @property
+    def arm_pose(self) -> np.ndarray:
+        """(6,) the arm's starting (and, without arm targets, constant) joint targets (rad)."""
+        return spot.ARM_STOWED if self.arm_target_slice is None else spot.ARM_DEFAULT
 
     @property
     def frame_dim(self) -> int:
@@ -111,12 +136,24 @@ ARM = Embodiment(
     frame_names=tuple([f"{j}.pos" for j in _ARM_JOINTS] + [f"{j}.vel" for j in _ARM_JOINTS]
                       + [f"{j}.prev_cmd" for j in _ARM_JOINTS]),
     frame_units=("rad",) * 6 + ("rad/s",) * 6 + ("rad",) * 6,
-    action_names=("base.vx", "base.vy", "base.wz") + tuple(f"{j}.target" for j in _ARM_JOINTS),
+    action_names=_BASE_ACTION + tuple(f"{j}.target" for j in _ARM_JOINTS),
     base_command_slice=slice(0, 3),
     arm_target_slice=slice(3, 9),
     robot_type="spot_arm",
 )
-EMBODIMENTS = {ARM.name: ARM}
+LEGS = Embodiment(
+    name="legs",
+    frame_names=tuple([f"{j}.pos" for j in spot.LEG_JOINTS] + [f"{j}.vel" for j in spot.LEG_JOINTS]
+                      + [f"{j}.prev_cmd" for j in spot.LEG_JOINTS]),
+    frame_units=("rad",) * 12 + ("rad/s",) * 12 + ("rad",) * 12,
+    action_names=_BASE_ACTION,
+    base_command_slice=slice(0, 3),
+    arm_target_slice=None,
+    robot_type="spot_legs",
+    carries_on_base=True,
+    proprio_joints=spot.LEG_JOINTS,
+)
+EMBODIMENTS = {ARM.name: ARM, LEGS.name: LEGS}
 
 
 def get_embodiment(name: str) -> Embodiment:

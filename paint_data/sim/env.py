@@ -119,8 +119,9 @@ class NoiseConfig:
     """Domain randomisation of observations (Gaussian, drawn per control step).
 
     Attributes:
-        arm_q_std_rad: noise on observed arm joint positions (rad).
-        arm_qd_std_rad_s: noise on observed arm joint velocities (rad/s).
+        arm_q_std_rad: noise on the observed o_trans joint positions (rad; the arm's, or the
+            legs' for the ``legs`` embodiment).
+        arm_qd_std_rad_s: noise on the observed o_trans joint velocities (rad/s).
         force_std_n: noise on the observed partner force, per axis (N).
         torque_std_nm: noise on the observed partner yaw torque (N·m).
     """
@@ -168,8 +169,9 @@ class EnvConfig:
         nthread: CPU threads of the physics batch and of the LL's batched inference (1 keeps
             the env on one core); results are bit-identical at any count
             (:mod:`paint_data.threads`, tested).
-        embodiment: the robot's observation / action contract (``arm``; see
-            :mod:`paint_data.sim.embodiment`).
+        embodiment: the robots' observation / action contract: ``arm`` (the payload in the
+            gripper) or ``legs`` (the payload on a base mount, the arm stowed, o_trans from the
+            leg joints, base commands only); see :mod:`paint_data.sim.embodiment`.
         robots: R, robots on the payload (1-4), at the payload preset's grasp points.
         team_wrench: what a team robot's privileged ``wrench`` shows: ``received`` (the
             wrench through its own grasp, what its estimator must infer) or ``leader`` (an
@@ -236,11 +238,12 @@ class EnvState:
     episode_seed: np.ndarray  # (n,) seed of the current episode
     mass_kg: np.ndarray  # (n,) simulated payload mass
     plan: WrenchPlan
-    noise: np.ndarray  # (n, max_steps + 1, R, 21) standard-normal draws for the episode
+    noise: np.ndarray  # (n, max_steps + 1, R, frame_dim + 3) standard-normal draws
     history: np.ndarray  # (rows, H, frame_dim) noise-free proprioceptive frames
     noisy_history: np.ndarray  # (rows, H, frame_dim) the same with observation noise
     action: np.ndarray  # (rows, action_dim) last normalised HL action
     arm_command: np.ndarray  # (rows, 6) last arm joint targets (rad)
+    leg_command: np.ndarray  # (rows, 12) the LL's last leg joint targets (rad)
     prev_vel: np.ndarray  # (rows, 2, 3) last EE and payload velocities, heading frame
     acc: np.ndarray  # (rows, 2, 3) EE and payload accelerations over the last step
     prev_qvel: np.ndarray  # (rows, 6) arm joint velocities, for joint accelerations
@@ -278,6 +281,9 @@ class TransportEnv:
         if self.scene.n_robots != config.robots:
             raise ConfigError(f"the scene holds {self.scene.n_robots} robots, the config "
                               f"{config.robots}")
+        if self.scene.embodiment != config.embodiment:
+            raise ConfigError(f"the scene was built for the {self.scene.embodiment!r} "
+                              f"embodiment, the config asks for {config.embodiment!r}")
         self.model = model = self.scene.model
         self.n = n = config.num_envs
         self.robots = r = config.robots
@@ -305,6 +311,10 @@ class TransportEnv:
         self._joint_q = np.stack([sc.qpos_indices(k, spot.ACTUATED_JOINTS) for k in robots])
         self._joint_qd = np.stack([sc.dof_indices(k, spot.ACTUATED_JOINTS) for k in robots])
         self._arm_q, self._arm_qd = self._joint_q[:, 12:18], self._joint_qd[:, 12:18]
+        body = self.embodiment
+        self._frame_q = np.stack([sc.qpos_indices(k, body.proprio_joints) for k in robots])
+        self._frame_qd = np.stack([sc.dof_indices(k, body.proprio_joints) for k in robots])
+        self._noise_dim = body.frame_dim + 3  # per robot and step: the frame, then the wrench
         self._actuators = np.stack([sc.actuator_indices(k, spot.ACTUATED_JOINTS)
                                     for k in robots])
         self._arm_actuators = self._actuators[:, 12:18]
@@ -320,7 +330,7 @@ class TransportEnv:
         self._payload_q = payload_joint.qposadr[0]
         self._payload_qd = payload_joint.dofadr[0]
         self._payload_body = model.body("payload").id
-        self._gripper_body = np.array([model.body(f"r{k}/{spot.GRIPPER_BODY}").id
+        self._gripper_body = np.array([model.body(f"r{k}/{sc.carrier_body}").id
                                        for k in robots])
         self._root_body = model.body_rootid[self._gripper_body]
         self._grip_site = np.array([model.site(f"r{k}/grip").id for k in robots])
@@ -351,20 +361,26 @@ class TransportEnv:
     # ------------------------------------------------------------------ actions
     def decode_action(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Map (rows, action_dim) normalised actions to (base command (rows, 3), arm targets
-        (rows, 6) rad)."""
+        (rows, 6) rad); an embodiment without arm targets keeps its arm at the stow pose."""
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         body = self.embodiment
         base = self.envelope.clip(a[:, body.base_command_slice] * self.base_scale)
+        if body.arm_target_slice is None:
+            return base, np.tile(body.arm_pose, (a.shape[0], 1))
         arm = np.clip(spot.ARM_DEFAULT + a[:, body.arm_target_slice] * self.config.arm_scale_rad,
                       *self._arm_limits)
         return base, arm
 
-    def encode_action(self, base_command: np.ndarray, arm_targets: np.ndarray) -> np.ndarray:
-        """Inverse of :meth:`decode_action` (before clipping): physical commands to actions."""
+    def encode_action(self, base_command: np.ndarray,
+                      arm_targets: np.ndarray | None = None) -> np.ndarray:
+        """Inverse of :meth:`decode_action` (before clipping): physical commands to actions
+        (``arm_targets`` ignored, and may be None, for an embodiment without arm targets)."""
         a = np.empty((base_command.shape[0], self.action_dim))
         body = self.embodiment
         a[:, body.base_command_slice] = base_command / self.base_scale
-        a[:, body.arm_target_slice] = (arm_targets - spot.ARM_DEFAULT) / self.config.arm_scale_rad
+        if body.arm_target_slice is not None:
+            a[:, body.arm_target_slice] = ((arm_targets - spot.ARM_DEFAULT)
+                                           / self.config.arm_scale_rad)
         return np.clip(a, -1.0, 1.0)
 
     def robot_rows(self, env_ids) -> np.ndarray:
@@ -391,11 +407,12 @@ class TransportEnv:
             rngs=[np.random.default_rng(s) for s in seeds], step=np.zeros(n, int),
             episode_seed=np.array(seeds),
             mass_kg=np.zeros(n), plan=_tile_plan(plan, n),
-            noise=np.zeros((n, self.config.max_steps + 1, self.robots, 21)),
+            noise=np.zeros((n, self.config.max_steps + 1, self.robots, self._noise_dim)),
             history=np.zeros((rows, h, self.embodiment.frame_dim)),
             noisy_history=np.zeros((rows, h, self.embodiment.frame_dim)),
             action=np.zeros((rows, self.action_dim)),
-            arm_command=np.tile(spot.ARM_DEFAULT, (rows, 1)),
+            arm_command=np.tile(self.embodiment.arm_pose, (rows, 1)),
+            leg_command=np.tile(spot.STANDING_LEGS, (rows, 1)),
             prev_vel=np.zeros((rows, 2, 3)), acc=np.zeros((rows, 2, 3)),
             prev_qvel=np.zeros((rows, 6)), target_z=np.zeros(n))
         if self.config.leader.emergent:
@@ -428,8 +445,9 @@ class TransportEnv:
         yaw = np.array([r.uniform(-cfg.initial_yaw_range_rad, cfg.initial_yaw_range_rad)
                         for r in rngs])
         plan = sample_plans(cfg.profile, cfg.episode_seconds, rngs)
-        noise = np.stack([r.standard_normal((cfg.max_steps + 1, self.robots * 21))
-                          for r in rngs]).reshape(ids.size, cfg.max_steps + 1, self.robots, 21)
+        width = self._noise_dim
+        noise = np.stack([r.standard_normal((cfg.max_steps + 1, self.robots * width))
+                          for r in rngs]).reshape(ids.size, cfg.max_steps + 1, self.robots, width)
 
         st.mass_kg[ids] = mass
         self._mass[ids, self._payload_body] = mass
@@ -443,7 +461,8 @@ class TransportEnv:
         self._qacc_warmstart[ids] = 0.0
         self._xfrc[ids] = 0.0
         self._time[ids] = 0.0
-        targets = np.concatenate([spot.STANDING_LEGS, spot.ARM_DEFAULT, [spot.GRIPPER_CLOSED]])
+        targets = np.concatenate([spot.STANDING_LEGS, self.embodiment.arm_pose,
+                                  [spot.GRIPPER_CLOSED]])
         self._ctrl[np.ix_(ids, self._actuators.ravel())] = np.tile(targets, self.robots)
         self.batch.set_const(ids)
         self.batch.forward(ids)
@@ -452,7 +471,8 @@ class TransportEnv:
         self.locomotion.reset(rows)
 
         st.action[rows] = 0.0
-        st.arm_command[rows] = spot.ARM_DEFAULT
+        st.arm_command[rows] = self.embodiment.arm_pose
+        st.leg_command[rows] = spot.STANDING_LEGS
         st.prev_qvel[rows] = 0.0
         self._refresh_derived()
         (_, ee_vel), (_, payload_vel) = self._kinematics
@@ -493,7 +513,9 @@ class TransportEnv:
             info: ``reward_terms`` {name: (rows,)}, ``termination_reason`` (n,) int codes into
                 TERMINATION_REASONS, ``fell`` (n, R) bool which robots fell, ``wrench`` (n, 3)
                 the leader's intent applied this step (leader frame), ``base_command``,
-                ``arm_command`` (rows, ...), ``episode_step``, ``mass_kg``.
+                ``arm_command`` (rows, ...), ``command`` (rows, action_dim) the physical
+                command in the action's layout (base, then arm targets when the embodiment
+                has them), ``episode_step``, ``mass_kg``.
         """
         st, cfg = self.state, self.config
         if st is None:
@@ -519,8 +541,8 @@ class TransportEnv:
             qpos[:, self._joint_q].reshape(rows, -1), qvel[:, self._joint_qd].reshape(rows, -1),
             base_quat, qvel[:, self._base_lin_qd].reshape(rows, 3),
             qvel[:, self._base_ang_qd].reshape(rows, 3), base_cmd, arm_cmd)
-        self._ctrl[:, self._actuators] = self.per_robot(
-            self.locomotion.targets(obs_ll, arm_cmd))
+        targets = self.locomotion.targets(obs_ll, arm_cmd)
+        self._ctrl[:, self._actuators] = self.per_robot(targets)
 
         unstable = np.zeros(self.n, bool)
         ids = None if active is None else np.flatnonzero(active)
@@ -555,6 +577,7 @@ class TransportEnv:
 
         st.action[:] = action
         st.arm_command[:] = arm_cmd
+        st.leg_command[:] = targets[:, :12]
         frame, noisy = self._proprio_frame()
         _push(st.history, frame)
         _push(st.noisy_history, noisy)
@@ -566,6 +589,8 @@ class TransportEnv:
 
         info = {"reward_terms": terms, "termination_reason": reasons, "fell": fell,
                 "wrench": wrench, "base_command": base_cmd, "arm_command": arm_cmd,
+                "command": (base_cmd if self.embodiment.arm_target_slice is None
+                            else np.concatenate([base_cmd, arm_cmd], axis=1)),
                 "episode_step": st.step.copy(), "mass_kg": st.mass_kg.copy()}
         self._snapshot = None
         done = np.flatnonzero(terminated | truncated)
@@ -576,18 +601,21 @@ class TransportEnv:
     # ------------------------------------------------------------------ internals
     def _proprio_frame(self, ids=None) -> tuple[np.ndarray, np.ndarray]:
         """The current o_trans frame of every robot row of environments ``ids`` (all when
-        None), (k * R, 18), noise-free and noisy."""
+        None), (k * R, frame_dim), noise-free and noisy: the embodiment's joint positions,
+        velocities and previous commands (arm targets, or for ``legs`` the LL's leg targets)."""
         st, nc = self.state, self.config.noise
         envs = np.arange(self.n) if ids is None else np.asarray(ids, dtype=int)
         rows = self.robot_rows(envs)
-        q = self._qpos[envs][:, self._arm_q].reshape(rows.size, -1)
-        qd = self._qvel[envs][:, self._arm_qd].reshape(rows.size, -1)
-        frame = np.concatenate([q, qd, st.arm_command[rows]], axis=1)
+        q = self._qpos[envs][:, self._frame_q].reshape(rows.size, -1)
+        qd = self._qvel[envs][:, self._frame_qd].reshape(rows.size, -1)
+        command = st.leg_command if self.embodiment.carries_on_base else st.arm_command
+        frame = np.concatenate([q, qd, command[rows]], axis=1)
         step = np.minimum(st.step[envs], self.config.max_steps)
-        eps = st.noise[envs, step].reshape(rows.size, -1)  # (k * R, 21)
+        eps = st.noise[envs, step].reshape(rows.size, -1)  # (k * R, frame_dim + 3)
         noisy = frame.copy()
-        noisy[:, :6] += nc.arm_q_std_rad * eps[:, :6]
-        noisy[:, 6:12] += nc.arm_qd_std_rad_s * eps[:, 6:12]
+        joints = q.shape[1]
+        noisy[:, :joints] += nc.arm_q_std_rad * eps[:, :joints]
+        noisy[:, joints:2 * joints] += nc.arm_qd_std_rad_s * eps[:, joints:2 * joints]
         return frame, noisy
 
     def _refresh_derived(self) -> None:
@@ -701,7 +729,7 @@ class TransportEnv:
             joint_torque=self._act_force[:, self._arm_actuators].reshape(self.rows, -1),
             joint_vel=arm_qvel, joint_acc=joint_acc, action=action, prev_action=prev_action,
             terminated=row_terminated, arm_q=qpos[:, self._arm_q].reshape(self.rows, -1),
-            arm_default=spot.ARM_DEFAULT)
+            arm_default=self.embodiment.arm_pose)
         row_unstable = np.repeat(unstable, self.robots)
         if row_unstable.any():  # keep NaNs out of rewards and observations of dead episodes
             for name in ("base_lin_vel", "joint_torque", "joint_vel", "joint_acc", "arm_q"):
@@ -718,7 +746,8 @@ class TransportEnv:
         rows = self.rows
         step = np.minimum(st.step, self.config.max_steps)
         true_wrench = self._privileged_wrench()
-        eps = st.noise[np.arange(self.n), step, :, 18:21].reshape(rows, 3)
+        frame_dim = self.embodiment.frame_dim
+        eps = st.noise[np.arange(self.n), step, :, frame_dim:frame_dim + 3].reshape(rows, 3)
         noisy_wrench = true_wrench + eps * np.array([nc.force_std_n, nc.force_std_n,
                                                      nc.torque_std_nm])
         (ee_pos, ee_vel), (pl_pos, pl_vel) = self._kinematics
@@ -909,7 +938,8 @@ def env_scene(config: EnvConfig, assets=None) -> Scene:
     at the payload preset's grasp points."""
     return build_scene(config.payload, config.terrain,
                        grasp_mounts(config.payload, config.robots), assets=assets,
-                       grasp_time_constant_s=config.grasp_time_constant_s)
+                       grasp_time_constant_s=config.grasp_time_constant_s,
+                       embodiment=config.embodiment)
 
 
 def episode_seed(seed: int, index: int) -> int:

@@ -8,6 +8,14 @@ acts at the site ``payload/partner``, the payload's +x end. Robot base poses fol
 grasp points: at the default arm pose each gripper site coincides with its grasp site, so
 every episode starts without constraint violation.
 
+The ``legs`` embodiment (:mod:`paint_data.sim.embodiment`) carries instead: its ``grip`` site
+is a mount on top of the base, above the folded arm (:func:`mount_position`), welded the same
+way to the grasp site, so the payload rides on the robot's back with its grasp point over the
+base centre. A weld and not a passive joint: a mount that let the payload pitch or roll would
+need a load-bearing saddle the robot does not have, and a weld gives every embodiment the same
+grasp wrench measurement (the weld's constraint force) and the same compliance knob
+(``grasp_time_constant_s``).
+
 Grasp points per preset and team size (:data:`GRASP_LAYOUTS`, payload frame, on the top face):
 a robot on an end faces along +x; a robot on a side faces into the payload; on the barrel
 every robot faces its axis. ``paint-data layouts`` draws them (README, "Teams").
@@ -27,6 +35,7 @@ import numpy as np
 from paint_data.assets import Assets, ensure_assets
 from paint_data.errors import ConfigError
 from paint_data.sim import spot_constants as spot
+from paint_data.sim.embodiment import Embodiment, get_embodiment
 from paint_data.sim.terrain import Terrain, TerrainConfig, make_terrain
 from paint_data.validation import check_mass
 
@@ -40,6 +49,7 @@ __all__ = [
     "RobotMount",
     "Scene",
     "build_scene",
+    "mount_position",
     "robot_spec",
 ]
 
@@ -54,6 +64,7 @@ PAYLOAD_PRESETS = {
 }
 MIN_PAYLOAD_MASS_KG = 0.3  # lighter boxes are simulated at this mass (numerical stability)
 GRIP_SITE_POS = (0.19, 0.0, -0.02)  # m, between the jaws, in the arm_link_wr1 frame
+MOUNT_CLEARANCE_M = 0.02  # gap between the robot's highest point and a base-mounted payload
 MAX_ROBOTS = 4
 
 
@@ -189,8 +200,10 @@ def grasp_mounts(payload: PayloadConfig, robots: int = 1) -> list[RobotMount]:
     return mounts
 
 
-def robot_spec(assets: Assets) -> mujoco.MjSpec:
-    """The judo-rai Spot with mesh geoms, meshes, file textures, ground and sensors removed."""
+def robot_spec(assets: Assets, mount: Sequence[float] | None = None) -> mujoco.MjSpec:
+    """The judo-rai Spot with mesh geoms, meshes, file textures, ground and sensors removed,
+    and its ``grip`` site: between the gripper's jaws, or with ``mount`` (m, base frame) a
+    mount on the base (the ``legs`` embodiment)."""
     spec = mujoco.MjSpec.from_file(str(assets.robot_xml))
     for geom in list(spec.geoms):
         if geom.type == mujoco.mjtGeom.mjGEOM_MESH or geom.name == "ground":
@@ -210,21 +223,53 @@ def robot_spec(assets: Assets) -> mujoco.MjSpec:
         geom.group = 1
         geom.rgba = [0.95, 0.75, 0.1, 1.0] if "arm" in geom.name else [0.25, 0.25, 0.28, 1.0]
         geom.material = ""
-    spec.body(spot.GRIPPER_BODY).add_site(name="grip", pos=GRIP_SITE_POS, size=[0.015] * 3)
+    if mount is None:
+        spec.body(spot.GRIPPER_BODY).add_site(name="grip", pos=GRIP_SITE_POS,
+                                              size=[0.015] * 3)
+    else:
+        spec.body(spot.BASE_BODY).add_site(name="grip", pos=list(mount), size=[0.015] * 3)
     return spec
 
 
-def _default_pose_grip_offset(spec: mujoco.MjSpec) -> np.ndarray:
-    """Gripper-site position in the base frame at the standing pose with the arm unstowed (m)."""
+def _standing(spec: mujoco.MjSpec, arm_pose: np.ndarray) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The robot compiled and posed standing, its arm at ``arm_pose`` (kinematics only)."""
     model = spec.compile()
     data = mujoco.MjData(model)
     data.qpos[2] = spot.STANDING_HEIGHT
     for name, value in zip(spot.LEG_JOINTS + spot.ARM_JOINTS,
-                           np.concatenate([spot.STANDING_LEGS, spot.ARM_DEFAULT])):
+                           np.concatenate([spot.STANDING_LEGS, arm_pose])):
         data.qpos[model.joint(name).qposadr[0]] = value
     mujoco.mj_kinematics(model, data)
+    return model, data
+
+
+def _default_pose_grip_offset(spec: mujoco.MjSpec, arm_pose: np.ndarray) -> np.ndarray:
+    """Grip-site position in the base frame standing with the arm at ``arm_pose`` (m)."""
+    _, data = _standing(spec, arm_pose)
     base = data.body(spot.BASE_BODY)
     return base.xmat.reshape(3, 3).T @ (data.site("grip").xpos - base.xpos)
+
+
+def mount_position(assets: Assets, payload: PayloadConfig) -> np.ndarray:
+    """(3,) where a base-mounted payload's grasp site sits, base frame (m): over the base
+    centre, the payload's bottom ``MOUNT_CLEARANCE_M`` above the highest point of the standing
+    robot with its arm stowed (the payload body frame is on its top face)."""
+    model, data = _standing(robot_spec(assets), spot.ARM_STOWED)
+    top = -np.inf
+    for g in range(model.ngeom):
+        size, kind = model.geom_size[g], model.geom_type[g]
+        if kind == mujoco.mjtGeom.mjGEOM_BOX or kind == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
+            half = size
+        elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            half = np.full(3, size[0])
+        elif kind in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER):
+            half = np.array([size[0], size[0], size[1] + size[0]])
+        else:
+            continue
+        rot = data.geom_xmat[g].reshape(3, 3)
+        top = max(top, data.geom_xpos[g, 2] + np.abs(rot[2]) @ half)
+    base_z = data.body(spot.BASE_BODY).xpos[2]
+    return np.array([0.0, 0.0, top - base_z + MOUNT_CLEARANCE_M + payload.thickness_m])
 
 
 @dataclass
@@ -237,8 +282,10 @@ class Scene:
         terrain: the ground's elevation grid.
         payload: the payload configuration it was built with.
         mounts: one per robot.
-        init_qpos: (nq,) the initial state: robots standing, arms unstowed, payload in grasp.
-        grip_offset_base: (3,) gripper-site position in the base frame at the default pose (m).
+        init_qpos: (nq,) the initial state: robots standing, arms unstowed (stowed for
+            ``legs``), payload in grasp.
+        grip_offset_base: (3,) grip-site position in the base frame at the default pose (m).
+        embodiment: the robots' embodiment name (``arm`` or ``legs``).
     """
 
     model: mujoco.MjModel
@@ -248,6 +295,13 @@ class Scene:
     mounts: list[RobotMount]
     init_qpos: np.ndarray = field(repr=False)
     grip_offset_base: np.ndarray = field(repr=False)
+    embodiment: str = "arm"
+
+    @property
+    def carrier_body(self) -> str:
+        """The robot body the ``grip`` site (and the payload's weld) is on."""
+        return spot.BASE_BODY if get_embodiment(self.embodiment).carries_on_base \
+            else spot.GRIPPER_BODY
 
     @property
     def n_robots(self) -> int:
@@ -337,6 +391,7 @@ def build_scene(
     assets: Assets | None = None,
     payload_yaw: float = 0.0,
     grasp_time_constant_s: float = 0.02,
+    embodiment: str = "arm",
 ) -> Scene:
     """Build and compile the transport scene.
 
@@ -350,8 +405,11 @@ def build_scene(
         grasp_time_constant_s: time constant of the grasp welds (MuJoCo ``solref[0]``, s):
             0.02 holds rigidly (the default everywhere), larger values give a compliant grasp
             (a passive wrist); at least two physics steps (0.02 s).
+        embodiment: ``arm`` (the payload in each gripper) or ``legs`` (on a mount on each
+            base, arms stowed).
     """
     check_grasp_time_constant(grasp_time_constant_s)
+    body: Embodiment = get_embodiment(embodiment)
     payload = payload or PayloadConfig()
     terrain_grid = make_terrain(terrain or TerrainConfig())
     mounts = list(mounts) if mounts is not None else grasp_mounts(payload, 1)
@@ -359,8 +417,9 @@ def build_scene(
         raise ConfigError(f"a scene holds 1 to {MAX_ROBOTS} robots, got {len(mounts)}")
     assets = assets or ensure_assets()
 
-    template = robot_spec(assets)
-    grip_offset = _default_pose_grip_offset(template)
+    base_mount = mount_position(assets, payload) if body.carries_on_base else None
+    template = robot_spec(assets, base_mount)
+    grip_offset = _default_pose_grip_offset(template, body.arm_pose)
 
     spec = mujoco.MjSpec()
     spec.modelname = "paint_transport"
@@ -390,7 +449,8 @@ def build_scene(
         base_xy = grasp_world - np.array([[cy, -sy], [sy, cy]]) @ grip_offset[:2]
         base_poses.append((base_xy, yaw))
         frame = spec.worldbody.add_frame(pos=[base_xy[0], base_xy[1], 0.0])
-        spec.attach(robot_spec(assets) if k else template, prefix=f"r{k}/", frame=frame)
+        spec.attach(robot_spec(assets, base_mount) if k else template, prefix=f"r{k}/",
+                    frame=frame)
         spec.body(f"r{k}/{spot.BASE_BODY}").pos = [0, 0, spot.STANDING_HEIGHT]
         spec.body(f"r{k}/{spot.BASE_BODY}").quat = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
         spec.add_equality(name=f"grasp{k}", type=mujoco.mjtEq.mjEQ_WELD,
@@ -403,7 +463,7 @@ def build_scene(
     init_qpos = model.qpos0.copy()
     for k in range(len(mounts)):
         for name, value in zip(spot.LEG_JOINTS + spot.ARM_JOINTS,
-                               np.concatenate([spot.STANDING_LEGS, spot.ARM_DEFAULT])):
+                               np.concatenate([spot.STANDING_LEGS, body.arm_pose])):
             init_qpos[model.joint(f"r{k}/{name}").qposadr[0]] = value
     return Scene(model=model, spec=spec, terrain=terrain_grid, payload=payload, mounts=mounts,
-                 init_qpos=init_qpos, grip_offset_base=grip_offset)
+                 init_qpos=init_qpos, grip_offset_base=grip_offset, embodiment=body.name)

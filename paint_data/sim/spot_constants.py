@@ -44,4 +44,6 @@ STANDING_LEGS = np.array(
     [.12, .72, -1.45, -.12, .72, -1.45, .12, .72, -1.45, -.12, .72, -1.45]
 )  # rad, MuJoCo order
 ARM_DEFAULT = np.array([0.0, -0.9, 1.8, 0.0, -0.9, 0.0])  # rad, "unstowed"
+# rad, folded on the back: judo-rai's ARM_STOWED_POS, the arm pose its LL runs with use_arm=False
+ARM_STOWED = np.array([0.0, -3.11, 3.13, 1.56, 0.0, -1.56])
 GRIPPER_CLOSED = 0.0
