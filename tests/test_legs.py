@@ -115,22 +115,45 @@ def test_arm_files_and_arm_policies_are_refused_in_a_legs_environment():
         check_estimator(ROOT / "artifacts/estimator/estimator.onnx", "drive", env.config)
 
 
-def test_a_legs_dataset_names_its_embodiment_and_loads_in_lerobot(tmp_path):
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
+@pytest.fixture(scope="module")
+def legs_dataset(tmp_path_factory):
     from paint_data.collect.run import CollectConfig, collect
 
-    out = tmp_path / "legs"
-    collect(CollectConfig(out=str(out), policy="admittance", episodes=2, workers=1,
-                          env=EnvConfig(embodiment="legs", episode_seconds=1.0),
+    out = tmp_path_factory.mktemp("legs") / "data"
+    collect(CollectConfig(out=str(out), policy="admittance", episodes=4, workers=1,
+                          env=EnvConfig(embodiment="legs", episode_seconds=3.0),
                           formats=("lerobot", "mcap")))
-    dataset = LeRobotDataset("local/legs", root=out)
+    return out
+
+
+def test_a_legs_dataset_names_its_embodiment_and_loads_in_lerobot(legs_dataset):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    dataset = LeRobotDataset("local/legs", root=legs_dataset)
     assert dataset.meta.robot_type == "spot_legs"
     assert dataset.meta.features["observation.state"]["names"] == list(LEGS.frame_names)
     frame = dataset[10]
     assert frame["observation.state"].shape == (36,) and frame["action"].shape == (3,)
-    logs = sorted((out / "mcap").glob("*.mcap"))
+    logs = sorted((legs_dataset / "mcap").glob("*.mcap"))
     assert logs and b"/legs/joints" in logs[0].read_bytes()
+
+
+def test_an_estimator_trained_on_legs_data_reads_leg_joints_and_is_refused_on_the_arm(
+        legs_dataset, tmp_path):
+    from paint_data.formats.estimator_file import read_estimator_spec
+    from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
+    from paint_data.policies.estimated import check_estimator
+
+    result = train_estimator(EstimatorTrainConfig(dataset=str(legs_dataset), history=2,
+                                                  kind="ridge", out=str(tmp_path / "est")))
+    assert result["embodiment"] == "legs"
+    spec = read_estimator_spec(result["model"])
+    assert spec.frame_dim == 36 and spec.contract["embodiment"] == "legs"
+    assert np.isfinite(result["test"]["force_mae_n"])
+    check_estimator(result["model"], "drive", EnvConfig(embodiment="legs"))  # accepted
+    with pytest.raises(ConfigError, match="made for the 'legs' embodiment, the environment "
+                                          "is 'arm'"):
+        check_estimator(result["model"], "drive", EnvConfig())
 
 
 def test_the_arm_embodiment_is_unchanged_by_the_legs_one():

@@ -33,7 +33,7 @@ from paint_data.formats.estimator_file import (
 )
 from paint_data.models.early_stopping import EarlyStopping
 from paint_data.networks.mlp import WrenchNet, mlp
-from paint_data.sim.embodiment import ARM, check_history_length
+from paint_data.sim.embodiment import ARM, Embodiment, check_history_length, get_embodiment
 
 __all__ = ["MLPEstimator", "WrenchNetEstimator", "input_statistics", "predict_windows"]
 
@@ -66,11 +66,16 @@ class WrenchNetEstimator:
     history: int
     input_keys = (STATE_KEY,)
 
-    embodiment = ARM
+    embodiment: Embodiment = ARM
 
     @staticmethod
     def _check_history(history: int) -> None:
         check_history_length(history)
+
+    def _set_embodiment(self, name: str) -> None:
+        """Read windows of embodiment ``name``'s o_trans frame (``arm``: 18 values, ``legs``:
+        36); its contract is written into the exported file."""
+        self.embodiment = get_embodiment(name)
 
     def _check_windows(self, x) -> None:
         if x.shape[1:] != (self.history, self.embodiment.frame_dim):
@@ -86,8 +91,9 @@ class WrenchNetEstimator:
 
     def export(self, path, **spec_fields):
         """Write the trained network as an estimator file (see ``estimator_file``)."""
-        return export_estimator(self.net_, path,
-                                EstimatorSpec(kind=self.kind, history=self.history, **spec_fields))
+        return export_estimator(self.net_, path, EstimatorSpec(
+            kind=self.kind, history=self.history, frame_dim=self.embodiment.frame_dim,
+            contract=self.embodiment.contract(), **spec_fields))
 
 
 def _flat(x, index: np.ndarray) -> torch.Tensor:
@@ -108,6 +114,7 @@ class MLPEstimator(WrenchNetEstimator):
         patience: stop after this many epochs without a better validation loss.
         seed: initial weights and minibatch order.
         threads: torch CPU threads (None leaves torch's default).
+        embodiment: whose o_trans frame the windows hold (``arm`` or ``legs``).
 
     Attributes (after ``fit``):
         net_: the trained :class:`WrenchNet` (best validation epoch).
@@ -121,8 +128,9 @@ class MLPEstimator(WrenchNetEstimator):
     def __init__(self, history: int = 8, hidden: tuple[int, ...] = (128, 128, 128),
                  epochs: int = 60, batch_size: int = 512, learning_rate: float = 1e-3,
                  weight_decay: float = 0.0, patience: int = 8, seed: int = 0,
-                 threads: int | None = None):
+                 threads: int | None = None, embodiment: str = "arm"):
         self._check_history(history)
+        self._set_embodiment(embodiment)
         if epochs < 1 or batch_size < 1:
             raise ConfigError(f"epochs and batch size must be >= 1, got {epochs}, {batch_size}")
         self.history, self.hidden, self.epochs = history, tuple(hidden), epochs
@@ -132,7 +140,7 @@ class MLPEstimator(WrenchNetEstimator):
 
     def fit(self, x, y: np.ndarray, x_val=None, y_val: np.ndarray | None = None,
             progress: Callable[[int, dict], None] | None = None) -> MLPEstimator:
-        """Train on (n, H, 18) windows ``x`` and (n, 3) wrenches ``y``; early-stop on the
+        """Train on (n, H, frame_dim) windows ``x`` and (n, 3) wrenches ``y``; early-stop on the
         validation windows when given. ``progress(epoch, record)`` is called per epoch."""
         self._check_windows(x)
         if self.threads:

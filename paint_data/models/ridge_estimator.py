@@ -26,6 +26,7 @@ class RidgeEstimator(WrenchNetEstimator):
     Args:
         history: H, frames per input window.
         alpha: L2 penalty on the standardised inputs.
+        embodiment: whose o_trans frame the windows hold (``arm`` or ``legs``).
 
     Attributes (after ``fit``):
         model_: the fitted ``sklearn.linear_model.Ridge``; ``net_``: the same map as a
@@ -34,14 +35,16 @@ class RidgeEstimator(WrenchNetEstimator):
 
     kind = "ridge"
 
-    def __init__(self, history: int = 8, alpha: float = 1.0):
+    def __init__(self, history: int = 8, alpha: float = 1.0, embodiment: str = "arm"):
         self._check_history(history)
+        self._set_embodiment(embodiment)
         if alpha < 0:
             raise ConfigError(f"ridge alpha must be >= 0, got {alpha}")
         self.history, self.alpha = history, alpha
 
     def fit(self, x, y: np.ndarray, x_val=None, y_val=None, progress=None) -> RidgeEstimator:
-        """Fit on (n, H, 18) windows and (n, 3) wrenches (validation data is not used)."""
+        """Fit on (n, H, frame_dim) windows and (n, 3) wrenches (validation data is not
+        used)."""
         self._check_windows(x)
         y = np.asarray(y, dtype=np.float64)
         in_mean, in_std, out_mean, out_std = input_statistics(x, y)
@@ -51,5 +54,6 @@ class RidgeEstimator(WrenchNetEstimator):
         with torch.no_grad():
             body.weight.copy_(torch.as_tensor(self.model_.coef_, dtype=torch.float32))
             body.bias.copy_(torch.as_tensor(self.model_.intercept_, dtype=torch.float32))
-        self.net_ = WrenchNet(body, in_mean, in_std, out_mean, out_std).eval()
+        self.net_ = WrenchNet(body, in_mean, in_std, out_mean, out_std,
+                              frame_dim=self.embodiment.frame_dim).eval()
         return self

@@ -23,7 +23,7 @@ from paint_data.errors import ConfigError
 from paint_data.eval.estimation import MASS_BIN_HALF_WIDTH_KG, estimation_report
 from paint_data.eval.paper import paper_estimation_errors
 from paint_data.models.estimator_data import BASE_POSE_KEY, EstimatorData
-from paint_data.sim.embodiment import check_history_length
+from paint_data.sim.embodiment import check_history_length, embodiment_of_robot_type
 from paint_data.validation import (
     check_count,
     check_dataset_dir,
@@ -114,18 +114,37 @@ def _robot(view: str | None) -> int | str | None:
     return view if view in (None, "all") else int(view)
 
 
-def make_estimator(config: EstimatorTrainConfig):
-    """The unfitted estimator a config describes."""
+def dataset_embodiment(roots) -> str:
+    """The embodiment the datasets ``roots`` were recorded with (their ``robot_type``);
+    ConfigError if they differ."""
+    names = {}
+    for root in roots:
+        info = json.loads((Path(root) / "meta" / "info.json").read_text())
+        names[str(root)] = embodiment_of_robot_type(info.get("robot_type")).name
+    if len(set(names.values())) > 1:
+        raise ConfigError("the datasets were recorded with different embodiments ("
+                          + ", ".join(f"{r}: {n}" for r, n in names.items())
+                          + "); train one estimator per embodiment")
+    return next(iter(names.values()))
+
+
+def make_estimator(config: EstimatorTrainConfig, embodiment: str = "arm"):
+    """The unfitted estimator a config describes, for ``embodiment``'s o_trans."""
     if config.kind == "mlp":
         from paint_data.models.mlp_estimator import MLPEstimator
 
         return MLPEstimator(history=config.history, epochs=config.epochs,
                             batch_size=config.batch_size, learning_rate=config.learning_rate,
-                            patience=config.patience, seed=config.seed, threads=config.threads)
+                            patience=config.patience, seed=config.seed, threads=config.threads,
+                            embodiment=embodiment)
     if config.kind == "ridge":
         from paint_data.models.ridge_estimator import RidgeEstimator
 
-        return RidgeEstimator(history=config.history, alpha=config.ridge_alpha)
+        return RidgeEstimator(history=config.history, alpha=config.ridge_alpha,
+                              embodiment=embodiment)
+    if embodiment != "arm":
+        raise ConfigError(f"the analytic estimator models the arm's dynamics; the dataset's "
+                          f"embodiment is {embodiment!r}: use --kind mlp or ridge")
     from paint_data.models.analytic_estimator import AnalyticEstimator
 
     return AnalyticEstimator(history=config.history, link_mass_scale=config.link_mass_scale)
@@ -146,7 +165,8 @@ def train_estimator(config: EstimatorTrainConfig,
     data = EstimatorData(config.dataset, config.history, extra_keys=extra,
                          robot=_robot(config.robot))
     splits = data.split(config.val_fraction, config.test_fraction, config.seed)
-    estimator = make_estimator(config)
+    embodiment = dataset_embodiment(data.roots)
+    estimator = make_estimator(config, embodiment)
     keys = estimator.input_keys
     started = time.perf_counter()
     train_x = data.inputs(splits["train"], keys)
@@ -160,6 +180,7 @@ def train_estimator(config: EstimatorTrainConfig,
     command = command or f"train_estimator({json.dumps(asdict(config))})"
 
     result = {"history": config.history, "kind": config.kind, "config": asdict(config),
+              "embodiment": embodiment,
               "produced_by": command,
               "dataset": {"path": str(data.root), "episodes": int(len(data.episodes)),
                           "frames": len(data),

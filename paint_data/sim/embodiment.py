@@ -42,7 +42,8 @@ from paint_data.errors import ConfigError
 from paint_data.sim import spot_constants as spot
 from paint_data.validation import MAX_HISTORY
 
-__all__ = ["Embodiment", "ARM", "LEGS", "EMBODIMENTS", "get_embodiment", "check_history_length",
+__all__ = ["Embodiment", "ARM", "LEGS", "EMBODIMENTS", "get_embodiment",
+           "embodiment_of_robot_type", "check_history_length",
            "check_history_fits"]
 
 _ARM_JOINTS = tuple(name.removeprefix("arm_") for name in spot.ARM_JOINTS)
@@ -154,6 +155,15 @@ LEGS = Embodiment(
     proprio_joints=spot.LEG_JOINTS,
 )
 EMBODIMENTS = {ARM.name: ARM, LEGS.name: LEGS}
+
+
+def embodiment_of_robot_type(robot_type: str | None) -> Embodiment:
+    """The embodiment a dataset's ``robot_type`` names (``spot_arm``, ``spot_legs``; None or
+    an unknown type, as in datasets of other tools, reads as ``arm``)."""
+    for body in EMBODIMENTS.values():
+        if body.robot_type == robot_type:
+            return body
+    return ARM
 
 
 def get_embodiment(name: str) -> Embodiment:
