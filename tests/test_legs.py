@@ -154,6 +154,14 @@ def test_an_estimator_trained_on_legs_data_reads_leg_joints_and_is_refused_on_th
     with pytest.raises(ConfigError, match="made for the 'legs' embodiment, the environment "
                                           "is 'arm'"):
         check_estimator(result["model"], "drive", EnvConfig())
+    # saliency runs in the estimator's own embodiment and folds over the 12 leg joints
+    from paint_data.eval.saliency import saliency_run
+    from paint_data.formats.estimator_file import load_estimator
+
+    sal = saliency_run(load_estimator(result["model"]), episodes=1, episode_seconds=3.0)
+    assert sal["saliency"].shape[1:] == (3, 12) and sal["config"]["embodiment"] == "legs"
+    shares = sal["summary"]["dominant"]["fx"]["leg_share"]
+    assert set(shares) == {"fl", "fr", "hl", "hr"} and abs(sum(shares.values()) - 1) < 1e-9
 
 
 def test_the_arm_embodiment_is_unchanged_by_the_legs_one():
@@ -161,3 +169,39 @@ def test_the_arm_embodiment_is_unchanged_by_the_legs_one():
     assert env.scene.embodiment == "arm" and env.scene.carrier_body == spot.GRIPPER_BODY
     obs = env.reset()
     assert obs["policy"].shape == (1, 8 * 18)
+
+
+def test_the_whole_chain_runs_on_legs_teacher_data_student_and_dagger(tmp_path):
+    """PPO teacher (a few iterations), a teacher-labelled legs dataset, a student distilled
+    with a joint estimator and one DAgger round: every file is a legs file, acts with 3-dim
+    actions on 36-channel frames, and the arm environment refuses it."""
+    from paint_data.collect.run import CollectConfig, collect
+    from paint_data.formats.policy_file import read_spec
+    from paint_data.models.student import train_student
+    from paint_data.models.student_config import StudentConfig
+    from paint_data.models.teacher import train_teacher
+    from paint_data.models.teacher_config import TeacherConfig
+    from paint_data.policies import make_policy
+
+    teacher = train_teacher(TeacherConfig(out=str(tmp_path / "t"), iterations=2, envs=8,
+                                          bc_steps=30, bc_epochs=5, episode_seconds=2.0,
+                                          steps_per_env=16, embodiment="legs"))["teacher"]
+    assert read_spec(teacher).contract["embodiment"] == "legs"
+    short = EnvConfig(embodiment="legs", episode_seconds=1.0)
+    data = tmp_path / "data"
+    collect(CollectConfig(out=str(data), policy=f"teacher:{teacher}", episodes=6, workers=1,
+                          env=short, formats=("lerobot",)))
+    result = train_student(StudentConfig(
+        dataset=str(data), out=str(tmp_path / "s"), epochs=5, round_epochs=2, batch_size=128,
+        dagger_rounds=1, dagger_episodes=2, workers=1, teacher=teacher, eval_episodes=1,
+        eval_masses=(2.0,), env=EnvConfig(episode_seconds=1.0), threads=1), command="test")
+    spec = read_spec(result["student"])
+    assert spec.contract["embodiment"] == "legs" and spec.action_dim == 3
+    assert spec.inputs["policy"] == 8 * 36
+    assert np.isfinite(result["phases"][1]["closed_loop"]["2"]["lin_tracking_error"])
+    env = TransportEnv(EnvConfig(num_envs=2, embodiment="legs", episode_seconds=1.0))
+    action = make_policy(f"student:{result['student']}", env).act(env.reset(seed=0))
+    assert action.shape == (2, 3) and np.isfinite(action).all()
+    with pytest.raises(ConfigError, match="made for the 'legs' embodiment"):
+        make_policy(f"student:{result['student']}",
+                    TransportEnv(EnvConfig(num_envs=1, episode_seconds=1.0)))

@@ -24,9 +24,11 @@ import pyarrow.parquet as pq
 
 from paint_data.datasets.schema import robot_columns
 from paint_data.datasets.writer import DatasetError
-from paint_data.sim.embodiment import check_history_length
+from paint_data.errors import ConfigError
+from paint_data.sim.embodiment import check_history_length, embodiment_of_robot_type
 
-__all__ = ["HistoryWindows", "load_frames", "episode_frames", "episode_metadata"]
+__all__ = ["HistoryWindows", "load_frames", "episode_frames", "episode_metadata",
+           "dataset_embodiment"]
 
 CACHE_DIR = ".paint_cache"
 
@@ -212,3 +214,17 @@ class HistoryWindows:
                         item.items()}
 
         return _Windows()
+
+
+def dataset_embodiment(roots) -> str:
+    """The embodiment the datasets ``roots`` were recorded with (their ``robot_type``);
+    ConfigError if they differ."""
+    names = {}
+    for root in roots:
+        info = json.loads((Path(root) / "meta" / "info.json").read_text())
+        names[str(root)] = embodiment_of_robot_type(info.get("robot_type")).name
+    if len(set(names.values())) > 1:
+        raise ConfigError("the datasets were recorded with different embodiments ("
+                          + ", ".join(f"{r}: {n}" for r, n in names.items())
+                          + "); train one model per embodiment")
+    return next(iter(names.values()))

@@ -1,4 +1,6 @@
-"""Saliency of the intent estimator (paper Sec. V-C): which arm channels it reads, and when.
+"""Saliency of the intent estimator (paper Sec. V-C): which joint channels it reads, and when
+(the arm's six joints, or for a ``legs`` estimator the twelve leg joints, with each leg's
+share: which legs carry Fx, Fy and tau_z).
 
 Episodes run the ``sequential-steps`` schedule (rest, then a full-scale step in Fy, then Fx,
 then tau_z). At every control step the estimator's Jacobian d beta_est / d o_trans is taken by
@@ -25,13 +27,14 @@ from dataclasses import replace
 import numpy as np
 
 from paint_data.sim import spot_constants as spot
-from paint_data.sim.embodiment import ARM
+from paint_data.sim.embodiment import ARM, Embodiment
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.scene import PayloadConfig
 from paint_data.validation import MAX_ENVS, check_count, check_duration, check_mass, check_seed
 
-__all__ = ["saliency_run", "jacobian", "GROUPS", "JOINTS", "COMPONENTS", "PAPER_OBSERVATIONS"]
+__all__ = ["saliency_run", "jacobian", "GROUPS", "JOINTS", "COMPONENTS", "PAPER_OBSERVATIONS",
+           "joint_names"]
 
 GROUPS = ("position", "velocity", "action")
 JOINTS = tuple(j.removeprefix("arm_") for j in spot.ARM_JOINTS)
@@ -59,10 +62,16 @@ def jacobian(estimator, o_trans: np.ndarray, relative_step: float = 1e-3,
     return (delta.reshape(n, d, 3) / (2 * step)[None, :, None]).transpose(0, 2, 1)
 
 
-def _fold(jac: np.ndarray, history: int) -> np.ndarray:
-    """(..., D = H*18) |gradient| summed over the window's frames -> (..., 3 groups, 6 joints)."""
-    frames = np.abs(jac).reshape(*jac.shape[:-1], history, ARM.frame_dim).sum(axis=-2)
-    return frames.reshape(*jac.shape[:-1], 3, 6)
+def joint_names(body: Embodiment) -> tuple[str, ...]:
+    """The joint labels of an embodiment's o_trans channels (``sh0`` ..., ``fl_hx`` ...)."""
+    return JOINTS if body is ARM else tuple(body.proprio_joints)
+
+
+def _fold(jac: np.ndarray, history: int, body: Embodiment = ARM) -> np.ndarray:
+    """(..., D = H * frame_dim) |gradient| summed over the window's frames -> (..., 3 groups,
+    J joints)."""
+    frames = np.abs(jac).reshape(*jac.shape[:-1], history, body.frame_dim).sum(axis=-2)
+    return frames.reshape(*jac.shape[:-1], 3, body.frame_dim // 3)
 
 
 def saliency_run(estimator, policy: str = "admittance", episodes: int = 8,
@@ -84,7 +93,8 @@ def saliency_run(estimator, policy: str = "admittance", episodes: int = 8,
     check_duration(episode_seconds, "--episode-seconds", minimum=SALIENCY_MIN_SECONDS)
     check_seed(seed, "--seed")
     h = estimator.history
-    base = base or EnvConfig()
+    body = estimator.embodiment
+    base = replace(base or EnvConfig(), embodiment=body.name)
     config = replace(base, num_envs=episodes, auto_reset=False, mass_range_kg=None,
                      payload=PayloadConfig(preset=base.payload.preset, mass_kg=mass_kg),
                      episode_seconds=episode_seconds, history=max(h, base.history),
@@ -109,34 +119,43 @@ def saliency_run(estimator, policy: str = "admittance", episodes: int = 8,
     jac = jacobian(estimator, flat, scale=scale).reshape(t_steps, n, 3, d) * spread
     alive = traj.alive[..., None, None]
     mean_grad = jac.mean(axis=2)  # d mean(beta) / d o, (T, n, D)
-    saliency = (_fold(mean_grad, h) * alive).sum(axis=1) / np.maximum(alive.sum(axis=1), 1)
-    per_component = _fold(jac, h)  # (T, n, 3 comps, 3 groups, 6 joints)
+    saliency = (_fold(mean_grad, h, body) * alive).sum(axis=1) / np.maximum(alive.sum(axis=1),
+                                                                              1)
+    per_component = _fold(jac, h, body)  # (T, n, 3 comps, 3 groups, J joints)
 
     wrench, estimate = traj.wrench, traj.estimated_wrench
     active = np.abs(wrench) > 1e-6  # (T, n, 3): component k is being applied
-    component = np.zeros((3, 3, 6))
+    component = np.zeros((3, 3, body.frame_dim // 3))
     for k in range(3):
         rows = active[..., k] & traj.alive
         if rows.any():
             component[k] = per_component[rows][:, k].mean(axis=0)
-    summary = _summary(traj, wrench, estimate, saliency, component, env.dt)
+    summary = _summary(traj, wrench, estimate, saliency, component, env.dt, joint_names(body))
     return {"time_s": traj.time_s, "wrench": wrench, "estimate": estimate,
             "saliency": saliency, "component": component, "summary": summary,
             "config": {"policy": policy, "episodes": episodes, "mass_kg": mass_kg,
                        "episode_seconds": episode_seconds, "seed": seed, "history": h,
-                       "estimator_mode": estimator_mode}}
+                       "estimator_mode": estimator_mode, "embodiment": body.name,
+                       "joints": list(joint_names(body))}}
 
 
-def _summary(traj, wrench, estimate, saliency, component, dt) -> dict:
+def _summary(traj, wrench, estimate, saliency, component, dt, joints=JOINTS) -> dict:
     ranking = {}
     for k, name in enumerate(COMPONENTS):
         position = component[k, 0]
         order = np.argsort(position)[::-1]
         share = position / max(position.sum(), 1e-12)
-        ranking[name] = {"joints_by_position_saliency": [JOINTS[j] for j in order],
-                         "share": {JOINTS[j]: float(share[j]) for j in order},
+        ranking[name] = {"joints_by_position_saliency": [joints[j] for j in order],
+                         "share": {joints[j]: float(share[j]) for j in order},
                          "group_totals": {g: float(component[k, i].sum())
                                           for i, g in enumerate(GROUPS)}}
+        if joints is not JOINTS:  # legs: each leg's share of all three input groups
+            per_joint = component[k].sum(axis=0)
+            legs = {}
+            for j, joint in enumerate(joints):
+                legs[joint.split("_")[0]] = legs.get(joint.split("_")[0], 0.0) + per_joint[j]
+            total = max(sum(legs.values()), 1e-12)
+            ranking[name]["leg_share"] = {leg: float(v / total) for leg, v in legs.items()}
     lags = {}
     total = saliency[:, 0].sum(axis=1)  # position saliency over joints, (T,)
     for axis, name in STEP_ORDER:
@@ -189,9 +208,10 @@ def plot_saliency(result: dict, path) -> None:
     for row, group in enumerate(GROUPS):
         ax = axes[row + 1]
         image = result["saliency"][:, row].T
+        joints = result["config"].get("joints", JOINTS)
         mesh = ax.imshow(image, aspect="auto", origin="lower", cmap="magma",
-                         extent=(t[0], t[-1] + (t[1] - t[0]), -0.5, 5.5))
-        ax.set_yticks(range(6), JOINTS)
+                         extent=(t[0], t[-1] + (t[1] - t[0]), -0.5, len(joints) - 0.5))
+        ax.set_yticks(range(len(joints)), joints, fontsize=6 if len(joints) > 6 else None)
         ax.set_ylabel(f"{group}")
         fig.colorbar(mesh, ax=ax, pad=0.01, label="|∂ mean β / ∂ o|")
     axes[-1].set_xlabel("time (s)")
@@ -212,7 +232,8 @@ def plot_components(result: dict, path) -> None:
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.2), sharey=False)
     for k, name in enumerate(("Fx", "Fy", "τz")):
         values = result["component"][k, 0]
-        axes[k].bar(JOINTS, values / max(values.sum(), 1e-12), color=f"C{k}")
+        axes[k].bar(result["config"].get("joints", JOINTS), values / max(values.sum(), 1e-12),
+                    color=f"C{k}")
         axes[k].set_title(f"{name}: share of position saliency")
         axes[k].tick_params(axis="x", rotation=45)
     fig.tight_layout()
@@ -241,4 +262,12 @@ def markdown(summary: dict) -> str:
         f"{g} {v / total:.0%}" for g, v in groups.items()) + " (paper: velocity and action "
               "inputs were less salient than positions).", "",
               f"Paper on timing: {summary['paper']['lag']}."]
+    if "leg_share" in summary["dominant"]["fx"]:
+        lines += ["", "| component | each leg's share of the saliency (all input groups) |",
+                  "|---|---|"]
+        for _, name in STEP_ORDER:
+            shares = summary["dominant"][name]["leg_share"]
+            lines.append(f"| {name} | " + ", ".join(
+                f"{leg} {v:.0%}" for leg, v in sorted(shares.items(), key=lambda kv: -kv[1]))
+                + " |")
     return "\n".join(lines) + "\n"

@@ -151,7 +151,8 @@ def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
                                 history=max(saved["history"], read_spec(config.teacher).history),
                                 seed=config.seed,
                                 bc_steps=0, learning_rate=config.learning_rate,
-                                estimator=estimator_path, threads=config.threads)
+                                estimator=estimator_path, threads=config.threads,
+                                embodiment=estimator.embodiment.name)
     env_configs = teacher_cfg.env_configs()
     envs = [TransportEnv(c) for c in env_configs]
     teacher = ExportedPolicy(config.teacher, envs[0], kind="teacher")
@@ -181,7 +182,9 @@ def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
                "kl_weight": config.kl_weight, "final_mean_kl": penalty.last_mean_kl}
     if config.eval_episodes:
         summary["closed_loop"] = evaluate(
-            f"student:{path}", EnvConfig(history=teacher_cfg.history), list(EVAL_MASSES_KG),
+            f"student:{path}", EnvConfig(history=teacher_cfg.history,
+                                         embodiment=teacher_cfg.embodiment),
+            list(EVAL_MASSES_KG),
             config.eval_episodes, config.seed)["per_mass"]
     (out / "finetune_summary.json").write_text(json.dumps(summary, indent=2))
     return summary

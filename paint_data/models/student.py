@@ -42,16 +42,22 @@ import torch
 
 from paint_data.collect.run import CollectConfig, collect
 from paint_data.config import dump_config
+from paint_data.datasets.loader import dataset_embodiment
 from paint_data.eval.evaluate import evaluate
 from paint_data.eval.plots import plot_loss_curve
-from paint_data.formats.estimator_file import EstimatorSpec, export_estimator, torch_estimator
+from paint_data.formats.estimator_file import (
+    EstimatorSpec,
+    checked_estimator_spec,
+    export_estimator,
+    torch_estimator,
+)
 from paint_data.formats.policy_file import PolicySpec, export_policy
 from paint_data.models.distillation import DistillationData, fit_student
 from paint_data.models.mlp_estimator import input_statistics
 from paint_data.models.student_config import StudentConfig
 from paint_data.networks.mlp import WrenchNet, mlp
 from paint_data.networks.student_actor import StudentActor
-from paint_data.sim.embodiment import ARM, check_history_fits
+from paint_data.sim.embodiment import check_history_fits, get_embodiment
 from paint_data.threads import set_torch_threads
 
 __all__ = ["train_student", "build_student", "export_student", "evaluate_student"]
@@ -69,6 +75,7 @@ def build_student(config: StudentConfig,
     x = frames.data.windows(train)
     obs_mean, obs_std, wrench_mean, wrench_std = input_statistics(x, frames.data.wrench[train])
     estimator, trains_estimator = None, False
+    body = get_embodiment(config.env.embodiment)
     estimator_history = config.estimator_history or config.history
     if config.use_estimator and config.estimator:
         estimator = torch_estimator(config.estimator)
@@ -77,13 +84,13 @@ def build_student(config: StudentConfig,
             p.requires_grad_(False)
     elif config.use_estimator:
         check_history_fits(estimator_history, config.history, "the jointly trained estimator")
-        width = ARM.o_trans_width(estimator_history)  # its inputs: the last frames of o_trans
+        width = body.o_trans_width(estimator_history)  # its inputs: the last frames of o_trans
         estimator = WrenchNet(mlp(width, (128, 128, 128)), obs_mean[-width:], obs_std[-width:],
-                              wrench_mean, wrench_std)
+                              wrench_mean, wrench_std, frame_dim=body.frame_dim)
         trains_estimator = True
     teacher_std = float(np.exp(np.log(frames.teacher_std[train[:10000]]).mean()))
     model = StudentActor(config.history, estimator, estimator_history, obs_mean, obs_std,
-                         wrench_std, init_std=teacher_std)
+                         wrench_std, init_std=teacher_std, embodiment=body)
     if config.objective == "mse":  # BC: the mean is learned, the std is the teacher's
         model.log_std.requires_grad_(False)
     return model, trains_estimator
@@ -120,6 +127,11 @@ def train_student(config: StudentConfig, command: str | None = None,
     rng = np.random.default_rng(config.seed)
     roots = list(config.dataset) if isinstance(config.dataset, list | tuple) else \
         [config.dataset]
+    # the dataset decides the embodiment: its o_trans, its actions, the DAgger environment
+    config = replace(config, env=replace(config.env, embodiment=dataset_embodiment(roots)))
+    if config.estimator:
+        checked_estimator_spec(config.estimator, config.history,
+                               get_embodiment(config.env.embodiment))
     frames = DistillationData(roots, config.history)
     model, trains_estimator = build_student(config, frames)
     started = time.perf_counter()
@@ -151,11 +163,14 @@ def train_student(config: StudentConfig, command: str | None = None,
     final = export_student(model, out / "student.onnx", config, command,
                     {"closed_loop": phases[-1]["closed_loop"]})
     torch.save({"state_dict": model.state_dict(), "history": config.history,
-                "estimator_history": model.estimator_history}, out / "student.pt")
+                "estimator_history": model.estimator_history,
+                "embodiment": model.embodiment.name}, out / "student.pt")
     if model.estimator is not None:  # the student's own estimator, for online error reports
         export_estimator(model.estimator, out / "estimator.onnx",
                          EstimatorSpec(kind="mlp", history=model.estimator_history,
-                                       produced_by=command))
+                                       frame_dim=model.embodiment.frame_dim,
+                                       produced_by=command,
+                                       contract=model.embodiment.contract()))
     result = {"student": str(final), "config": dump_config(config),
               "produced_by": command, "phases": phases, "curve": curve,
               "estimator": "frozen" if config.estimator else (

@@ -19,11 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
+from paint_data.datasets.loader import dataset_embodiment
 from paint_data.errors import ConfigError
 from paint_data.eval.estimation import MASS_BIN_HALF_WIDTH_KG, estimation_report
 from paint_data.eval.paper import paper_estimation_errors
 from paint_data.models.estimator_data import BASE_POSE_KEY, EstimatorData
-from paint_data.sim.embodiment import check_history_length, embodiment_of_robot_type
+from paint_data.sim.embodiment import check_history_length
 from paint_data.validation import (
     check_count,
     check_dataset_dir,
@@ -112,20 +113,6 @@ def check_robot_view(value, name: str) -> str:
 
 def _robot(view: str | None) -> int | str | None:
     return view if view in (None, "all") else int(view)
-
-
-def dataset_embodiment(roots) -> str:
-    """The embodiment the datasets ``roots`` were recorded with (their ``robot_type``);
-    ConfigError if they differ."""
-    names = {}
-    for root in roots:
-        info = json.loads((Path(root) / "meta" / "info.json").read_text())
-        names[str(root)] = embodiment_of_robot_type(info.get("robot_type")).name
-    if len(set(names.values())) > 1:
-        raise ConfigError("the datasets were recorded with different embodiments ("
-                          + ", ".join(f"{r}: {n}" for r, n in names.items())
-                          + "); train one estimator per embodiment")
-    return next(iter(names.values()))
 
 
 def make_estimator(config: EstimatorTrainConfig, embodiment: str = "arm"):
