@@ -127,6 +127,7 @@ BAD = {
     k.PAYLOAD: _choice(("short", "long", "desk", "sofa", "barrel")),
     k.PROFILE: _choice(("ramp-hold-ramp", "sequential-steps", "random-steps")),
     k.PARTNER: _choice(("scripted", "impedance-leader", "human-walker", "robot-leader")),
+    k.EMBODIMENT: _choice(("arm", "legs")),
     k.ESTIMATOR_MODE: _choice(("drive", "observe")),
     k.BACKEND: _choice(("local", "ray")),
     k.ESTIMATOR_KIND: _choice(("mlp", "ridge", "analytic")),

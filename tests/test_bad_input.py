@@ -234,12 +234,17 @@ def test_every_kind_has_bad_values_and_a_good_one_where_required():
      ["--episode-seconds", "one control step", "0.01"]),
     (["eval", "--masses", "nan"], ["--masses", "'nan'"]),
     (["eval", "--masses", "inf"], ["--masses", "'inf'"]),
+    (["eval", "--embodiment", "legs", "--policy", "damped-arm", "--episodes", "1"],
+     ["damped-arm", "'legs' embodiment has none"]),
+    (["eval", "--embodiment", "legs", "--policy", "teacher:{root}/artifacts/teacher/teacher.onnx",
+      "--episodes", "1"], ["made for the 'arm' embodiment", "'legs'"]),
 ])
 def test_the_reported_cases_fail_fast_as_one_line_from_a_real_process(args, needles, tmp_path):
     """The issue's cases, run as a user runs them (before: tracebacks, a minutes-long
     envelope, and `eval --masses inf` exiting 0)."""
     (tmp_path / "file").write_text("x")
-    places = {"file": str(tmp_path / "file"), "ws": str(tmp_path)}
+    places = {"file": str(tmp_path / "file"), "ws": str(tmp_path),
+              "root": str(Path(__file__).resolve().parents[1])}
     before = _listing(tmp_path)
     result = run(*(a.format(**places) for a in args), cwd=tmp_path, timeout=60)
     one_error_line(result, *needles)
