@@ -95,6 +95,25 @@ def test_without_an_opengl_back_end_rendering_fails_naming_mujoco_gl(recorded, t
         SceneRenderer(build_scene(SHORT.payload, SHORT.terrain).model, camera="drone")
 
 
+def test_without_opengl_every_later_renderer_fails_cleanly_too():
+    """GLFW aborts the process (libc++abi "recursive initialization") when a second context is
+    tried after the first failed: evaluating two policies with clips in one process (parallel
+    Table II jobs) crashed so. Every later attempt now raises the first RenderError."""
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY")}
+    code = ("from paint_data.sim.render import RenderError, SceneRenderer\n"
+            "from paint_data.sim.scene import build_scene\n"
+            "model = build_scene().model\n"
+            "for _ in range(3):\n"
+            "    try:\n"
+            "        SceneRenderer(model)\n"
+            "    except RenderError as error:\n"
+            "        print('RenderError', 'MUJOCO_GL' in str(error))\n")
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-500:]
+    assert done.stdout.split("\n")[:3] == ["RenderError True"] * 3
+
+
 def test_bench_collect_video_reports_rendering_cost():
     from paint_data.bench import bench_collect_video
 

@@ -32,6 +32,12 @@ class RenderError(PaintDataError):
     """Rendering is not possible here (no OpenGL backend) or was asked something invalid."""
 
 
+# Why the first OpenGL context of this process could not be made, once it failed: GL back ends
+# (GLFW without a display) abort the whole process on a second try (libc++abi "recursive
+# initialization"), so later renderers fail with the first reason instead of trying again.
+_NO_CONTEXT: str | None = None
+
+
 class SceneRenderer:
     """Render frames of one model from simulator states.
 
@@ -53,17 +59,21 @@ class SceneRenderer:
         model.vis.headlight.diffuse[:] = 0.6
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+        global _NO_CONTEXT
+        if _NO_CONTEXT is not None:
+            raise RenderError(_NO_CONTEXT)
         try:
             with warnings.catch_warnings():  # GLFW warns before failing without a display
                 warnings.simplefilter("ignore")
                 self._renderer = mujoco.Renderer(model, height, width)
         except Exception as error:  # noqa: BLE001 - GL back ends fail with many error types
             backend = os.environ.get("MUJOCO_GL")
-            raise RenderError(
+            _NO_CONTEXT = (
                 f"cannot render: no OpenGL context ({type(error).__name__}: "
                 f"{str(error).splitlines()[0] if str(error) else 'no detail'}); MUJOCO_GL is "
                 f"{backend!r}: on a headless machine run with MUJOCO_GL=egl (Mesa EGL, Debian "
-                "package libegl1) or MUJOCO_GL=osmesa") from None
+                "package libegl1) or MUJOCO_GL=osmesa")
+            raise RenderError(_NO_CONTEXT) from None
         self.model, self.width, self.height, self.camera = model, width, height, camera
         self._data = mujoco.MjData(model)
         self._camera = mujoco.MjvCamera()
