@@ -1,10 +1,13 @@
 """Ship a trained teacher: copy its policy file into artifacts/teacher/ with a model card.
 
     python pipelines/ship_teacher.py --run runs/teacher_v2 --episodes 16
+    python pipelines/ship_teacher.py --reevaluate --episodes 16   # the shipped file, again
 
 The card records the training command (from the policy file's spec), the training summary
 (iterations, env steps, wall time, env steps/s) and the closed-loop comparison with the
 scripted baselines on the same episode seeds (pipelines/teacher_vs_admittance.py's table).
+``--reevaluate`` keeps the shipped file and the card's training part and measures its
+closed-loop section again (after a metric changes).
 """
 
 from __future__ import annotations
@@ -23,24 +26,53 @@ from paint_data.task import EVAL_MASSES_KG
 ARTIFACTS = Path(__file__).resolve().parent.parent / "artifacts" / "teacher"
 
 
+def evaluation_section(episodes: int) -> tuple[str, list[dict]]:
+    """The card's closed-loop section: the shipped teacher beside the scripted baselines."""
+    base = EnvConfig(episode_seconds=20.0)
+    shipped = os.path.relpath(ARTIFACTS / "teacher.onnx")
+    results = [evaluate(p, base, EVAL_MASSES_KG, episodes, seed=0)
+               for p in ("admittance", "damped-arm", f"teacher:{shipped}")]
+    (ARTIFACTS / "eval.json").write_text(json.dumps(results, indent=2))
+    return f"""## Closed-loop evaluation
+
+`paint-data eval`, {episodes} episodes per mass, 20 s ramp-hold-ramp on flat ground, the
+same episode seeds for every policy (2 / 4 / 8 kg):
+
+{markdown_table(results)}
+EE force / torque are Table II's: the planar force (yaw moment about the grip) the gripper
+exerts beyond the reaction to the partner's intent, over the hold phase; the raw magnitudes,
+mostly the partner's push itself, are the `*_total` rows. Intent alignment cos(F, v_ee) drops
+whenever the base yaws because the EE sits about 0.8 m ahead of the base (see the README).
+Known limitation of this teacher: it tilts the payload (see the tilt row) and loads the wrist
+more (EE torque) in exchange for its tracking.
+""", results
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--run", type=Path, required=True, help="train-teacher run directory")
+    parser.add_argument("--run", type=Path, help="train-teacher run directory")
     parser.add_argument("--episodes", type=int, default=16, help="evaluation episodes per mass")
+    parser.add_argument("--reevaluate", action="store_true",
+                        help="measure the shipped teacher's closed-loop section again")
     args = parser.parse_args()
+    if args.reevaluate:
+        card = (ARTIFACTS / "MODEL_CARD.md").read_text()
+        head = card[:card.index("## Closed-loop evaluation")]
+        section, _ = evaluation_section(args.episodes)
+        (ARTIFACTS / "MODEL_CARD.md").write_text(head + section)
+        print(head + section)
+        return
+    if args.run is None:
+        parser.error("--run DIR is required (or --reevaluate)")
     summary = json.loads((args.run / "train_summary.json").read_text())
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     target = ARTIFACTS / "teacher.onnx"
     shutil.copyfile(summary["teacher"], target)
     spec = read_spec(target)
-    base = EnvConfig(episode_seconds=20.0)
-    shipped = os.path.relpath(target)
-    results = [evaluate(p, base, EVAL_MASSES_KG, args.episodes, seed=0)
-               for p in ("admittance", "damped-arm", f"teacher:{shipped}")]
+    section, _ = evaluation_section(args.episodes)
     curve = args.run / "learning_curve.png"
     if curve.exists():
         shutil.copyfile(curve, ARTIFACTS / "learning_curve.png")
-    (ARTIFACTS / "eval.json").write_text(json.dumps(results, indent=2))
     card = f"""# Teacher policy (privileged PPO)
 
 `teacher.onnx` (sha256 `{file_sha256(target)}`): actor MLP (128, 128, 128), ELU, observation
@@ -64,18 +96,7 @@ payload 0-10 kg, ramp-hold-ramp intents, observation noise; training reward weig
 
 ![learning curve](learning_curve.png)
 
-## Closed-loop evaluation
-
-`paint-data eval`, {args.episodes} episodes per mass, 20 s ramp-hold-ramp on flat ground, the
-same episode seeds for every policy (2 / 4 / 8 kg):
-
-{markdown_table(results)}
-Read with care: in this partner model the hold-phase EE force is mostly the partner's push
-itself (at steady velocity the grasp balances it), and intent alignment cos(F, v_ee) drops
-whenever the base yaws because the EE sits 1 m ahead of the base; both are discussed in the
-project's issue notes. Known limitation of this teacher: it tilts the payload (see the tilt
-row) and loads the wrist more (EE torque) in exchange for its tracking.
-"""
+{section}"""
     (ARTIFACTS / "MODEL_CARD.md").write_text(card)
     print(card)
 

@@ -10,19 +10,24 @@ policy file is reused, delete it to retrain):
     pure_rl_4     PPO on o_trans, H = 4, no wrench, no teacher   (train-teacher --pure-rl)
     bc_4          MSE on the teacher's action means, H = 4, no estimator (train-student)
     force_est_4   an H = 4 MLP estimator, then PPO on [o_trans, its estimate] (no KL), then
-                  ``--estimator-refits`` rounds of refitting the estimator on the policy's
-                  own rollouts and more PPO
+                  the estimator keeps training inside the PPO loop, supervised on the true
+                  wrench of the policy's own rollouts (as the baseline's sources do);
+                  ``--no-estimator-online`` freezes it and runs ``--estimator-refits``
+                  rounds of refitting it on the policy's rollouts and more PPO instead
     paint_1/4/8   the student: closed-form KL to the teacher, estimator trained jointly with
                   Eq. 8, H = 1 / 4 / 8, then ``--dagger-rounds`` DAgger rounds
     teacher       the privileged teacher itself (reference row)
 
-Every method is evaluated closed loop with ``evaluate`` on the same episode seeds (2 / 4 / 8
-kg, ramp-hold-ramp, flat); methods with an estimator also report its online errors. Every
-intermediate student of the PAINT rows (offline KL only, then each DAgger round) is evaluated
-on the same seeds too. Writes ``table2.csv`` (with the standard error over episodes of each
-cell), ``table2.md`` and ``table2.html`` (ours beside the paper's, then the checks the paper's
-claims call for: is PAINT-8 best or near-best per metric and mass, is the history ablation
-monotone, what each DAgger round gives), ``table2.json``, and the seconds each method took.
+``--jobs`` methods train and evaluate at once, each in its own process on ``--threads``
+threads (defaults: one job per CPU, the CPUs shared out); a job's output goes to
+``<method>/log.txt``. Every method is evaluated closed loop with ``evaluate`` on the same
+episode seeds (2 / 4 / 8 kg, ramp-hold-ramp, flat); methods with an estimator also report
+its online errors. Every intermediate student of the PAINT rows (offline KL only, then each
+DAgger round) is evaluated on the same seeds too. Writes ``table2.csv`` (with the standard
+error over episodes of each cell), ``table2.md`` and ``table2.html`` (ours beside the
+paper's, then the checks the paper's claims call for: is PAINT-8 best or near-best per
+metric and mass, is the history ablation monotone, what each DAgger round gives),
+``table2.json``, and the seconds each method took.
 
 "Near-best" means within two standard errors (of the difference, over episodes) of the best
 learned or scripted method; the teacher, which sees the true wrench, is a reference row and
@@ -34,8 +39,11 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import multiprocessing
+import os
 import shutil
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from paint_data.eval.evaluate import UNITS, evaluate
@@ -47,7 +55,8 @@ from paint_data.threads import available_cpus
 METHODS = ("damped_arm", "pure_rl_4", "bc_4", "force_est_4", "paint_1", "paint_4", "paint_8",
            "teacher")
 METRICS = ("lin_tracking_error", "ang_tracking_error", "force_est_error", "torque_est_error",
-           "ee_force", "ee_torque", "intent_alignment", "alignment_ceiling", "base_alignment",
+           "ee_force", "ee_torque", "ee_force_total", "ee_torque_total", "intent_alignment",
+           "alignment_ceiling", "base_alignment",
            "fall_rate", "payload_tilt_deg")
 MASSES = ("2", "4", "8")
 RANKED = {"lin_tracking_error": min, "ang_tracking_error": min, "intent_alignment": max,
@@ -82,7 +91,7 @@ def _train(method: str, run: Path, args) -> tuple[str, str | None]:
             dataset=args.dataset, out=str(run), history=history,
             objective="mse" if bc else "kl", use_estimator=not bc, teacher=args.teacher,
             dagger_rounds=0 if bc else args.dagger_rounds, eval_episodes=0, seed=args.seed,
-            threads=args.threads),
+            threads=args.threads, workers=args.workers),
             command=f"pipelines/table2.py {method}")
     return f"student:{run / 'student.onnx'}", None if bc else str(run / "estimator.onnx")
 
@@ -106,6 +115,14 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
                                              threads=args.threads),
                         command="pipelines/table2.py force_est_4 estimator")
     policy = run / "force_estimator.onnx"
+    if args.estimator_online:
+        if not policy.exists():
+            train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(estimator),
+                                        estimator_online=True, iterations=args.rl_iterations,
+                                        seed=args.seed, threads=args.threads),
+                          command=f"pipelines/table2.py force_est_4 --estimator-online "
+                                  f"({args.rl_iterations} it)")
+        return f"student:{policy}", str(run / "estimator_online.onnx")
     if not policy.exists():
         train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(estimator),
                                     iterations=args.rl_iterations, seed=args.seed,
@@ -123,7 +140,8 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
             collect(CollectConfig(out=str(rollouts),
                                   policy=f"student:{run / f'force_estimator_refit_{k - 1}.onnx'}",
                                   episodes=args.refit_episodes, env=EnvConfig(),
-                                  seed=args.seed * 1000 + k, workers=2, formats=("lerobot",),
+                                  seed=args.seed * 1000 + k, workers=args.workers,
+                                  formats=("lerobot",),
                                   resume=(rollouts / "meta" / "info.json").exists()))
             train_estimator(EstimatorTrainConfig(dataset=list(datasets), history=4,
                                                  out=str(refit.parent), seed=args.seed,
@@ -148,29 +166,60 @@ def _stage_files(run: Path) -> list[tuple[str, Path]]:
     return [(name, path) for name, path in stages if path.exists()]
 
 
-def run(args) -> dict:
+# Longest first, so that parallel jobs finish together (measured training times).
+LONGEST_FIRST = ("force_est_4", "pure_rl_4", "paint_8", "paint_4", "paint_1", "bc_4", "teacher",
+                 "damped_arm")
+
+
+def method_result(method: str, args, log: Path | None = None) -> dict:
+    """Train ``method`` (unless its file exists) and evaluate it on the Table II seeds; with
+    ``log``, this process's output goes to that file (parallel jobs)."""
+    if log is not None:
+        log.parent.mkdir(parents=True, exist_ok=True)
+        stream = open(log, "a")  # noqa: SIM115 - lives as long as the worker process
+        os.dup2(stream.fileno(), 1)
+        os.dup2(stream.fileno(), 2)
     out = Path(args.out)
-    results = {}
     base = EnvConfig(episode_seconds=20.0, nthread=args.threads)
     masses = [float(m) for m in MASSES]
-    for method in args.methods:
-        started = time.perf_counter()
-        policy, estimator = _train(method, out / method, args)
-        trained = time.perf_counter() - started
-        result = evaluate(policy, base, masses, args.episodes, args.seed, out / method / "eval",
-                          estimator=estimator, estimator_mode="observe")
-        results[method] = {"policy": policy, "estimator": estimator,
-                           "per_mass": result["per_mass"], "per_mass_se": result["per_mass_se"]}
-        if method.startswith("paint_"):
-            results[method]["stages"] = {
-                stage: {key: value for key, value in evaluate(
-                    f"student:{path}", base, masses, args.episodes, args.seed).items()
-                    if key in ("per_mass", "per_mass_se")}
-                for stage, path in _stage_files(out / method)}
-        results[method]["seconds"] = {"train": trained,
-                                      "eval": time.perf_counter() - started - trained}
-        print(f"{method}: {result['per_mass']}", flush=True)
-    return results
+    started = time.perf_counter()
+    policy, estimator = _train(method, out / method, args)
+    trained = time.perf_counter() - started
+    result = evaluate(policy, base, masses, args.episodes, args.seed, out / method / "eval",
+                      estimator=estimator, estimator_mode="observe")
+    row = {"policy": policy, "estimator": estimator, "per_mass": result["per_mass"],
+           "per_mass_se": result["per_mass_se"]}
+    if method.startswith("paint_"):
+        row["stages"] = {
+            stage: {key: value for key, value in evaluate(
+                f"student:{path}", base, masses, args.episodes, args.seed).items()
+                if key in ("per_mass", "per_mass_se")}
+            for stage, path in _stage_files(out / method)}
+    row["seconds"] = {"train": trained, "eval": time.perf_counter() - started - trained}
+    return row
+
+
+def run(args) -> dict:
+    """Every method of ``args.methods``, ``args.jobs`` at a time (each on ``args.threads``
+    threads; the results do not depend on either)."""
+    results = {}
+    if args.jobs == 1:
+        for method in args.methods:
+            results[method] = method_result(method, args)
+            print(f"{method}: {results[method]['per_mass']}", flush=True)
+        return results
+    order = sorted(args.methods, key=LONGEST_FIRST.index)
+    with ProcessPoolExecutor(args.jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(method_result, m, args, Path(args.out) / m / "log.txt"): m
+                   for m in order}
+        for future in as_completed(futures):
+            method = futures[future]
+            results[method] = future.result()
+            seconds = results[method]["seconds"]
+            print(f"{method}: trained in {seconds['train'] / 60:.1f} min, evaluated in "
+                  f"{seconds['eval'] / 60:.1f} min (log: {args.out}/{method}/log.txt)",
+                  flush=True)
+    return {m: results[m] for m in args.methods}
 
 
 def _difference_se(results: dict, a: str, b: str, metric: str, mass: str) -> float:
@@ -287,15 +336,28 @@ def main() -> None:
     parser.add_argument("--rl-iterations", type=int, default=2000)
     parser.add_argument("--dagger-rounds", type=int, default=2)
     parser.add_argument("--estimator-refits", type=int, default=1,
-                        help="Force Est.-4 rounds: collect with the policy, refit, more PPO")
+                        help="Force Est.-4 with --no-estimator-online: rounds of collecting "
+                             "with the policy, refitting, more PPO")
+    parser.add_argument("--estimator-online", action=argparse.BooleanOptionalAction,
+                        default=True,
+                        help="Force Est.-4: train its estimator inside the PPO loop on the "
+                             "policy's own rollouts (default); --no-estimator-online "
+                             "freezes it and runs --estimator-refits rounds instead")
     parser.add_argument("--refit-episodes", type=int, default=256)
     parser.add_argument("--refit-iterations", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--threads", type=int, default=available_cpus(),
-                        help="CPU threads of each training, collection and evaluation "
-                             "(default: every CPU available; results are the same at any "
-                             "count)")
+    parser.add_argument("--jobs", type=int, default=available_cpus(),
+                        help="methods trained and evaluated at once, each in its own process "
+                             "(default: every CPU available)")
+    parser.add_argument("--threads", type=int, default=None,
+                        help="CPU threads of each job's training, collection and evaluation "
+                             "(default: the CPUs available shared out over --jobs; results "
+                             "are the same at any count)")
     args = parser.parse_args()
+    if args.jobs < 1 or (args.threads is not None and args.threads < 1):
+        parser.error(f"--jobs and --threads must be >= 1, got {args.jobs}, {args.threads}")
+    args.threads = args.threads or max(1, available_cpus() // args.jobs)
+    args.workers = max(1, min(2, available_cpus() // args.jobs))  # DAgger / refit collection
     args.methods = [m for m in args.methods.split(",") if m]
     unknown = [m for m in args.methods if m not in METHODS]
     if unknown:

@@ -10,6 +10,7 @@ def test_eval_reports_table_two_metrics_per_mass(tmp_path):
     assert list(result["per_mass"]) == ["2", "4"]
     assert set(result["per_mass"]["2"]) == {
         "lin_tracking_error", "ang_tracking_error", "ee_force", "ee_torque",
+        "ee_force_total", "ee_torque_total",
         "intent_alignment", "alignment_ceiling", "base_alignment", "fall_rate",
         "payload_tilt_deg"}
     assert set(result["per_mass_se"]["2"]) == set(result["per_mass"]["2"])

@@ -18,16 +18,20 @@ def _trajectory(T=200, n=2):
     ee_velocity[:, 1, 1] = 1.0  # episode 1 moves across F: cos = 0
     ee_offset = z(2)
     ee_offset[:, :, 0] = 1.0  # gripper 1 m ahead of the base
+    # the base faces world +y, so the heading frame's x is world y: the gripper pulls back
+    # with 18 N (and lifts with 4 N) against the partner's 20 N push, leaving 2 N beyond it
+    base_yaw = np.full((T, n), np.pi / 2)
     ee_force = z(3)
-    ee_force[:, :, 1] = 3.0
-    ee_force[:, :, 2] = 4.0  # |F_ee| = 5 N
+    ee_force[:, :, 1] = -18.0
+    ee_force[:, :, 2] = 4.0
     ee_torque = z(3)
-    ee_torque[:, :, 2] = 2.0
+    ee_torque[:, :, 2] = -4.5  # against the intent's 5 N·m: 0.5 N·m beyond it
     alive = np.ones((T, n), bool)
     alive[150:, 1] = False  # episode 1 fell at step 150
     tilt = np.full((T, n), 3.0)
     return Trajectory(time_s=np.arange(T) * 0.02, alive=alive, base_xy=z(2), payload_xy=z(2),
-                      partner_xy=z(2), base_command=z(3), base_twist=twist, wrench=wrench,
+                      partner_xy=z(2), base_yaw=base_yaw, base_command=z(3), base_twist=twist,
+                      wrench=wrench,
                       ee_force=ee_force, ee_torque=ee_torque, ee_velocity=ee_velocity,
                       ee_offset=ee_offset,
                       payload_tilt_deg=tilt, reward=np.zeros((T, n)), reward_terms={},
@@ -44,7 +48,9 @@ def test_metrics_on_a_hand_built_trajectory():
     ang = (rest * 0.3 + (alive_steps - rest) * 0.2) / alive_steps
     assert abs(m["lin_tracking_error"] - lin) < 1e-12
     assert abs(m["ang_tracking_error"] - ang) < 1e-12
-    assert m["ee_force"] == 5.0 and m["ee_torque"] == 2.0
+    assert abs(m["ee_force"] - 2.0) < 1e-9 and abs(m["ee_torque"] - 0.5) < 1e-9
+    assert abs(m["ee_force_total"] - np.hypot(18.0, 4.0)) < 1e-9
+    assert abs(m["ee_torque_total"] - 4.5) < 1e-9
     # cos = 1 over episode 0's 150 forced steps, 0 over episode 1's 100
     assert abs(m["intent_alignment"] - 150 / 250) < 1e-12
     # an exact follower turns at 0.5 rad/s, swinging the gripper 0.5 m/s sideways while going

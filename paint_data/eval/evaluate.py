@@ -48,7 +48,8 @@ CLIP_FPS = 10  # frames per second of the report clips
 CLIP_SECONDS = 8.0  # the first seconds of the episode
 
 UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force": "N",
-         "ee_torque": "N·m", "intent_alignment": "", "alignment_ceiling": "",
+         "ee_torque": "N·m", "ee_force_total": "N", "ee_torque_total": "N·m",
+         "intent_alignment": "", "alignment_ceiling": "",
          "base_alignment": "", "fall_rate": "", "payload_tilt_deg": "deg",
          "force_est_error": "N", "torque_est_error": "N·m", "payload_alignment": "",
          "spacing_cov": "", "payload_tilt_p50_deg": "deg", "payload_tilt_p95_deg": "deg",

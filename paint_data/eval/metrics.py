@@ -4,8 +4,10 @@ All averages run over the steps an episode was alive; SI units throughout.
 
     lin_tracking_error   mean ||F_xy / 40 - v_base,xy||                 (m/s)
     ang_tracking_error   mean |tau_z / 10 - w_base|                      (rad/s)
-    ee_force             mean ||F_ee|| in the hold phase                 (N)
-    ee_torque            mean ||tau_ee|| in the hold phase               (N·m)
+    ee_force             mean ||f_ee,xy + F_xy|| in the hold phase      (N)
+    ee_torque            mean |tau_ee,z + tau_z| in the hold phase       (N·m)
+    ee_force_total       mean ||f_ee|| in the hold phase (the raw magnitude)   (N)
+    ee_torque_total      mean ||tau_ee|| in the hold phase (the raw magnitude) (N·m)
     intent_alignment     mean cos(F_xy, v_ee,xy) where ||F_xy|| >= 5 N (the paper's)
     alignment_ceiling    what an exact follower (v_base = F/40, w = tau/10) scores on
                          intent_alignment on the same steps: cos(F_xy, F_xy/40 + w x r_ee)
@@ -18,6 +20,16 @@ All averages run over the steps an episode was alive; SI units throughout.
     force_est_error      mean |F_hat - F| over x and y (when an estimator ran)   (N)
     torque_est_error     mean |tau_hat - tau| (when an estimator ran)            (N·m)
 
+E.E. force and torque, as decided for Table II (DESIGN.md, issue 13): the paper's "magnitude
+of the force exerted by the end-effector on the payload during steady-state transport" is read
+as the planar force the gripper exerts *beyond the reaction to the partner's intent*: f_ee is
+the force the gripper applies to the payload (rotated into the heading frame), F the intent
+the partner applies, so f_ee,xy + F_xy is, by Newton, the payload's own planar inertial force
+plus whatever the robot pushes against its partner; a robot that follows exactly leaves only
+the first. E.E. torque likewise: the gripper's yaw moment about its grip beyond the intent's
+tau_z (which is expressed about the grasp). The raw magnitudes, which a robot that merely
+resists the push also scores low on, stay as ``ee_force_total`` / ``ee_torque_total``.
+
 The hold phase is every step whose intent wrench has been constant for at least
 ``HOLD_SETTLE_S`` (:func:`paint_data.task.hold_mask`; for ``ramp-hold-ramp``: the plateau
 after its first second). Gains, the hold phase and the estimation error have their one home
@@ -29,6 +41,7 @@ from __future__ import annotations
 import numpy as np
 
 from paint_data.eval.rollout import Trajectory
+from paint_data.sim.math3d import world_to_heading
 from paint_data.task import (
     CONTROL_DT_S,
     FORCE_GAIN_N_PER_M_S,
@@ -43,8 +56,8 @@ __all__ = ["episode_metrics", "episode_standard_errors", "standard_errors", "MET
            "ESTIMATION_METRIC_NAMES"]
 
 METRIC_NAMES = ("lin_tracking_error", "ang_tracking_error", "ee_force", "ee_torque",
-                "intent_alignment", "alignment_ceiling", "base_alignment", "fall_rate",
-                "payload_tilt_deg")
+                "ee_force_total", "ee_torque_total", "intent_alignment", "alignment_ceiling",
+                "base_alignment", "fall_rate", "payload_tilt_deg")
 ESTIMATION_METRIC_NAMES = ("force_est_error", "torque_est_error")
 FAILURES = ("fall", "payload_drop", "unstable")
 
@@ -72,9 +85,13 @@ def episode_metrics(traj: Trajectory, dt: float = CONTROL_DT_S,
     lin = np.linalg.norm(wrench[..., :2] / force_gain - twist[..., :2], axis=-1)
     ang = np.abs(wrench[..., 2] / torque_gain - twist[..., 2])
     hold = hold_mask(wrench, dt, settle_s) & alive
-    ee_force = np.linalg.norm(traj.ee_force[:, select], axis=-1)
-    ee_torque = np.linalg.norm(traj.ee_torque[:, select], axis=-1)
     force_xy = wrench[..., :2]
+    grip_force, grip_torque = traj.ee_force[:, select], traj.ee_torque[:, select]
+    grip_force_heading = world_to_heading(grip_force.reshape(-1, 3),
+                                          traj.base_yaw[:, select].reshape(-1)).reshape(
+                                              grip_force.shape)
+    ee_force = np.linalg.norm(grip_force_heading[..., :2] + force_xy, axis=-1)
+    ee_torque = np.abs(grip_torque[..., 2] + wrench[..., 2])
     offset = traj.ee_offset[:, select]
     yaw_rate = wrench[..., 2:3] / torque_gain
     ideal_v_ee = force_xy / force_gain + yaw_rate * np.stack([-offset[..., 1], offset[..., 0]],
@@ -86,6 +103,8 @@ def episode_metrics(traj: Trajectory, dt: float = CONTROL_DT_S,
         "ang_tracking_error": _masked_mean(ang, alive),
         "ee_force": _masked_mean(ee_force, hold),
         "ee_torque": _masked_mean(ee_torque, hold),
+        "ee_force_total": _masked_mean(np.linalg.norm(grip_force, axis=-1), hold),
+        "ee_torque_total": _masked_mean(np.linalg.norm(grip_torque, axis=-1), hold),
         "intent_alignment": _masked_mean(_cosine(force_xy, traj.ee_velocity[:, select, :2]),
                                          aligned),
         "alignment_ceiling": _masked_mean(_cosine(force_xy, ideal_v_ee), aligned),
