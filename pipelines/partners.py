@@ -8,7 +8,11 @@ robot-leader} x 2 / 4 / 8 kg x flat / rough (5 cm), ``--episodes`` per cell, the
 for every method, nothing retrained. Methods: ``paint_8`` (the shipped student; the shipped
 estimator observes, so its online error is reported), ``teacher`` (privileged: acts on the
 wrench the leader applies), ``teacher_est`` (the teacher acting on the shipped estimator's
-estimate: the online error with the estimate in the loop) and ``damped_arm``. Metrics: Table
+estimate: the online error with the estimate in the loop) and ``damped_arm``; with
+``--table2 DIR`` (a finished ``pipelines/table2.py`` run) also the rest of Table II's methods
+as that run trained them: ``pure_rl_4``, ``bc_4``, ``force_est_4``, ``paint_1``, ``paint_4``
+(their estimators observe). ``--add`` runs only the ``--methods`` given and merges their rows
+into the matrix already in ``--out``. Metrics: Table
 II's, payload tilt, success, and the leader's effort (mean and 95th percentile force, impulse
 per metre), the handle's deviation from the leader's hidden path and SPARC
 (:mod:`paint_data.eval.partner_metrics`). Writes ``matrix.csv``, ``matrix.md``,
@@ -51,7 +55,28 @@ TABLE_METRICS = ("leader_force_mean_n", "leader_impulse_n_s_per_m", "intent_alig
                  "fall_rate", "force_est_error")
 
 
+TABLE2_METHODS = ("pure_rl_4", "bc_4", "force_est_4", "paint_1", "paint_4")
+
+
+def _table2_method(method: str, table2: Path | None) -> tuple[str, str | None, str]:
+    """(policy, estimator, mode) of ``method`` as the Table II run in ``table2`` trained it."""
+    if table2 is None:
+        raise SystemExit(f"error: method {method!r} comes from a Table II run: pass --table2 "
+                         "DIR (the --out of pipelines/table2.py)")
+    summary = table2 / "table2.json"
+    if not summary.exists():
+        raise SystemExit(f"error: --table2 {table2} holds no table2.json; run "
+                         "pipelines/table2.py --out there first")
+    results = json.loads(summary.read_text())["results"]
+    if method not in results:
+        raise SystemExit(f"error: {summary} has no {method!r} row; it has "
+                         + ", ".join(results))
+    return results[method]["policy"], results[method]["estimator"], "observe"
+
+
 def _policy(method: str, args) -> tuple[str, str | None, str]:
+    if method in TABLE2_METHODS:
+        return _table2_method(method, args.table2)
     if method == "paint_8":
         return f"student:{args.student}", args.estimator, "observe"
     if method == "teacher":
@@ -60,8 +85,8 @@ def _policy(method: str, args) -> tuple[str, str | None, str]:
         return f"teacher:{args.teacher}", args.estimator, "drive"
     if method == "damped_arm":
         return "damped-arm", None, "drive"
-    raise SystemExit(f"error: unknown method {method!r}; choose paint_8, teacher, teacher_est "
-                     "or damped_arm")
+    raise SystemExit(f"error: unknown method {method!r}; choose paint_8, teacher, teacher_est, "
+                     "damped_arm or (with --table2) " + ", ".join(TABLE2_METHODS))
 
 
 def run_cell(job: dict) -> dict:
@@ -112,8 +137,8 @@ def matrix_markdown(rows: list[dict], args) -> str:
                             _cell(r, n) for n in TABLE_METRICS) + " |")
             lines.append("")
     lines += ["## Does PAINT-8 need the least leader effort and keep the best alignment?", "",
-              "Per partner, terrain and mass, among the deployable methods (paint_8, "
-              "teacher_est, damped_arm; the privileged teacher is a reference): the one whose "
+              "Per partner, terrain and mass, among the deployable methods (every method but "
+              "the privileged teacher, which is a reference): the one whose "
               "leader needed the least impulse per metre travelled (the scripted partner pushes "
               "the same whatever the robot does, so only per metre tells the methods apart), "
               "the least mean force (emergent leaders), and the best intent alignment.", "",
@@ -272,6 +297,10 @@ def main() -> None:
     parser.add_argument("--estimator", default="artifacts/estimator/estimator.onnx")
     parser.add_argument("--methods", default="paint_8,teacher,teacher_est,damped_arm",
                         type=lambda text: [m for m in text.split(",") if m])
+    parser.add_argument("--table2", type=Path, default=None,
+                        help="a pipelines/table2.py run: its methods join the matrix")
+    parser.add_argument("--add", action="store_true",
+                        help="merge the --methods' rows into the matrix already in --out")
     parser.add_argument("--episodes", type=int, default=16, help="episodes per cell")
     parser.add_argument("--seconds", type=float, default=20.0, help="episode length (s)")
     parser.add_argument("--seed", type=int, default=0)
@@ -303,6 +332,10 @@ def main() -> None:
                 print(f"[{k}/{len(jobs)}] {row['method']} {row['partner']} {row['terrain']} "
                       f"{row['mass']:g} kg: effort {row['leader_force_mean_n']:.1f} N, alignment "
                       f"{row['intent_alignment']:.3f} ({row['seconds']:.0f} s)", flush=True)
+        if args.add and (args.out / "matrix.json").exists():
+            kept = [r for r in json.loads((args.out / "matrix.json").read_text())
+                    if r["method"] not in args.methods]
+            rows = kept + rows
         with open(args.out / "matrix.csv", "w", newline="") as stream:
             writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
             writer.writeheader()
