@@ -99,6 +99,8 @@ def plot(rows: list[dict], args, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from paint_data.eval.plots import history_axis
+
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for embodiment, style in (("arm", "-"), ("legs", "--")):
         for kind, marker in (("mlp", "o"), ("ridge", "s")):
@@ -109,11 +111,7 @@ def plot(rows: list[dict], args, path: Path) -> None:
                 ax.plot(hs, [r[key] for r in picked], style, marker=marker,
                         label=f"{embodiment}, {kind}")
     for ax, unit in ((axes[0], "force MAE (N)"), (axes[1], "torque MAE (N·m)")):
-        ax.set_xscale("log", base=2)
-        ax.set_xticks(args.histories, [str(h) for h in args.histories])
-        ax.set_xlabel("history H (frames at 50 Hz)")
-        ax.set_ylabel(unit)
-        ax.grid(alpha=0.3)
+        history_axis(ax, args.histories, unit)
     axes[1].legend(fontsize=8)
     fig.suptitle("Intent estimation from arm vs leg proprioception (held-out episodes)")
     fig.tight_layout()

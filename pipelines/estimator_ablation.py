@@ -89,6 +89,8 @@ def plot(rows: list[dict], histories: list[int], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from paint_data.eval.plots import history_axis
+
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for method in METHODS:
         picked = [r for r in rows if r["method"] == method and r["slice"] == "all"]
@@ -101,12 +103,7 @@ def plot(rows: list[dict], histories: list[int], path: Path) -> None:
         paper_h = sorted(PAPER)
         ax.plot(paper_h, [sum(PAPER[h][m][k] for m in ("2", "4", "8")) / 3 for h in paper_h],
                 "k--", marker="x", label="paper PAINT-H (mean of 2/4/8 kg)")
-        ax.set_xscale("log", base=2)
-        ax.set_xticks(histories, [str(h) for h in histories])
-        ax.set_xlabel("history H (frames at 50 Hz)")
-        ax.set_ylabel(unit)
-        ax.set_yscale("log")
-        ax.grid(alpha=0.3)
+        history_axis(ax, histories, unit, log_y=True)
     axes[1].legend(fontsize=7)
     fig.suptitle("Intent estimation error on held-out episodes")
     fig.tight_layout()

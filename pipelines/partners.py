@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -58,6 +59,12 @@ TABLE_METRICS = ("leader_force_mean_n", "leader_impulse_n_s_per_m", "intent_alig
 TABLE2_METHODS = ("pure_rl_4", "bc_4", "force_est_4", "paint_1", "paint_4")
 
 
+@functools.cache
+def _table2_results(summary: str) -> dict:
+    """The methods of a ``table2.json`` (read once per process, not once per cell)."""
+    return json.loads(Path(summary).read_text())["results"]
+
+
 def _table2_method(method: str, table2: Path | None) -> tuple[str, str | None, str]:
     """(policy, estimator, mode) of ``method`` as the Table II run in ``table2`` trained it."""
     if table2 is None:
@@ -67,7 +74,7 @@ def _table2_method(method: str, table2: Path | None) -> tuple[str, str | None, s
     if not summary.exists():
         raise SystemExit(f"error: --table2 {table2} holds no table2.json; run "
                          "pipelines/table2.py --out there first")
-    results = json.loads(summary.read_text())["results"]
+    results = _table2_results(str(summary))
     if method not in results:
         raise SystemExit(f"error: {summary} has no {method!r} row; it has "
                          + ", ".join(results))

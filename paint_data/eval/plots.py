@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from paint_data.eval.rollout import Trajectory  # noqa: E402
 from paint_data.task import FORCE_GAIN_N_PER_M_S, TORQUE_GAIN_NM_PER_RAD_S  # noqa: E402
 
-__all__ = ["plot_episode", "plot_loss_curve"]
+__all__ = ["plot_episode", "plot_loss_curve", "history_axis"]
 
 
 def plot_episode(traj: Trajectory, path: str | Path, episode: int = 0, title: str = "",
@@ -79,6 +79,17 @@ def plot_episode(traj: Trajectory, path: str | Path, episode: int = 0, title: st
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def history_axis(ax, histories, ylabel: str, log_y: bool = False) -> None:
+    """An axis whose x is the history H (frames at 50 Hz), log base 2, ticks at ``histories``."""
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(histories, [str(h) for h in histories])
+    ax.set_xlabel("history H (frames at 50 Hz)")
+    ax.set_ylabel(ylabel)
+    if log_y:
+        ax.set_yscale("log")
+    ax.grid(alpha=0.3)
 
 
 def plot_loss_curve(curve: list[dict], path: str | Path, ylabel: str) -> Path:

@@ -37,7 +37,7 @@ __all__ = ["saliency_run", "jacobian", "GROUPS", "JOINTS", "COMPONENTS", "PAPER_
            "joint_names"]
 
 GROUPS = ("position", "velocity", "action")
-JOINTS = tuple(j.removeprefix("arm_") for j in spot.ARM_JOINTS)
+JOINTS = tuple(j.removeprefix("arm_") for j in spot.ARM_JOINTS)  # == joint_names(ARM)
 COMPONENTS = ("fx", "fy", "tz")
 STEP_ORDER = ((1, "fy"), (0, "fx"), (2, "tz"))  # schedule order: Fy, then Fx, then tau_z
 SALIENCY_MIN_SECONDS = 3.0  # s: the rest and three steps of one sequential-steps schedule
@@ -64,7 +64,7 @@ def jacobian(estimator, o_trans: np.ndarray, relative_step: float = 1e-3,
 
 def joint_names(body: Embodiment) -> tuple[str, ...]:
     """The joint labels of an embodiment's o_trans channels (``sh0`` ..., ``fl_hx`` ...)."""
-    return JOINTS if body is ARM else tuple(body.proprio_joints)
+    return tuple(j.removeprefix("arm_") for j in body.proprio_joints)
 
 
 def _fold(jac: np.ndarray, history: int, body: Embodiment = ARM) -> np.ndarray:
@@ -130,7 +130,8 @@ def saliency_run(estimator, policy: str = "admittance", episodes: int = 8,
         rows = active[..., k] & traj.alive
         if rows.any():
             component[k] = per_component[rows][:, k].mean(axis=0)
-    summary = _summary(traj, wrench, estimate, saliency, component, env.dt, joint_names(body))
+    summary = _summary(traj, wrench, estimate, saliency, component, env.dt, joint_names(body),
+                       per_leg=body.proprio_joints == spot.LEG_JOINTS)
     return {"time_s": traj.time_s, "wrench": wrench, "estimate": estimate,
             "saliency": saliency, "component": component, "summary": summary,
             "config": {"policy": policy, "episodes": episodes, "mass_kg": mass_kg,
@@ -139,7 +140,8 @@ def saliency_run(estimator, policy: str = "admittance", episodes: int = 8,
                        "joints": list(joint_names(body))}}
 
 
-def _summary(traj, wrench, estimate, saliency, component, dt, joints=JOINTS) -> dict:
+def _summary(traj, wrench, estimate, saliency, component, dt, joints=JOINTS,
+             per_leg: bool = False) -> dict:
     ranking = {}
     for k, name in enumerate(COMPONENTS):
         position = component[k, 0]
@@ -149,7 +151,7 @@ def _summary(traj, wrench, estimate, saliency, component, dt, joints=JOINTS) -> 
                          "share": {joints[j]: float(share[j]) for j in order},
                          "group_totals": {g: float(component[k, i].sum())
                                           for i, g in enumerate(GROUPS)}}
-        if joints is not JOINTS:  # legs: each leg's share of all three input groups
+        if per_leg:  # each leg's share of all three input groups
             per_joint = component[k].sum(axis=0)
             legs = {}
             for j, joint in enumerate(joints):

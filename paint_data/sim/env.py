@@ -242,8 +242,7 @@ class EnvState:
     history: np.ndarray  # (rows, H, frame_dim) noise-free proprioceptive frames
     noisy_history: np.ndarray  # (rows, H, frame_dim) the same with observation noise
     action: np.ndarray  # (rows, action_dim) last normalised HL action
-    arm_command: np.ndarray  # (rows, 6) last arm joint targets (rad)
-    leg_command: np.ndarray  # (rows, 12) the LL's last leg joint targets (rad)
+    joint_command: np.ndarray  # (rows, 18) last leg (the LL's) and arm joint targets (rad)
     prev_vel: np.ndarray  # (rows, 2, 3) last EE and payload velocities, heading frame
     acc: np.ndarray  # (rows, 2, 3) EE and payload accelerations over the last step
     prev_qvel: np.ndarray  # (rows, 6) arm joint velocities, for joint accelerations
@@ -314,6 +313,9 @@ class TransportEnv:
         body = self.embodiment
         self._frame_q = np.stack([sc.qpos_indices(k, body.proprio_joints) for k in robots])
         self._frame_qd = np.stack([sc.dof_indices(k, body.proprio_joints) for k in robots])
+        # the o_trans "prev_cmd" channels: the targets of the frame's joints, of the 18 sent
+        self._frame_command = np.array([spot.ACTUATED_JOINTS.index(j)
+                                        for j in body.proprio_joints])
         self._noise_dim = body.frame_dim + 3  # per robot and step: the frame, then the wrench
         self._actuators = np.stack([sc.actuator_indices(k, spot.ACTUATED_JOINTS)
                                     for k in robots])
@@ -411,8 +413,7 @@ class TransportEnv:
             history=np.zeros((rows, h, self.embodiment.frame_dim)),
             noisy_history=np.zeros((rows, h, self.embodiment.frame_dim)),
             action=np.zeros((rows, self.action_dim)),
-            arm_command=np.tile(self.embodiment.arm_pose, (rows, 1)),
-            leg_command=np.tile(spot.STANDING_LEGS, (rows, 1)),
+            joint_command=np.zeros((rows, 18)),
             prev_vel=np.zeros((rows, 2, 3)), acc=np.zeros((rows, 2, 3)),
             prev_qvel=np.zeros((rows, 6)), target_z=np.zeros(n))
         if self.config.leader.emergent:
@@ -464,15 +465,14 @@ class TransportEnv:
         targets = np.concatenate([spot.STANDING_LEGS, self.embodiment.arm_pose,
                                   [spot.GRIPPER_CLOSED]])
         self._ctrl[np.ix_(ids, self._actuators.ravel())] = np.tile(targets, self.robots)
+        rows = self.robot_rows(ids)
+        st.joint_command[rows] = targets[:18]
         self.batch.set_const(ids)
         self.batch.forward(ids)
         self._keep_substep_state(ids)
-        rows = self.robot_rows(ids)
         self.locomotion.reset(rows)
 
         st.action[rows] = 0.0
-        st.arm_command[rows] = self.embodiment.arm_pose
-        st.leg_command[rows] = spot.STANDING_LEGS
         st.prev_qvel[rows] = 0.0
         self._refresh_derived()
         (_, ee_vel), (_, payload_vel) = self._kinematics
@@ -576,8 +576,7 @@ class TransportEnv:
         reasons = np.where(truncated, TERMINATION_REASONS.index("timeout"), reasons)
 
         st.action[:] = action
-        st.arm_command[:] = arm_cmd
-        st.leg_command[:] = targets[:, :12]
+        st.joint_command[:] = targets[:, :18]
         frame, noisy = self._proprio_frame()
         _push(st.history, frame)
         _push(st.noisy_history, noisy)
@@ -608,8 +607,7 @@ class TransportEnv:
         rows = self.robot_rows(envs)
         q = self._qpos[envs][:, self._frame_q].reshape(rows.size, -1)
         qd = self._qvel[envs][:, self._frame_qd].reshape(rows.size, -1)
-        command = st.leg_command if self.embodiment.carries_on_base else st.arm_command
-        frame = np.concatenate([q, qd, command[rows]], axis=1)
+        frame = np.concatenate([q, qd, st.joint_command[rows][:, self._frame_command]], axis=1)
         step = np.minimum(st.step[envs], self.config.max_steps)
         eps = st.noise[envs, step].reshape(rows.size, -1)  # (k * R, frame_dim + 3)
         noisy = frame.copy()
