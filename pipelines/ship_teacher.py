@@ -2,6 +2,10 @@
 
     python pipelines/ship_teacher.py --run runs/teacher_v2 --episodes 16
     python pipelines/ship_teacher.py --reevaluate --episodes 16   # the shipped file, again
+    python pipelines/ship_teacher.py --run runs/teacher_v3 --archive v2  # keep the old one
+
+``--archive NAME`` first moves the shipped teacher (file, card, figures) into
+``artifacts/teacher/NAME/``, where it stays loadable as ``teacher:artifacts/teacher/NAME/teacher.onnx``.
 
 The card records the training command (from the policy file's spec), the training summary
 (iterations, env steps, wall time, env steps/s) and the closed-loop comparison with the
@@ -43,9 +47,20 @@ EE force / torque are Table II's: the planar force (yaw moment about the grip) t
 exerts beyond the reaction to the partner's intent, over the hold phase; the raw magnitudes,
 mostly the partner's push itself, are the `*_total` rows. Intent alignment cos(F, v_ee) drops
 whenever the base yaws because the EE sits about 0.8 m ahead of the base (see the README).
-Known limitation of this teacher: it tilts the payload (see the tilt row) and loads the wrist
-more (EE torque) in exchange for its tracking.
+{_tilt_sentence(results[-1])}
 """, results
+
+
+def _tilt_sentence(result: dict) -> str:
+    """What the card says about the payload tilt the teacher carries at (mean per mass)."""
+    tilts = [result["per_mass"][m]["payload_tilt_deg"] for m in sorted(result["per_mass"],
+                                                                        key=float)]
+    span = f"{min(tilts):.1f}-{max(tilts):.1f}°"
+    if max(tilts) <= 5.0:
+        return (f"It carries the payload level ({span} over the masses), trained with the "
+                "payload-tilt term (`TeacherConfig.payload_tilt_weight`).")
+    return (f"Known limitation of this teacher: it tilts the payload by {span} (the tilt row) "
+            "in exchange for its tracking.")
 
 
 def main() -> None:
@@ -54,7 +69,17 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=16, help="evaluation episodes per mass")
     parser.add_argument("--reevaluate", action="store_true",
                         help="measure the shipped teacher's closed-loop section again")
+    parser.add_argument("--archive", metavar="NAME",
+                        help="move the shipped teacher into artifacts/teacher/NAME/ first")
     args = parser.parse_args()
+    if args.archive:
+        archive = ARTIFACTS / args.archive
+        if archive.exists():
+            parser.error(f"--archive {args.archive}: {archive} exists already; choose a new name")
+        archive.mkdir(parents=True)
+        for name in ("teacher.onnx", "MODEL_CARD.md", "eval.json", "learning_curve.png"):
+            if (ARTIFACTS / name).exists():
+                shutil.move(ARTIFACTS / name, archive / name)
     if args.reevaluate:
         card = (ARTIFACTS / "MODEL_CARD.md").read_text()
         head = card[:card.index("## Closed-loop evaluation")]

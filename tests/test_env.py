@@ -7,6 +7,7 @@ from paint_data.sim import spot_constants as spot
 from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv
 from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.scene import PayloadConfig
+from paint_data.sim.rewards import RewardConfig
 
 
 def _run(env, policy, steps, seed):
@@ -139,3 +140,17 @@ def test_config_rejects_bad_history_and_mass_range():
         EnvConfig(history=0)
     with pytest.raises(ConfigError, match="mass range"):
         EnvConfig(mass_range_kg=(5.0, 1.0))
+
+
+def test_payload_tilt_reward_is_the_payloads_tilt_after_the_step():
+    rewards = RewardConfig(payload_tilt=-2.0)
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=2.0, rewards=rewards))
+    env.reset(seed=0)
+    action = np.zeros((2, 9))
+    action[1, 3:] = 0.8  # env 1 swings its arm: the payload tilts
+    for _ in range(25):
+        _, _, _, _, info = env.step(action)
+    tilt_rad = np.radians(env.snapshot.payload_tilt_deg)
+    assert tilt_rad[1] > tilt_rad[0] + 0.02
+    np.testing.assert_allclose(info["reward_terms"]["payload_tilt"], -2.0 * env.dt * tilt_rad,
+                               rtol=1e-9)

@@ -17,12 +17,13 @@ def _inputs():
         terminated=np.array([True]),
         arm_q=np.array([[0.3, -0.9, 1.8, 0.4, -0.9, 0.0]]),
         arm_default=np.array([0.0, -0.9, 1.8, 0.0, -0.9, 0.0]),
+        payload_tilt=np.array([0.2]),
     )
 
 
 def test_every_reward_term_matches_a_hand_computed_value():
     dt = 0.02
-    total, terms = compute_rewards(_inputs(), RewardConfig(), dt)
+    total, terms = compute_rewards(_inputs(), RewardConfig(payload_tilt=-1.5), dt)
     # force: F/40 = (0.5, -0.25); error (0.2, -0.15); |e|^2 = 0.0625
     expected = {
         "force_tracking": 2e-2 * dt * np.exp(-0.0625 / 0.25),
@@ -37,6 +38,7 @@ def test_every_reward_term_matches_a_hand_computed_value():
         "action": -2e-4 * dt * 1.25,
         "termination": -50.0,
         "arm_posture": -3e-3 * dt * 0.5,
+        "payload_tilt": -1.5 * dt * 0.2,  # not in Table I: the default weight is 0
     }
     assert set(terms) == set(expected)
     for name, value in expected.items():
@@ -57,9 +59,14 @@ def test_payload_height_inside_the_band_costs_nothing():
     x = _inputs()
     x.payload_height = np.array([0.05, 0.15, 0.25, 0.0])
     for name in ("wrench", "base_lin_vel", "joint_torque", "joint_vel", "joint_acc", "action",
-                 "prev_action", "arm_q"):
+                 "prev_action", "arm_q", "payload_tilt"):
         setattr(x, name, np.repeat(getattr(x, name), 4, axis=0))
     x.base_yaw_rate = np.repeat(x.base_yaw_rate, 4)
     x.terminated = np.repeat(x.terminated, 4)
     _, terms = compute_rewards(x, RewardConfig(), 0.02)
     np.testing.assert_allclose(terms["payload_height"], [0, 0, 0, -3e-3 * 0.02 * 0.05**2])
+
+
+def test_payload_tilt_is_off_by_default_and_read_from_the_payload_in_the_env():
+    _, terms = compute_rewards(_inputs(), RewardConfig(), 0.02)
+    assert terms["payload_tilt"] == 0.0  # Table I has no tilt term

@@ -95,6 +95,8 @@ def _robot_messages(frames: dict[str, np.ndarray], robot: int, robots: int,
         return value[:, robot_columns(key, value.shape[1], robot, robots)]
 
     state = column("observation.state")
+    terms = column("next.reward_terms")
+    term_names = list(REWARD_TERMS)[:terms.shape[1]]  # datasets recorded before a new term
     joints = state.shape[1] // 3  # o_trans frame: positions, velocities, commands
     messages = {
         f"{prefix}/wrench/true": _rows('{"fx":%.6g,"fy":%.6g,"tz":%.6g}',
@@ -110,8 +112,8 @@ def _robot_messages(frames: dict[str, np.ndarray], robot: int, robots: int,
                                      '"torque":{"x":%.6g,"y":%.6g,"z":%.6g}}',
                                      column("observation.ee.wrench")),
         f"{prefix}/reward": _rows(
-            "{" + ",".join(f'"{k}":%.6g' for k in ("total", *REWARD_TERMS)) + "}",
-            column("next.reward"), column("next.reward_terms")),
+            "{" + ",".join(f'"{k}":%.6g' for k in ("total", *term_names)) + "}",
+            column("next.reward"), terms),
     }
     if "observation.estimated.wrench" in frames:
         messages[f"{prefix}/wrench/estimated"] = _rows('{"fx":%.6g,"fy":%.6g,"tz":%.6g}',

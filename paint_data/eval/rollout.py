@@ -192,7 +192,8 @@ def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
         ee_velocity=ee_velocity.reshape(steps, -1, 3),
         ee_offset=grip_offset.reshape(steps, -1, 3)[..., :2],
         payload_tilt_deg=np.degrees(np.arccos(up_z)), reward=drive(REWARD_KEY),
-        reward_terms={name: terms[..., j] for j, name in enumerate(REWARD_TERMS)},
+        reward_terms={name: terms[..., j] for j, name in  # older datasets: fewer terms
+                      zip(range(terms.shape[-1]), REWARD_TERMS)},
         mass_kg=mass, reason=list(reasons) if reasons is not None else ["unknown"] * len(
             episodes), episode_steps=lengths, estimated_wrench=estimate, leader_wrench=leader,
         leader_reference=reference, ee_velocity_world=ee_velocity_world)

@@ -50,6 +50,9 @@ class TeacherConfig:
         termination_penalty: training penalty per termination (Table I: 50).
         arm_posture_weight: training weight of the arm posture penalty (Table I: -3e-3).
         payload_height_weight: training weight of the payload height penalty (Table I: -3e-3).
+        payload_tilt_weight: training weight of the payload tilt penalty, per rad of tilt
+            from level beyond ``tilt_free_deg`` (not in Table I; see below).
+        tilt_free_deg: payload tilt the tilt penalty leaves free (deg).
         privileged: the actor reads the true wrench (the teacher). False trains the paper's
             Pure RL baseline instead: the same PPO on o_trans alone, no wrench, no teacher, no
             behaviour-cloning warm start; it is exported as a proprioceptive ``student`` kind
@@ -102,6 +105,8 @@ class TeacherConfig:
     termination_penalty: float = 5.0
     arm_posture_weight: float = -3.0e-3
     payload_height_weight: float = -3.0e-3
+    payload_tilt_weight: float = 0.0
+    tilt_free_deg: float = 0.0
     privileged: bool = True
     estimator: str | None = None
     estimator_online: bool = False
@@ -146,7 +151,9 @@ class TeacherConfig:
                                torque_tracking=self.torque_tracking_weight,
                                termination=-self.termination_penalty / CONTROL_DT_S,
                                arm_posture=self.arm_posture_weight,
-                               payload_height=self.payload_height_weight)
+                               payload_height=self.payload_height_weight,
+                               payload_tilt=self.payload_tilt_weight,
+                               tilt_free_deg=self.tilt_free_deg)
         base = EnvConfig(history=self.history, episode_seconds=self.episode_seconds,
                          seed=self.seed, mass_range_kg=(0.0, 10.0), rewards=rewards,
                          nthread=self.threads, embodiment=self.embodiment)

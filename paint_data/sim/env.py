@@ -727,7 +727,8 @@ class TransportEnv:
             joint_torque=self._act_force[:, self._arm_actuators].reshape(self.rows, -1),
             joint_vel=arm_qvel, joint_acc=joint_acc, action=action, prev_action=prev_action,
             terminated=row_terminated, arm_q=qpos[:, self._arm_q].reshape(self.rows, -1),
-            arm_default=self.embodiment.arm_pose)
+            arm_default=self.embodiment.arm_pose,
+            payload_tilt=np.repeat(np.arccos(np.clip(payload_up, -1.0, 1.0)), self.robots))
         row_unstable = np.repeat(unstable, self.robots)
         if row_unstable.any():  # keep NaNs out of rewards and observations of dead episodes
             for name in ("base_lin_vel", "joint_torque", "joint_vel", "joint_acc", "arm_q"):
@@ -736,6 +737,7 @@ class TransportEnv:
                                                     neginf=0.0)
             inputs.base_yaw_rate[row_unstable] = 0.0
             inputs.payload_height[row_unstable] = 0.0
+            inputs.payload_tilt[row_unstable] = 0.0
         return inputs, reasons, fell
 
     def observe(self) -> dict[str, np.ndarray]:

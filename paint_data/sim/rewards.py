@@ -38,12 +38,17 @@ class RewardConfig:
         action: weight of sum (a_t - a_{t-1})^2 + 0.5 a_t^2 over the 9 normalised HL actions.
         termination: weight of the termination indicator (-50/dt, so -50 per termination).
         arm_posture: weight of ||q_arm - q_arm_default||_2 (rad).
+        payload_tilt: weight of the payload's tilt from level beyond ``tilt_free_deg`` (rad):
+            the angle between its z axis and the vertical, less the free band. Not in Table I
+            (0 reproduces the table); the teacher trains with it to carry level
+            (``TeacherConfig.payload_tilt_weight``).
         force_gain_n_per_mps: B_force (N per m/s).
         torque_gain_nm_per_radps: B_torque (N·m per rad/s).
         sigma_force: sigma_force ((m/s)^2).
         sigma_torque: sigma_torque ((rad/s)^2).
         height_min_m: h_min (m).
         height_max_m: h_max (m).
+        tilt_free_deg: payload tilt the ``payload_tilt`` term does not penalise (deg).
     """
 
     force_tracking: float = 2.0e-2
@@ -54,12 +59,14 @@ class RewardConfig:
     action: float = -2.0e-4
     termination: float = -50.0 / CONTROL_DT_S
     arm_posture: float = -3.0e-3
+    payload_tilt: float = 0.0
     force_gain_n_per_mps: float = FORCE_GAIN_N_PER_M_S
     torque_gain_nm_per_radps: float = TORQUE_GAIN_NM_PER_RAD_S
     sigma_force: float = 0.25
     sigma_torque: float = 0.25
     height_min_m: float = 0.05
     height_max_m: float = 0.25
+    tilt_free_deg: float = 0.0
 
 
 @dataclass
@@ -79,6 +86,7 @@ class RewardInputs:
         terminated: (n,) bool, fell or dropped the payload this step.
         arm_q: (n, 6) arm joint positions (rad).
         arm_default: (6,) default arm pose (rad).
+        payload_tilt: (n,) angle between the payload's z axis and the vertical (rad).
     """
 
     wrench: np.ndarray
@@ -93,6 +101,7 @@ class RewardInputs:
     terminated: np.ndarray
     arm_q: np.ndarray
     arm_default: np.ndarray
+    payload_tilt: np.ndarray
 
 
 def force_tracking(x: RewardInputs, c: RewardConfig) -> np.ndarray:
@@ -130,6 +139,10 @@ def arm_posture(x: RewardInputs, c: RewardConfig) -> np.ndarray:
     return np.linalg.norm(x.arm_q - x.arm_default, axis=1)
 
 
+def payload_tilt(x: RewardInputs, c: RewardConfig) -> np.ndarray:
+    return np.maximum(0.0, x.payload_tilt - np.radians(c.tilt_free_deg))
+
+
 REWARD_TERMS = {
     "force_tracking": force_tracking,
     "torque_tracking": torque_tracking,
@@ -139,6 +152,7 @@ REWARD_TERMS = {
     "action": action,
     "termination": termination,
     "arm_posture": arm_posture,
+    "payload_tilt": payload_tilt,  # last: datasets recorded before it hold the first eight
 }
 assert set(REWARD_TERMS) <= {f.name for f in fields(RewardConfig)}
 
