@@ -67,6 +67,18 @@ def test_payload_height_inside_the_band_costs_nothing():
     np.testing.assert_allclose(terms["payload_height"], [0, 0, 0, -3e-3 * 0.02 * 0.05**2])
 
 
-def test_payload_tilt_is_off_by_default_and_read_from_the_payload_in_the_env():
+def test_payload_tilt_is_off_by_default():
     _, terms = compute_rewards(_inputs(), RewardConfig(), 0.02)
     assert terms["payload_tilt"] == 0.0  # Table I has no tilt term
+
+
+def test_payload_tilt_free_band_costs_nothing_below_it_and_the_excess_beyond():
+    x = _inputs()
+    for name in ("wrench", "base_lin_vel", "joint_torque", "joint_vel", "joint_acc", "action",
+                 "prev_action", "arm_q"):
+        setattr(x, name, np.repeat(getattr(x, name), 3, axis=0))
+    x.base_yaw_rate, x.terminated = np.repeat(x.base_yaw_rate, 3), np.repeat(x.terminated, 3)
+    x.payload_tilt = np.radians([2.0, 4.0, 10.0])
+    _, terms = compute_rewards(x, RewardConfig(payload_tilt=-2.0, tilt_free_deg=4.0), 0.02)
+    np.testing.assert_allclose(terms["payload_tilt"], -2.0 * 0.02 * np.radians([0, 0, 6.0]),
+                               atol=1e-15)

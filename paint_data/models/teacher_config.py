@@ -83,6 +83,27 @@ class TeacherConfig:
     shipped teacher (these defaults) tilts the payload by 16-18 degrees; weighting posture
     -0.5 and payload height -20 brought the tilt to 3-4 degrees but raised the 8 kg fall rate
     to 0.12-0.19 (runs of 3,000 iterations, 16 evaluation episodes per mass).
+
+    The payload-tilt term (not in Table I; weight per rad of tilt) holds the payload level
+    without constraining the arm's posture. Measured (64 episodes per mass on the Table II
+    seeds, 2 / 4 / 8 kg; the shipped teacher: linear 0.067 / 0.068 / 0.074 m/s, angular
+    0.092 / 0.092 / 0.099 rad/s, tilt 16-18 degrees, no falls):
+
+    =====================  ======  =====================  =====================  =========
+    tilt weight, free band  iters   linear (m/s)           angular (rad/s)        tilt, falls
+    =====================  ======  =====================  =====================  =========
+    -1 / rad, 0             3,000   0.086 / 0.088 / 0.095  0.136 / 0.140 / 0.153  2-3 deg, 0
+    -3 / rad, 0             3,000   0.104 / 0.103 / 0.099  0.126 / 0.128 / 0.128  1.5 deg, 0-3 %
+    -3 / rad, 3.5 deg       2,500   0.104 / 0.104 / 0.111  0.161 / 0.164 / 0.166  1.9 deg, 2-5 %
+    same, torque weight 1   2,500   0.169 / 0.159 / 0.149  0.106 / 0.108 / 0.130  2-3 deg, 0-2 %
+    =====================  ======  =====================  =====================  =========
+
+    Every level teacher tracks worse than the tilted one (1.3x at best on either metric), and a free band
+    does not buy the tracking back: with the penalty off below 3.5 degrees the policy still
+    holds 1.9 degrees, the level posture the behaviour-cloning warm start (admittance, 2
+    degrees) begins in. The shipped teacher's tracking comes with the lowered grip PPO finds
+    when nothing holds it level. The default weight stays 0 (the shipped teacher's reward)
+    until a level teacher meets its tracking.
     """
 
     out: str
