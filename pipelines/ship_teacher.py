@@ -5,7 +5,8 @@
     python pipelines/ship_teacher.py --run runs/teacher_v3 --archive v2  # keep the old one
 
 ``--archive NAME`` first moves the shipped teacher (file, card, figures) into
-``artifacts/teacher/NAME/``, where it stays loadable as ``teacher:artifacts/teacher/NAME/teacher.onnx``.
+``artifacts/teacher/NAME/``, where it stays loadable as
+``teacher:artifacts/teacher/NAME/teacher.onnx``.
 
 The card records the training command (from the policy file's spec), the training summary
 (iterations, env steps, wall time, env steps/s) and the closed-loop comparison with the
@@ -53,8 +54,7 @@ whenever the base yaws because the EE sits about 0.8 m ahead of the base (see th
 
 def _tilt_sentence(result: dict) -> str:
     """What the card says about the payload tilt the teacher carries at (mean per mass)."""
-    tilts = [result["per_mass"][m]["payload_tilt_deg"] for m in sorted(result["per_mass"],
-                                                                        key=float)]
+    tilts = [metrics["payload_tilt_deg"] for metrics in result["per_mass"].values()]
     span = f"{min(tilts):.1f}-{max(tilts):.1f}°"
     if max(tilts) <= 5.0:
         return (f"It carries the payload level ({span} over the masses), trained with the "
@@ -72,6 +72,17 @@ def main() -> None:
     parser.add_argument("--archive", metavar="NAME",
                         help="move the shipped teacher into artifacts/teacher/NAME/ first")
     args = parser.parse_args()
+    if args.run is None and not args.reevaluate:
+        parser.error("--run DIR is required (or --reevaluate)")
+    if args.archive and args.reevaluate:
+        parser.error("--archive moves the shipped teacher away; --reevaluate measures it: "
+                     "choose one")
+    summary = None
+    if args.run is not None:  # read before anything moves
+        summary_file = args.run / "train_summary.json"
+        if not summary_file.exists():
+            parser.error(f"--run {args.run} holds no train_summary.json; run train-teacher")
+        summary = json.loads(summary_file.read_text())
     if args.archive:
         archive = ARTIFACTS / args.archive
         if archive.exists():
@@ -87,9 +98,6 @@ def main() -> None:
         (ARTIFACTS / "MODEL_CARD.md").write_text(head + section)
         print(head + section)
         return
-    if args.run is None:
-        parser.error("--run DIR is required (or --reevaluate)")
-    summary = json.loads((args.run / "train_summary.json").read_text())
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     target = ARTIFACTS / "teacher.onnx"
     shutil.copyfile(summary["teacher"], target)

@@ -6,8 +6,8 @@ from paint_data.policies import POLICIES, make_policy
 from paint_data.sim import spot_constants as spot
 from paint_data.sim.env import TERMINATION_REASONS, EnvConfig, TransportEnv
 from paint_data.sim.profiles import ProfileConfig
-from paint_data.sim.scene import PayloadConfig
 from paint_data.sim.rewards import RewardConfig
+from paint_data.sim.scene import PayloadConfig
 
 
 def _run(env, policy, steps, seed):

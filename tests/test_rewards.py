@@ -21,6 +21,14 @@ def _inputs():
     )
 
 
+def _repeated(x: RewardInputs, n: int) -> RewardInputs:
+    """``x`` (one environment) as ``n`` identical environments."""
+    for name, value in vars(x).items():
+        if name != "arm_default":
+            setattr(x, name, np.repeat(value, n, axis=0))
+    return x
+
+
 def test_every_reward_term_matches_a_hand_computed_value():
     dt = 0.02
     total, terms = compute_rewards(_inputs(), RewardConfig(payload_tilt=-1.5), dt)
@@ -56,13 +64,8 @@ def test_tracking_rewards_are_positive_and_maximal_when_following():
 
 
 def test_payload_height_inside_the_band_costs_nothing():
-    x = _inputs()
+    x = _repeated(_inputs(), 4)
     x.payload_height = np.array([0.05, 0.15, 0.25, 0.0])
-    for name in ("wrench", "base_lin_vel", "joint_torque", "joint_vel", "joint_acc", "action",
-                 "prev_action", "arm_q", "payload_tilt"):
-        setattr(x, name, np.repeat(getattr(x, name), 4, axis=0))
-    x.base_yaw_rate = np.repeat(x.base_yaw_rate, 4)
-    x.terminated = np.repeat(x.terminated, 4)
     _, terms = compute_rewards(x, RewardConfig(), 0.02)
     np.testing.assert_allclose(terms["payload_height"], [0, 0, 0, -3e-3 * 0.02 * 0.05**2])
 
@@ -73,11 +76,7 @@ def test_payload_tilt_is_off_by_default():
 
 
 def test_payload_tilt_free_band_costs_nothing_below_it_and_the_excess_beyond():
-    x = _inputs()
-    for name in ("wrench", "base_lin_vel", "joint_torque", "joint_vel", "joint_acc", "action",
-                 "prev_action", "arm_q"):
-        setattr(x, name, np.repeat(getattr(x, name), 3, axis=0))
-    x.base_yaw_rate, x.terminated = np.repeat(x.base_yaw_rate, 3), np.repeat(x.terminated, 3)
+    x = _repeated(_inputs(), 3)
     x.payload_tilt = np.radians([2.0, 4.0, 10.0])
     _, terms = compute_rewards(x, RewardConfig(payload_tilt=-2.0, tilt_free_deg=4.0), 0.02)
     np.testing.assert_allclose(terms["payload_tilt"], -2.0 * 0.02 * np.radians([0, 0, 6.0]),

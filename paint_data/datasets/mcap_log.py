@@ -26,7 +26,12 @@ import zlib
 
 import numpy as np
 
-from paint_data.datasets.schema import FPS, LEADER_WRENCH_KEY, robot_columns
+from paint_data.datasets.schema import (
+    FPS,
+    LEADER_WRENCH_KEY,
+    reward_term_names,
+    robot_columns,
+)
 from paint_data.sim.rewards import REWARD_TERMS
 
 __all__ = ["encode_episode_mcap", "write_mcap", "TOPICS"]
@@ -96,7 +101,7 @@ def _robot_messages(frames: dict[str, np.ndarray], robot: int, robots: int,
 
     state = column("observation.state")
     terms = column("next.reward_terms")
-    term_names = list(REWARD_TERMS)[:terms.shape[1]]  # datasets recorded before a new term
+    term_names = reward_term_names(terms.shape[1])
     joints = state.shape[1] // 3  # o_trans frame: positions, velocities, commands
     messages = {
         f"{prefix}/wrench/true": _rows('{"fx":%.6g,"fy":%.6g,"tz":%.6g}',

@@ -30,7 +30,7 @@ __all__ = ["FPS", "TASK", "ROBOT_TYPE", "robot_type", "features", "EPISODE_META"
            "REWARD_TERMS_KEY", "DONE_KEY", "TEACHER_MEAN_KEY", "TEACHER_STD_KEY",
            "ESTIMATE_KEY", "SIM_STATE_FIELDS", "sim_state_dims", "IMAGE_PREFIX",
            "LEADER_WRENCH_KEY", "LEADER_REFERENCE_KEY",
-           "PER_ROBOT_KEYS", "robot_columns"]
+           "PER_ROBOT_KEYS", "robot_columns", "reward_term_names"]
 
 TASK = "carry the payload with the partner, following the partner's intent wrench"
 ROBOT_TYPE = ARM.robot_type
@@ -218,6 +218,12 @@ def descriptions(teacher: bool = False, estimator: bool = False,
                  leader: bool = False, embodiment: str = "arm") -> dict[str, str]:
     return {name: desc for name, (_, _, desc) in
             _table(teacher, estimator, sim_dims, robots, leader, embodiment).items()}
+
+
+def reward_term_names(width: int) -> list[str]:
+    """The names of a recorded ``next.reward_terms`` column ``width`` wide: new terms are
+    appended, so a dataset recorded before one was added holds the first ``width``."""
+    return list(REWARD_TERMS)[:width]
 
 
 def robot_type(embodiment: str = "arm") -> str:

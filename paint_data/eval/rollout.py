@@ -37,14 +37,14 @@ from paint_data.datasets.schema import (
     REWARD_TERMS_KEY,
     STATE_KEY,
     WRENCH_KEY,
+    reward_term_names,
     robot_columns,
 )
 from paint_data.datasets.schema import features as dataset_features
 from paint_data.errors import ConfigError
 from paint_data.policies.base import Policy
 from paint_data.sim.env import TERMINATION_REASONS, TransportEnv
-from paint_data.sim.math3d import world_to_heading, yaw_of
-from paint_data.sim.rewards import REWARD_TERMS
+from paint_data.sim.math3d import tilt_of, world_to_heading, yaw_of
 from paint_data.task import CONTROL_DT_S
 
 __all__ = ["Trajectory", "rollout", "team_rollout", "trajectory_from_frames",
@@ -172,8 +172,6 @@ def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
     ee_velocity_world = response(EE_VELOCITY_KEY)
     ee_velocity = world_to_heading(flat(ee_velocity_world), yaw)
     payload_pose = response(PAYLOAD_POSE_KEY)
-    pq = payload_pose[..., 3:7]
-    up_z = np.clip(1.0 - 2.0 * (pq[..., 1] ** 2 + pq[..., 2] ** 2), -1.0, 1.0)
     grasp = response(EE_WRENCH_KEY)
     terms = drive(REWARD_TERMS_KEY)
     mass = np.array([float(np.asarray(f[MASS_KEY]).reshape(-1)[0]) if MASS_KEY in f else np.nan
@@ -191,9 +189,9 @@ def trajectory_from_frames(episodes: list[dict[str, np.ndarray]],
         wrench=drive(WRENCH_KEY), ee_force=grasp[..., :3], ee_torque=grasp[..., 3:],
         ee_velocity=ee_velocity.reshape(steps, -1, 3),
         ee_offset=grip_offset.reshape(steps, -1, 3)[..., :2],
-        payload_tilt_deg=np.degrees(np.arccos(up_z)), reward=drive(REWARD_KEY),
-        reward_terms={name: terms[..., j] for j, name in  # older datasets: fewer terms
-                      zip(range(terms.shape[-1]), REWARD_TERMS)},
+        payload_tilt_deg=np.degrees(tilt_of(payload_pose[..., 3:7])), reward=drive(REWARD_KEY),
+        reward_terms={name: terms[..., j]
+                      for j, name in enumerate(reward_term_names(terms.shape[-1]))},
         mass_kg=mass, reason=list(reasons) if reasons is not None else ["unknown"] * len(
             episodes), episode_steps=lengths, estimated_wrench=estimate, leader_wrench=leader,
         leader_reference=reference, ee_velocity_world=ee_velocity_world)

@@ -37,7 +37,6 @@ __all__ = ["saliency_run", "jacobian", "GROUPS", "JOINTS", "COMPONENTS", "PAPER_
            "joint_names"]
 
 GROUPS = ("position", "velocity", "action")
-JOINTS = tuple(j.removeprefix("arm_") for j in spot.ARM_JOINTS)  # == joint_names(ARM)
 COMPONENTS = ("fx", "fy", "tz")
 STEP_ORDER = ((1, "fy"), (0, "fx"), (2, "tz"))  # schedule order: Fy, then Fx, then tau_z
 SALIENCY_MIN_SECONDS = 3.0  # s: the rest and three steps of one sequential-steps schedule
@@ -65,6 +64,9 @@ def jacobian(estimator, o_trans: np.ndarray, relative_step: float = 1e-3,
 def joint_names(body: Embodiment) -> tuple[str, ...]:
     """The joint labels of an embodiment's o_trans channels (``sh0`` ..., ``fl_hx`` ...)."""
     return tuple(j.removeprefix("arm_") for j in body.proprio_joints)
+
+
+JOINTS = joint_names(ARM)  # the arm's joint labels (sh0 ... wr1)
 
 
 def _fold(jac: np.ndarray, history: int, body: Embodiment = ARM) -> np.ndarray:

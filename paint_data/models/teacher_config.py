@@ -99,12 +99,12 @@ class TeacherConfig:
     same, torque weight 1   2,500   0.169 / 0.159 / 0.149  0.106 / 0.108 / 0.130  2-3 deg, 0-2 %
     =====================  ======  =====================  =====================  =========
 
-    Every level teacher tracks worse than the tilted one (1.3x at best on either metric), and a free band
-    does not buy the tracking back: with the penalty off below 3.5 degrees the policy still
-    holds 1.9 degrees, the level posture the behaviour-cloning warm start (admittance, 2
-    degrees) begins in. The shipped teacher's tracking comes with the lowered grip PPO finds
-    when nothing holds it level. The default weight stays 0 (the shipped teacher's reward)
-    until a level teacher meets its tracking.
+    Every level teacher tracks worse than the tilted one (1.3x at best on either metric), and
+    a free band does not buy the tracking back: with the penalty off below 3.5 degrees the
+    policy still holds 1.9 degrees, the level posture the behaviour-cloning warm start
+    (admittance, 2 degrees) begins in. The shipped teacher's tracking comes with the lowered
+    grip PPO finds when nothing holds it level. The default weight stays 0 (the shipped
+    teacher's reward) until a level teacher meets its tracking.
     """
 
     out: str

@@ -76,6 +76,7 @@ from paint_data.sim.math3d import (
     cross,
     quat_mul,
     quat_rotate_inverse,
+    tilt_of,
     world_to_heading,
     wrap_angle,
     yaw_of,
@@ -708,12 +709,12 @@ class TransportEnv:
         ground = self.scene.terrain.height_at(base_pos[:, :2])
         payload_com = self._site_xpos[:, self._site["payload/com"]]
         payload_quat = qpos[:, self._payload_q + 3:self._payload_q + 7]
-        payload_up = 1.0 - 2.0 * (payload_quat[:, 1] ** 2 + payload_quat[:, 2] ** 2)
+        payload_tilt = tilt_of(payload_quat)  # rad, (n,)
         fell = self.per_robot((base_pos[:, 2] - ground < cfg.fall_height_m)
                               | (up_z < cfg.fall_tilt_cos))
         dropped = ((payload_com[:, 2] - self.scene.terrain.height_at(payload_com[:, :2])
                     < cfg.drop_height_m)
-                   | (payload_up < np.cos(np.deg2rad(cfg.drop_tilt_deg))))
+                   | (payload_tilt > np.deg2rad(cfg.drop_tilt_deg)))
         reasons = np.select([unstable, fell.any(axis=1), dropped], [3, 1, 2], default=0)
 
         twist = self._twist.copy()  # copies: the NaN guard below writes into them
@@ -728,7 +729,7 @@ class TransportEnv:
             joint_vel=arm_qvel, joint_acc=joint_acc, action=action, prev_action=prev_action,
             terminated=row_terminated, arm_q=qpos[:, self._arm_q].reshape(self.rows, -1),
             arm_default=self.embodiment.arm_pose,
-            payload_tilt=np.repeat(np.arccos(np.clip(payload_up, -1.0, 1.0)), self.robots))
+            payload_tilt=np.repeat(payload_tilt, self.robots))
         row_unstable = np.repeat(unstable, self.robots)
         if row_unstable.any():  # keep NaNs out of rewards and observations of dead episodes
             for name in ("base_lin_vel", "joint_torque", "joint_vel", "joint_acc", "arm_q"):
@@ -877,7 +878,6 @@ class TransportEnv:
         yaw = yaw_of(base_quat)
         grip_rot = self._site_xmat[:, self._grip_site].reshape(rows, 3, 3)
         payload_quat = qpos[:, self._payload_q + 3:self._payload_q + 7].copy()
-        up_z = np.clip(1.0 - 2.0 * (payload_quat[:, 1] ** 2 + payload_quat[:, 2] ** 2), -1, 1)
         (ee_pos, ee_vel), (pl_pos, pl_vel) = self._kinematics
         team = lambda a: np.ascontiguousarray(self.per_robot(a))  # noqa: E731 - rows -> (n, R)
         intent = self._next_intent()
@@ -905,7 +905,7 @@ class TransportEnv:
             payload_pos=self._site_xpos[:, self._site["payload/com"]].copy(),
             payload_quat=payload_quat,
             payload_vel=self._sensordata[:, self._sensor["payload/linvel"]].copy(),
-            payload_tilt_deg=np.degrees(np.arccos(up_z)),
+            payload_tilt_deg=np.degrees(tilt_of(payload_quat)),
             handle_pos=self._site_xpos[:, self._site["payload/partner"]].copy(),
             partner_wrench=self._xfrc[:, self._payload_body].copy(),
             qpos=qpos.copy(), qvel=qvel.copy(),

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cross", "quat_rotate_inverse", "quat_mul", "world_to_heading", "wrap_angle", "yaw_of"]
+__all__ = ["cross", "quat_rotate_inverse", "quat_mul", "tilt_of", "world_to_heading", "wrap_angle",
+           "yaw_of"]
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -26,6 +27,13 @@ def yaw_of(quat_wxyz: np.ndarray) -> np.ndarray:
     """Heading (rad) of (..., 4) wxyz quaternions."""
     w, x, y, z = (quat_wxyz[..., k] for k in range(4))
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def tilt_of(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Tilt from level (rad) of (..., 4) wxyz quaternions: the angle between the body's z axis
+    and the vertical."""
+    up_z = 1.0 - 2.0 * (quat_wxyz[..., 1] ** 2 + quat_wxyz[..., 2] ** 2)
+    return np.arccos(np.clip(up_z, -1.0, 1.0))
 
 
 def wrap_angle(angle: np.ndarray) -> np.ndarray:
