@@ -17,6 +17,13 @@ policy file is reused, delete it to retrain):
     paint_1/4/8   the student: closed-form KL to the teacher, estimator trained jointly with
                   Eq. 8, H = 1 / 4 / 8, then ``--dagger-rounds`` DAgger rounds
     teacher       the privileged teacher itself (reference row)
+    admittance    v = F / 40, w = tau / 10 on the true wrench (privileged reference row; the
+                  scripted baseline of ``--embodiment legs``, where Damped Arm has no arm)
+
+``--embodiment legs`` builds the same table for the arm-less robot (its dataset must be a
+``legs`` one, its teacher a ``legs`` file): every environment, PPO run and DAgger round is
+a legs one; default methods there are every method but ``damped_arm``, with ``admittance``;
+the paper printed no such table, so there are no paper columns.
 
 ``--jobs`` methods train and evaluate at once, each in its own process on ``--threads``
 threads (defaults: one job per CPU, the CPUs shared out); a job's output goes to
@@ -52,8 +59,11 @@ from paint_data.eval.report import markdown_tables_to_html
 from paint_data.sim.env import EnvConfig
 from paint_data.threads import available_cpus
 
-METHODS = ("damped_arm", "pure_rl_4", "bc_4", "force_est_4", "paint_1", "paint_4", "paint_8",
-           "teacher")
+METHODS = ("damped_arm", "admittance", "pure_rl_4", "bc_4", "force_est_4", "paint_1", "paint_4",
+           "paint_8", "teacher")
+DEFAULT_METHODS = {"arm": tuple(m for m in METHODS if m != "admittance"),
+                   "legs": tuple(m for m in METHODS if m != "damped_arm")}
+REFERENCES = ("teacher", "admittance")  # read the true wrench: shown, not ranked
 METRICS = ("lin_tracking_error", "ang_tracking_error", "force_est_error", "torque_est_error",
            "ee_force", "ee_torque", "ee_force_total", "ee_torque_total", "intent_alignment",
            "alignment_ceiling", "base_alignment",
@@ -73,13 +83,15 @@ def _train(method: str, run: Path, args) -> tuple[str, str | None]:
 
     if method == "damped_arm":
         return "damped-arm", None
+    if method == "admittance":
+        return "admittance", None
     if method == "teacher":
         return f"teacher:{args.teacher}", None
     if method == "pure_rl_4":
         if not (run / "pure_rl.onnx").exists():
             train_teacher(TeacherConfig(out=str(run), privileged=False, history=4,
                                         iterations=args.rl_iterations, seed=args.seed,
-                                        threads=args.threads),
+                                        threads=args.threads, embodiment=args.embodiment),
                           command=f"pipelines/table2.py pure_rl_4 ({args.rl_iterations} it)")
         return f"student:{run / 'pure_rl.onnx'}", None
     if method == "force_est_4":
@@ -119,14 +131,15 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
         if not policy.exists():
             train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(estimator),
                                         estimator_online=True, iterations=args.rl_iterations,
-                                        seed=args.seed, threads=args.threads),
+                                        seed=args.seed, threads=args.threads,
+                                        embodiment=args.embodiment),
                           command=f"pipelines/table2.py force_est_4 --estimator-online "
                                   f"({args.rl_iterations} it)")
         return f"student:{policy}", str(run / "estimator_online.onnx")
     if not policy.exists():
         train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(estimator),
                                     iterations=args.rl_iterations, seed=args.seed,
-                                    threads=args.threads),
+                                    threads=args.threads, embodiment=args.embodiment),
                       command=f"pipelines/table2.py force_est_4 ({args.rl_iterations} it)")
     if not (run / "force_estimator_refit_0.onnx").exists():
         shutil.copyfile(policy, run / "force_estimator_refit_0.onnx")
@@ -139,7 +152,8 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
         if not done.exists():
             collect(CollectConfig(out=str(rollouts),
                                   policy=f"student:{run / f'force_estimator_refit_{k - 1}.onnx'}",
-                                  episodes=args.refit_episodes, env=EnvConfig(),
+                                  episodes=args.refit_episodes,
+                                  env=EnvConfig(embodiment=args.embodiment),
                                   seed=args.seed * 1000 + k, workers=args.workers,
                                   formats=("lerobot",),
                                   resume=(rollouts / "meta" / "info.json").exists()))
@@ -149,7 +163,8 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
                             command=f"pipelines/table2.py force_est_4 estimator refit {k}")
             train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(refit),
                                         iterations=args.refit_iterations, seed=args.seed,
-                                        resume=True, threads=args.threads),
+                                        resume=True, threads=args.threads,
+                                        embodiment=args.embodiment),
                           command=f"pipelines/table2.py force_est_4 refit {k} "
                                   f"(+{args.refit_iterations} it)")
             shutil.copyfile(policy, done)
@@ -168,7 +183,7 @@ def _stage_files(run: Path) -> list[tuple[str, Path]]:
 
 # Longest first, so that parallel jobs finish together (measured training times).
 LONGEST_FIRST = ("force_est_4", "pure_rl_4", "paint_8", "paint_4", "paint_1", "bc_4", "teacher",
-                 "damped_arm")
+                 "admittance", "damped_arm")
 
 
 def method_result(method: str, args, log: Path | None = None) -> dict:
@@ -180,7 +195,7 @@ def method_result(method: str, args, log: Path | None = None) -> dict:
         os.dup2(stream.fileno(), 1)
         os.dup2(stream.fileno(), 2)
     out = Path(args.out)
-    base = EnvConfig(episode_seconds=20.0, nthread=args.threads)
+    base = EnvConfig(episode_seconds=20.0, nthread=args.threads, embodiment=args.embodiment)
     masses = [float(m) for m in MASSES]
     started = time.perf_counter()
     policy, estimator = _train(method, out / method, args)
@@ -236,12 +251,14 @@ def _mass_header(*columns: str) -> list[str]:
 def checks(results: dict) -> str:
     """Markdown: the paper's claims about PAINT-8, the history ablation and DAgger, checked."""
     lines = []
-    ranked = [m for m in results if m != "teacher"]
+    ranked = [m for m in results if m not in REFERENCES]
     if "paint_8" in results and len(ranked) > 1:
+        shown = [PAPER_METHOD_NAMES.get(m, m) for m in results if m in REFERENCES]
         lines += ["## Is PAINT-8 best or near-best?", "",
                   "Best of " + ", ".join(PAPER_METHOD_NAMES.get(m, m) for m in ranked)
-                  + " (the teacher is not ranked); near-best = within 2 standard errors "
-                  "of the best.", "", *_mass_header("metric")]
+                  + f" ({' and '.join(shown) or 'no reference'}, reading the true wrench, "
+                  "not ranked); near-best = within 2 standard errors of the best.", "",
+                  *_mass_header("metric")]
         for metric, better in RANKED.items():
             cells = []
             for mass in MASSES:
@@ -297,18 +314,21 @@ def _cell(values) -> str:
     return " / ".join("—" if v is None else f"{v:.3f}" for v in values)
 
 
-def tables(results: dict) -> tuple[list[dict], str, str]:
+def tables(results: dict, paper_columns: bool = True) -> tuple[list[dict], str, str]:
+    """The CSV rows, the Markdown (table, then :func:`checks`) and the HTML page of
+    ``results``; ``paper_columns`` puts the paper's Table II beside ours (arm only)."""
     rows, md = [], []
     methods = list(results)
     md.append("| metric (2 / 4 / 8 kg) | " + " | ".join(
-        f"{PAPER_METHOD_NAMES.get(m, m)} (ours / paper)" for m in methods) + " |")
+        PAPER_METHOD_NAMES.get(m, m) + (" (ours / paper)" if paper_columns else "")
+        for m in methods) + " |")
     md.append("|---" * (len(methods) + 1) + "|")
     for metric in METRICS:
         unit = f" ({UNITS[metric]})" if UNITS.get(metric) else ""
         cells = []
         for method in methods:
             ours = [results[method]["per_mass"][m].get(metric) for m in MASSES]
-            paper = PAPER_TABLE2.get(method, {}).get(metric)
+            paper = PAPER_TABLE2.get(method, {}).get(metric) if paper_columns else None
             for mass, value in zip(MASSES, ours):
                 rows.append({"method": method, "metric": metric, "mass_kg": mass,
                              "ours": value,
@@ -321,9 +341,33 @@ def tables(results: dict) -> tuple[list[dict], str, str]:
     page = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>Table II</title><style>"
             "td,th{border:1px solid #ccc;padding:3px 8px;font:13px sans-serif}"
             "table{border-collapse:collapse}</style></head><body><h1>Table II reproduction</h1>"
-            "<p>Each cell: ours at 2 / 4 / 8 kg, the paper's in parentheses.</p>"
+            "<p>Each cell: ours at 2 / 4 / 8 kg"
+            + (", the paper's in parentheses" if paper_columns else "") + ".</p>"
             f"{markdown_tables_to_html(text)}</body></html>")
     return rows, text, page
+
+
+def _embodiment_mismatch(args) -> str | None:
+    """Why the dataset or the teacher does not fit ``--embodiment`` (None when both do)."""
+    from paint_data.datasets.loader import dataset_embodiment
+    from paint_data.errors import PaintDataError
+    from paint_data.formats.policy_file import read_spec
+
+    if not Path(args.dataset, "meta", "info.json").exists():
+        return f"--dataset {args.dataset} is not a LeRobot dataset (no meta/info.json)"
+    if not Path(args.teacher).is_file():
+        return f"--teacher {args.teacher}: no such file"
+    try:
+        found = {"--dataset": dataset_embodiment([args.dataset]),
+                 "--teacher": read_spec(args.teacher).embodiment.name}
+    except (PaintDataError, OSError, ValueError) as error:
+        return f"--teacher {args.teacher}: {error}"
+    for option, name in found.items():
+        if name != args.embodiment:
+            value = args.dataset if option == "--dataset" else args.teacher
+            return (f"{option} {value} was made for the {name!r} embodiment, --embodiment is "
+                    f"{args.embodiment!r}; pass --embodiment {name} or a matching {option[2:]}")
+    return None
 
 
 def main() -> None:
@@ -331,7 +375,12 @@ def main() -> None:
     parser.add_argument("--dataset", required=True, help="teacher-labelled dataset")
     parser.add_argument("--teacher", required=True, help="teacher policy file")
     parser.add_argument("--out", default="runs/table2")
-    parser.add_argument("--methods", default=",".join(METHODS))
+    parser.add_argument("--methods", default=None,
+                        help=f"comma-separated, from {', '.join(METHODS)} (default: "
+                             f"{', '.join(DEFAULT_METHODS['arm'])}; for legs every one but "
+                             "damped_arm)")
+    parser.add_argument("--embodiment", choices=sorted(DEFAULT_METHODS), default="arm",
+                        help="the robot of every method (the dataset and teacher must match)")
     parser.add_argument("--episodes", type=int, default=64, help="evaluation episodes per mass")
     parser.add_argument("--rl-iterations", type=int, default=2000)
     parser.add_argument("--dagger-rounds", type=int, default=2)
@@ -358,13 +407,19 @@ def main() -> None:
         parser.error(f"--jobs and --threads must be >= 1, got {args.jobs}, {args.threads}")
     args.threads = args.threads or max(1, available_cpus() // args.jobs)
     args.workers = max(1, min(2, available_cpus() // args.jobs))  # DAgger / refit collection
-    args.methods = [m for m in args.methods.split(",") if m]
+    args.methods = ([m for m in args.methods.split(",") if m] if args.methods is not None
+                    else list(DEFAULT_METHODS[args.embodiment]))
     unknown = [m for m in args.methods if m not in METHODS]
     if unknown:
         parser.error(f"unknown method {unknown[0]!r}; choose from {', '.join(METHODS)}")
+    if args.embodiment == "legs" and "damped_arm" in args.methods:
+        parser.error("--methods damped_arm drives an arm; the legs robot has none")
+    problem = _embodiment_mismatch(args)
+    if problem:
+        parser.error(problem)
     started = time.perf_counter()
     results = run(args)
-    rows, md, page = tables(results)
+    rows, md, page = tables(results, paper_columns=args.embodiment == "arm")
     out = Path(args.out)
     with (out / "table2.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))

@@ -132,6 +132,8 @@ BAD = {
     k.BACKEND: _choice(("local", "ray")),
     k.ESTIMATOR_KIND: _choice(("mlp", "ridge", "analytic")),
     k.OBJECTIVE: _choice(("kl", "mse")),
+    k.TEAM_EMBODIMENTS: [("empty", EMPTY), ("one robot", st.just("arm")),
+                         ("unknown", st.sampled_from(["arm,wheels", "legs,", "arm,,legs"]))],
     k.FORMATS: [("empty", EMPTY), ("unknown", st.sampled_from(["csv", "lerobot,csv", "hdf5"])),
                 ("no lerobot", st.just("mcap")), ("separators only", st.just(",,"))],
     k.POLICY: [("empty", EMPTY),

@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from paint_data.eval.metrics import episode_metrics, hold_mask
 from paint_data.eval.rollout import Trajectory
@@ -75,3 +76,20 @@ def test_standard_errors_come_from_the_spread_over_episodes():
     assert abs(se["intent_alignment"] - 0.5) < 1e-12
     assert abs(se["fall_rate"] - 0.5 / np.sqrt(2)) < 1e-12  # p = 0.5 over 2 episodes
     assert se["ee_force"] == 0.0 and se["base_alignment"] == 0.0
+
+
+def test_carrying_speed_is_the_median_payload_speed_and_the_median_while_moving():
+    """Episode 0 stands for 30 steps, then carries at 0.3 m/s (170 steps, the first at 0.15 by
+    the central difference); episode 1 carries at 0.1 m/s until it falls at step 150. Over the
+    350 alive steps the median is 0.1 m/s; over the 320 moving ones (> 0.05 m/s) it is 0.3."""
+    from paint_data.eval.partner_metrics import partner_metrics
+
+    traj = _trajectory()
+    T = traj.alive.shape[0]
+    t = np.arange(T) * 0.02
+    traj.payload_xy[:, 0, 0] = np.where(np.arange(T) < 30, 0.0, 0.3 * (t - t[30]))
+    traj.payload_xy[:, 1, 1] = 0.1 * t
+    traj.leader_wrench = traj.wrench.copy()
+    m = partner_metrics(traj, dt=0.02)
+    assert m["carrying_speed_p50_m_s"] == pytest.approx(0.1, abs=1e-9)
+    assert m["carrying_speed_moving_p50_m_s"] == pytest.approx(0.3, abs=1e-9)

@@ -227,6 +227,18 @@ def _formats(value: Any, label: str) -> str:
     return str(value)
 
 
+def _team_embodiments(value: Any, label: str) -> tuple[str, ...]:
+    from paint_data.sim.embodiment import EMBODIMENTS
+
+    names = tuple(str(value).split(","))
+    unknown = [n for n in names if n not in EMBODIMENTS]
+    if unknown or len(names) < 2:
+        raise ConfigError(f"{label} takes one embodiment per robot, comma separated, from "
+                          f"{', '.join(EMBODIMENTS)} (e.g. arm,legs), got {value!r}"
+                          + (f" (unknown embodiment {unknown[0]!r})" if unknown else ""))
+    return names
+
+
 def _named(check: Callable[[], Any], label: str) -> None:
     """Run ``check``; prefix its ConfigError with the option it was for."""
     try:
@@ -276,6 +288,7 @@ ESTIMATOR_KIND = Kind("estimator kind", "KIND", _choice("paint_data.models.train
 OBJECTIVE = Kind("objective", "NAME", _choice("paint_data.models.student_config",
                                               "OBJECTIVES"))
 FORMATS = Kind("formats", "LIST", _formats)
+TEAM_EMBODIMENTS = Kind("team embodiments", "LIST", _team_embodiments)
 POLICY = Kind("policy", "POLICY", _policy)
 REPO_ID = Kind("repo id", "ORG/NAME", lambda v, o: check_repo_id(v, o))
 TEXT = Kind("text", "TEXT", lambda v, o: str(v))

@@ -48,10 +48,12 @@ from paint_data.cli.options import (
     OUTPUT_DIR,
     OUTPUT_FILE,
     SEED,
+    TEAM_EMBODIMENTS,
     TEXT,
     argument,
     option,
 )
+from paint_data.errors import ConfigError
 from paint_data.policies import check_policy_name
 from paint_data.policies.estimated import check_estimator
 from paint_data.policies.team import check_team_size
@@ -163,6 +165,10 @@ def eval_command(
     payload: Payload = "short",
     robots: Robots = 1,
     embodiment: Embodiment = None,
+    team_embodiments: Annotated[str | None, option(
+        TEAM_EMBODIMENTS, "A mixed team: one embodiment per robot, robot 0 first (arm,legs on "
+                          "--payload long, end to end; sets --robots); each robot's --policy "
+                          "is built for its own embodiment.", "--team-embodiments")] = None,
     partner: Partner = None,
     profile: Profile = "ramp-hold-ramp",
     episode_seconds: EpisodeSeconds = 20.0,
@@ -200,15 +206,26 @@ def eval_command(
             Console().print(markdown_table([result]))
         return
     mass_list = parse_masses(masses, "--masses")
+    team = {}
+    if team_embodiments is not None:
+        if embodiment is not None:
+            raise ConfigError("give --embodiment (every robot) or --team-embodiments (one per "
+                              "robot), not both")
+        names = list(team_embodiments)  # parsed by its option kind
+        if robots not in (1, len(names)):
+            raise ConfigError(f"--robots {robots} but --team-embodiments names {len(names)} "
+                              "robots; leave --robots out")
+        robots = len(names)
+        team = {"team_embodiments": tuple(names)}
     base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
                       profile=profile, episode_seconds=episode_seconds, history=history,
                       seed=seed, num_envs=1, config_file=config,
                       nthread=resolve_threads(threads), robots=robots, partner=partner,
-                     embodiment=embodiment)
+                      embodiment=embodiment, **team)
     policies = policy or ["admittance"]
     check_team_size(policies, robots)
-    for name in policies:
-        check_policy_name(name, base)
+    for k, name in enumerate(policies * robots if len(policies) == 1 else policies):
+        check_policy_name(name, base.member_config(k) if base.mixed else base)
     if estimator is not None:
         check_estimator(estimator, estimator_mode, base)
     with progress_bar() as bar:

@@ -133,6 +133,10 @@ class CollectConfig:
                               f"takes a comma-separated subset of {', '.join(FORMATS)}")
         if "lerobot" not in self.formats:
             raise ConfigError("--formats must include lerobot (the dataset is the commit log)")
+        if self.env.mixed:
+            raise ConfigError(f"a dataset records one embodiment, and this team is "
+                              f"{'+'.join(self.env.team_embodiments)}; mixed teams run in "
+                              "`paint-data eval --team-embodiments` (not recorded yet)")
         check_team_size(self.policies, self.env.robots)
         for name in self.policies:
             check_policy_name(name, self.env)

@@ -13,6 +13,10 @@ smoothness, from a recorded trajectory (any partner; the reference needs an emer
                            et al. 2015: cut-off 10 Hz, amplitude threshold 0.05; closer to 0 is
                            smoother; about -1.6 for one minimum-jerk reach), averaged over
                            episodes
+    carrying_speed_p50_m_s median planar speed of the payload over the alive steps of every
+                           episode (m/s): the paper's "median carrying speed" (Sec. V-E)
+    carrying_speed_moving_p50_m_s
+                           the same over the steps it moves faster than 0.05 m/s (m/s)
 """
 
 from __future__ import annotations
@@ -25,7 +29,9 @@ from paint_data.task import CONTROL_DT_S
 __all__ = ["partner_metrics", "sparc", "PARTNER_METRIC_NAMES"]
 
 PARTNER_METRIC_NAMES = ("leader_force_mean_n", "leader_force_p95_n", "leader_impulse_n_s_per_m",
-                        "path_deviation_m", "sparc")
+                        "path_deviation_m", "sparc", "carrying_speed_p50_m_s",
+                        "carrying_speed_moving_p50_m_s")
+MOVING_SPEED_M_S = 0.05  # slower counts as standing for carrying_speed_moving_p50_m_s
 
 
 def sparc(speed: np.ndarray, dt: float = CONTROL_DT_S, cutoff_hz: float = 10.0,
@@ -56,7 +62,7 @@ def partner_metrics(traj: Trajectory, dt: float = CONTROL_DT_S,
     alive = traj.alive[:, select]
     force = np.linalg.norm(traj.leader_wrench[:, select, :2], axis=-1)
     payload = traj.payload_xy[:, select]
-    impulses, smoothness = [], []
+    impulses, smoothness, speeds = [], [], []
     for j in range(len(select)):
         rows = np.flatnonzero(alive[:, j])
         if rows.size < 2:
@@ -66,6 +72,7 @@ def partner_metrics(traj: Trajectory, dt: float = CONTROL_DT_S,
             impulses.append(force[rows, j].sum() * dt / travelled)
         speed = np.linalg.norm(np.gradient(payload[rows, j], dt, axis=0), axis=-1)
         smoothness.append(sparc(speed, dt))
+        speeds.append(speed)
     deviation = float("nan")
     if traj.leader_reference is not None:
         gap = np.linalg.norm(traj.partner_xy[:, select] - traj.leader_reference[:, select, :2],
@@ -78,4 +85,13 @@ def partner_metrics(traj: Trajectory, dt: float = CONTROL_DT_S,
         "leader_impulse_n_s_per_m": float(np.mean(impulses)) if impulses else float("nan"),
         "path_deviation_m": deviation,
         "sparc": float(np.nanmean(smoothness)) if smoothness else float("nan"),
+        **_carrying_speeds(np.concatenate(speeds) if speeds else np.zeros(0)),
     }
+
+
+def _carrying_speeds(speed: np.ndarray) -> dict:
+    """Median payload speed (m/s) over ``speed``'s steps, and over those it moves."""
+    moving = speed[speed > MOVING_SPEED_M_S]
+    return {"carrying_speed_p50_m_s": float(np.median(speed)) if speed.size else float("nan"),
+            "carrying_speed_moving_p50_m_s": float(np.median(moving)) if moving.size
+            else float("nan")}

@@ -95,7 +95,7 @@ def replay_episode(root: str | Path, episode: int = 0) -> dict:
     env.reset()
     sim = {name: np.asarray(frames[f"sim.{name}"], np.float64) for name in SIM_STATE_FIELDS}
     env.restore(sim, np.full(steps, float(np.reshape(frames[MASS_KEY], -1)[0])))
-    policy_width = env.embodiment.o_trans_width(config.history)
+    policy_width = env.frame_dim * config.history
     restored = observation_frame(env.snapshot, {"policy": np.zeros((steps, policy_width))})
     differences = {}
     for key in REPLAYED_KEYS:

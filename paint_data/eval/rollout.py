@@ -259,9 +259,12 @@ def team_rollout(env: TransportEnv, policy: Policy, seed: int | None = None,
     arguments are :func:`rollout`'s; ``frames`` (with ``keep_frames``) hold the team's whole
     frames in every robot's trajectory."""
     specs = dataset_features(estimator=hasattr(policy, "last_estimate"), robots=env.robots,
-                             embodiment=env.embodiment.name)
+                             embodiment=env.config.embodiment)
     dims = {k: specs[k]["shape"][0] for k in
             [*TRAJECTORY_FEATURES, MASS_KEY, ESTIMATE_KEY, STATE_KEY] if k in specs}
+    if env.mixed:  # padded robot rows: the widest frame and action of the team
+        dims[STATE_KEY] = env.robots * env.frame_dim
+        dims[ACTION_KEY] = env.robots * env.action_dim
     dims[LEADER_WRENCH_KEY] = 3
     if env.config.leader.emergent:
         dims[LEADER_REFERENCE_KEY] = 3

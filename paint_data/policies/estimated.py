@@ -95,6 +95,10 @@ def with_estimator(policy, estimator_path: str | Path | None, env, mode: str = "
     ``mode`` is ``drive`` (the policy acts on the estimate) or ``observe``."""
     if estimator_path is None:
         return policy
+    if getattr(env, "mixed", False):
+        raise ConfigError("--estimator serves one embodiment and this team mixes "
+                          f"{'+'.join(env.config.team_embodiments)}; run students, which "
+                          "embed their estimators")
     check_mode(mode)
     return EstimatedIntentPolicy(policy, load_estimator(estimator_path), env,
                                  drive=mode == "drive")

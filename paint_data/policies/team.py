@@ -24,16 +24,21 @@ class TeamPolicy:
 
     Args:
         policies: R policies, one per robot position in the team.
+        members: for a mixed team, each robot's
+            :class:`~paint_data.sim.env.TeamMember` (its policy's observation is cut to its
+            embodiment's layout and its action padded back); None when every robot shares
+            the team's layout.
 
     Attributes:
         last_estimate: (rows, 3) the estimates of the policies that run an estimator (zeros
             in the rows of those that do not); present when any policy has one.
     """
 
-    def __init__(self, policies: Sequence):
+    def __init__(self, policies: Sequence, members: Sequence | None = None):
         if not policies:
             raise ConfigError("a team needs at least one policy")
         self.policies = list(policies)
+        self.members = None if members is None else list(members)
         self.robots = len(self.policies)
         self.name = "+".join(p.name for p in self.policies)
         self.uses_privileged = any(p.uses_privileged for p in self.policies)
@@ -58,7 +63,12 @@ class TeamPolicy:
         actions = None
         estimates = np.zeros((rows, 3)) if hasattr(self, "last_estimate") else None
         for k, policy in enumerate(self.policies):
-            action = policy.act({key: value[k::self.robots] for key, value in obs.items()})
+            own = {key: value[k::self.robots] for key, value in obs.items()}
+            if self.members is not None:
+                own = self.members[k].observation(own)
+            action = policy.act(own)
+            if self.members is not None:
+                action = self.members[k].padded_action(action)
             if actions is None:
                 actions = np.zeros((rows, action.shape[1]))
             actions[k::self.robots] = action
@@ -78,7 +88,9 @@ def check_team_size(names: Sequence[str], robots: int) -> None:
 
 def team_policy(names: Sequence[str], env, build) -> object:
     """The policy of a team of ``env.robots`` robots from ``names``: one name runs on every
-    robot (one batched policy), R names give robot k the policy ``names[k]``.
+    robot (one batched policy), R names give robot k the policy ``names[k]``. In a mixed team
+    every robot's policy is built for its own embodiment (:meth:`TransportEnv.member`), one
+    name then standing for the same policy on every robot.
 
     Args:
         names: policy names (``--policy``, once or once per robot).
@@ -87,6 +99,11 @@ def team_policy(names: Sequence[str], env, build) -> object:
     """
     names = list(names)
     check_team_size(names, env.robots)
+    if getattr(env, "mixed", False):
+        members = [env.member(k) for k in range(env.robots)]
+        names = names * env.robots if len(names) == 1 else names
+        return TeamPolicy([build(name, member) for name, member in zip(names, members)],
+                          members)
     if len(set(names)) == 1:
         return build(names[0], env)
     return TeamPolicy([build(name, env) for name in names])

@@ -40,6 +40,16 @@ Observation groups (dict of float32 arrays):
 ``step`` returns rewards per robot row (rows,) and terminated / truncated per environment
 (n,): a team's episode ends when any of its robots falls.
 
+Mixed teams (``EnvConfig.team_embodiments``, e.g. ``("arm", "legs")``): robots of different
+embodiments on one payload (the preset's mixed layout, :data:`~paint_data.sim.scene.MIXED_LAYOUTS`).
+Rows use a *padded* layout: each o_trans frame is ``frame_dim`` = the widest embodiment's
+(36), a robot's own channels first and zeros after; actions are ``action_dim`` = the widest
+(9) wide and a robot reads the columns of its own embodiment's action (``legs``: 0:3, the
+rest ignored). A policy acts for one embodiment through :meth:`TransportEnv.member`, a view of
+the environment as robot k's embodiment sees it, whose ``observation`` / ``padded_action``
+convert between the two layouts (:class:`~paint_data.policies.team.TeamPolicy` does this). A
+homogeneous team's layout is its embodiment's, unpadded.
+
 The physical state after each step is published as one read-only
 :class:`~paint_data.sim.state.TransportState` (``env.snapshot``); nothing outside ``sim/`` reads
 the env's private arrays.
@@ -53,7 +63,7 @@ per-step noise at reset from its own generator, so an episode is a function of i
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -104,8 +114,8 @@ from paint_data.validation import (
     check_seed,
 )
 
-__all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TERMINATION_REASONS", "episode_seed",
-           "env_scene", "TEAM_WRENCHES"]
+__all__ = ["EnvConfig", "NoiseConfig", "TransportEnv", "TeamMember", "TERMINATION_REASONS",
+           "episode_seed", "env_scene", "encode_for", "TEAM_WRENCHES"]
 
 TERMINATION_REASONS = ("none", "fall", "payload_drop", "unstable", "timeout")
 TEAM_WRENCHES = ("received", "leader")
@@ -181,6 +191,10 @@ class EnvConfig:
         grasp_time_constant_s: time constant of the grasp welds (s): 0.02 holds rigidly (as
             every shipped model was trained); 0.1-0.2 is a compliant grasp that lets teams
             absorb the wrenches their robots exert on each other (README, "Teams").
+        team_embodiments: one embodiment name per robot, robot 0 first, for a mixed team
+            (e.g. ``("arm", "legs")`` on the ``long`` payload); empty (the default): every
+            robot is ``embodiment``. A mixed team sets ``embodiment`` to robot 0's; one that
+            names a single embodiment is that homogeneous team.
     """
 
     num_envs: int = 16
@@ -208,11 +222,23 @@ class EnvConfig:
     robots: int = 1
     team_wrench: str = "received"
     grasp_time_constant_s: float = 0.02
+    team_embodiments: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         check_count(self.num_envs, "num_envs", 1, MAX_ENVS)
         check_count(self.robots, "robots", 1, MAX_ROBOTS)
-        grasp_mounts(self.payload, self.robots)  # the preset must hold that many
+        self.team_embodiments = tuple(self.team_embodiments or ())
+        if self.team_embodiments:
+            for name in self.team_embodiments:
+                get_embodiment(name)
+            if len(self.team_embodiments) != self.robots:
+                raise ConfigError(f"{len(self.team_embodiments)} team embodiments "
+                                  f"({', '.join(self.team_embodiments)}) for {self.robots} "
+                                  "robots; give one per robot")
+            self.embodiment = self.team_embodiments[0]
+            if len(set(self.team_embodiments)) == 1:
+                self.team_embodiments = ()
+        grasp_mounts(self.payload, self.robots, self.team_embodiments)  # the preset holds them
         check_grasp_time_constant(self.grasp_time_constant_s)
         if self.team_wrench not in TEAM_WRENCHES:
             raise ConfigError(f"unknown team_wrench {self.team_wrench!r}; choose "
@@ -228,6 +254,22 @@ class EnvConfig:
     @property
     def max_steps(self) -> int:
         return int(round(self.episode_seconds / CONTROL_DT_S))
+
+    @property
+    def robot_embodiments(self) -> tuple[str, ...]:
+        """Every robot's embodiment name, robot 0 first."""
+        return self.team_embodiments or (self.embodiment,) * self.robots
+
+    @property
+    def mixed(self) -> bool:
+        """A team of more than one embodiment."""
+        return bool(self.team_embodiments)
+
+    def member_config(self, robot: int) -> EnvConfig:
+        """The config a policy for robot ``robot`` is checked and built against: one robot of
+        that robot's embodiment, everything else this config's."""
+        return replace(self, embodiment=self.robot_embodiments[robot], team_embodiments=(),
+                       robots=1)
 
 
 @dataclass
@@ -261,7 +303,12 @@ class TransportEnv:
 
     Attributes:
         config: the :class:`EnvConfig`.
-        embodiment: the observation / action contract (:mod:`paint_data.sim.embodiment`).
+        embodiment: the observation / action contract (:mod:`paint_data.sim.embodiment`);
+            None in a mixed team (each robot's is in ``robot_embodiments``, and policies act
+            through :meth:`member`).
+        robot_embodiments: every robot's embodiment, robot 0 first.
+        frame_dim: width of one o_trans frame (a mixed team's: the widest embodiment's).
+        action_dim: width of one robot row's action (a mixed team's: the widest).
         n: environments.
         robots: R, robots per environment.
         rows: n * R, the rows of observations and actions (robot k of environment i is row
@@ -274,16 +321,20 @@ class TransportEnv:
 
     def __init__(self, config: EnvConfig | None = None, scene: Scene | None = None):
         self.config = config = config or EnvConfig()
-        self.embodiment = get_embodiment(config.embodiment)
-        self.action_dim = self.embodiment.action_dim
+        self.robot_embodiments = tuple(get_embodiment(n) for n in config.robot_embodiments)
+        self.mixed = config.mixed
+        self.embodiment = None if self.mixed else self.robot_embodiments[0]
+        self.frame_dim = max(body.frame_dim for body in self.robot_embodiments)
+        self.action_dim = max(body.action_dim for body in self.robot_embodiments)
         assets = ensure_assets()
         self.scene = scene or env_scene(config, assets)
         if self.scene.n_robots != config.robots:
             raise ConfigError(f"the scene holds {self.scene.n_robots} robots, the config "
                               f"{config.robots}")
-        if self.scene.embodiment != config.embodiment:
-            raise ConfigError(f"the scene was built for the {self.scene.embodiment!r} "
-                              f"embodiment, the config asks for {config.embodiment!r}")
+        if self.scene.embodiments != config.robot_embodiments:
+            raise ConfigError(f"the scene was built for the {'+'.join(self.scene.embodiments)!r} "
+                              f"embodiment, the config asks for "
+                              f"{'+'.join(config.robot_embodiments)!r}")
         self.model = model = self.scene.model
         self.n = n = config.num_envs
         self.robots = r = config.robots
@@ -311,13 +362,24 @@ class TransportEnv:
         self._joint_q = np.stack([sc.qpos_indices(k, spot.ACTUATED_JOINTS) for k in robots])
         self._joint_qd = np.stack([sc.dof_indices(k, spot.ACTUATED_JOINTS) for k in robots])
         self._arm_q, self._arm_qd = self._joint_q[:, 12:18], self._joint_qd[:, 12:18]
-        body = self.embodiment
-        self._frame_q = np.stack([sc.qpos_indices(k, body.proprio_joints) for k in robots])
-        self._frame_qd = np.stack([sc.dof_indices(k, body.proprio_joints) for k in robots])
-        # the o_trans "prev_cmd" channels: the targets of the frame's joints, of the 18 sent
-        self._frame_command = np.array([spot.ACTUATED_JOINTS.index(j)
-                                        for j in body.proprio_joints])
-        self._noise_dim = body.frame_dim + 3  # per robot and step: the frame, then the wrench
+        # Robots grouped by embodiment (one group unless mixed): robot indices, and the
+        # model indices of the joints their o_trans frames read.
+        self._groups = []
+        for body in dict.fromkeys(self.robot_embodiments):
+            members = np.array([k for k in robots if self.robot_embodiments[k] is body])
+            self._groups.append((body, members,
+                                 np.stack([sc.qpos_indices(k, body.proprio_joints)
+                                           for k in members]),
+                                 np.stack([sc.dof_indices(k, body.proprio_joints)
+                                           for k in members]),
+                                 # the "prev_cmd" channels: the frame joints' targets, of 18
+                                 np.array([spot.ACTUATED_JOINTS.index(j)
+                                           for j in body.proprio_joints])))
+        self._noise_dim = self.frame_dim + 3  # per robot and step: the frame, then the wrench
+        row_bodies = [self.robot_embodiments[k % r] for k in range(self.rows)]
+        # (rows, 6) the arm targets each row starts from (and keeps, without arm targets)
+        self._row_arm_pose = np.array([body.arm_pose for body in row_bodies])
+        self._row_has_arm = np.array([body.arm_target_slice is not None for body in row_bodies])
         self._actuators = np.stack([sc.actuator_indices(k, spot.ACTUATED_JOINTS)
                                     for k in robots])
         self._arm_actuators = self._actuators[:, 12:18]
@@ -333,7 +395,7 @@ class TransportEnv:
         self._payload_q = payload_joint.qposadr[0]
         self._payload_qd = payload_joint.dofadr[0]
         self._payload_body = model.body("payload").id
-        self._gripper_body = np.array([model.body(f"r{k}/{sc.carrier_body}").id
+        self._gripper_body = np.array([model.body(f"r{k}/{sc.carrier_body_of(k)}").id
                                        for k in robots])
         self._root_body = model.body_rootid[self._gripper_body]
         self._grip_site = np.array([model.site(f"r{k}/grip").id for k in robots])
@@ -366,6 +428,12 @@ class TransportEnv:
         """Map (rows, action_dim) normalised actions to (base command (rows, 3), arm targets
         (rows, 6) rad); an embodiment without arm targets keeps its arm at the stow pose."""
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        if self.mixed:  # padded rows: base command first for every embodiment
+            base = self.envelope.clip(a[:, 0:3] * self.base_scale)
+            rows = self.robot_rows_of(a.shape[0])
+            arm = np.clip(spot.ARM_DEFAULT + a[:, 3:9] * self.config.arm_scale_rad,
+                          *self._arm_limits)
+            return base, np.where(self._row_has_arm[rows, None], arm, self._row_arm_pose[rows])
         body = self.embodiment
         base = self.envelope.clip(a[:, body.base_command_slice] * self.base_scale)
         if body.arm_target_slice is None:
@@ -378,13 +446,28 @@ class TransportEnv:
                       arm_targets: np.ndarray | None = None) -> np.ndarray:
         """Inverse of :meth:`decode_action` (before clipping): physical commands to actions
         (``arm_targets`` ignored, and may be None, for an embodiment without arm targets)."""
-        a = np.empty((base_command.shape[0], self.action_dim))
-        body = self.embodiment
-        a[:, body.base_command_slice] = base_command / self.base_scale
-        if body.arm_target_slice is not None:
-            a[:, body.arm_target_slice] = ((arm_targets - spot.ARM_DEFAULT)
-                                           / self.config.arm_scale_rad)
+        if not self.mixed:
+            return encode_for(self.embodiment, base_command, arm_targets, self.base_scale,
+                              self.config.arm_scale_rad)
+        a = np.empty((base_command.shape[0], self.action_dim))  # padded rows
+        rows = self.robot_rows_of(a.shape[0])
+        a[:, 0:3] = base_command / self.base_scale
+        arm = (np.zeros((a.shape[0], 6)) if arm_targets is None
+               else (arm_targets - spot.ARM_DEFAULT) / self.config.arm_scale_rad)
+        a[:, 3:9] = np.where(self._row_has_arm[rows, None], arm, 0.0)
         return np.clip(a, -1.0, 1.0)
+
+    def robot_rows_of(self, count: int) -> np.ndarray:
+        """Row indices into per-row tables for ``count`` rows: every row (``count`` = rows),
+        or ``count`` rows of one robot position cycling as in a full batch."""
+        return np.arange(count) % self.rows
+
+    def member(self, robot: int) -> TeamMember:
+        """Robot ``robot``'s view of the environment: its embodiment's contract, one row per
+        environment (what a policy for that robot is built against; see the module
+        docstring on mixed teams)."""
+        check_count(robot + 1, "robot", 1, self.robots)
+        return TeamMember(self, robot)
 
     def robot_rows(self, env_ids) -> np.ndarray:
         """The robot rows (``i * R + k``, k = 0 .. R-1) of environments ``env_ids``."""
@@ -411,8 +494,8 @@ class TransportEnv:
             episode_seed=np.array(seeds),
             mass_kg=np.zeros(n), plan=_tile_plan(plan, n),
             noise=np.zeros((n, self.config.max_steps + 1, self.robots, self._noise_dim)),
-            history=np.zeros((rows, h, self.embodiment.frame_dim)),
-            noisy_history=np.zeros((rows, h, self.embodiment.frame_dim)),
+            history=np.zeros((rows, h, self.frame_dim)),
+            noisy_history=np.zeros((rows, h, self.frame_dim)),
             action=np.zeros((rows, self.action_dim)),
             joint_command=np.zeros((rows, 18)),
             prev_vel=np.zeros((rows, 2, 3)), acc=np.zeros((rows, 2, 3)),
@@ -463,11 +546,12 @@ class TransportEnv:
         self._qacc_warmstart[ids] = 0.0
         self._xfrc[ids] = 0.0
         self._time[ids] = 0.0
-        targets = np.concatenate([spot.STANDING_LEGS, self.embodiment.arm_pose,
-                                  [spot.GRIPPER_CLOSED]])
-        self._ctrl[np.ix_(ids, self._actuators.ravel())] = np.tile(targets, self.robots)
+        targets = np.stack([np.concatenate([spot.STANDING_LEGS, body.arm_pose,
+                                            [spot.GRIPPER_CLOSED]])
+                            for body in self.robot_embodiments])  # (R, 19)
+        self._ctrl[np.ix_(ids, self._actuators.ravel())] = targets.ravel()
         rows = self.robot_rows(ids)
-        st.joint_command[rows] = targets[:18]
+        st.joint_command[rows] = np.tile(targets[:, :18], (ids.size, 1))
         self.batch.set_const(ids)
         self.batch.forward(ids)
         self._keep_substep_state(ids)
@@ -589,7 +673,7 @@ class TransportEnv:
 
         info = {"reward_terms": terms, "termination_reason": reasons, "fell": fell,
                 "wrench": wrench, "base_command": base_cmd, "arm_command": arm_cmd,
-                "command": (base_cmd if self.embodiment.arm_target_slice is None
+                "command": (base_cmd if self.action_dim == 3
                             else np.concatenate([base_cmd, arm_cmd], axis=1)),
                 "episode_step": st.step.copy(), "mass_kg": st.mass_kg.copy()}
         self._snapshot = None
@@ -605,17 +689,36 @@ class TransportEnv:
         velocities and previous commands (arm targets, or for ``legs`` the LL's leg targets)."""
         st, nc = self.state, self.config.noise
         envs = np.arange(self.n) if ids is None else np.asarray(ids, dtype=int)
-        rows = self.robot_rows(envs)
-        q = self._qpos[envs][:, self._frame_q].reshape(rows.size, -1)
-        qd = self._qvel[envs][:, self._frame_qd].reshape(rows.size, -1)
-        frame = np.concatenate([q, qd, st.joint_command[rows][:, self._frame_command]], axis=1)
         step = np.minimum(st.step[envs], self.config.max_steps)
-        eps = st.noise[envs, step].reshape(rows.size, -1)  # (k * R, frame_dim + 3)
-        noisy = frame.copy()
-        joints = q.shape[1]
-        noisy[:, :joints] += nc.arm_q_std_rad * eps[:, :joints]
-        noisy[:, joints:2 * joints] += nc.arm_qd_std_rad_s * eps[:, joints:2 * joints]
-        return frame, noisy
+        if len(self._groups) == 1:
+            _, _, frame_q, frame_qd, frame_command = self._groups[0]
+            rows = self.robot_rows(envs)
+            q = self._qpos[envs][:, frame_q].reshape(rows.size, -1)
+            qd = self._qvel[envs][:, frame_qd].reshape(rows.size, -1)
+            frame = np.concatenate([q, qd, st.joint_command[rows][:, frame_command]], axis=1)
+            eps = st.noise[envs, step].reshape(rows.size, -1)  # (k * R, frame_dim + 3)
+            noisy = frame.copy()
+            joints = q.shape[1]
+            noisy[:, :joints] += nc.arm_q_std_rad * eps[:, :joints]
+            noisy[:, joints:2 * joints] += nc.arm_qd_std_rad_s * eps[:, joints:2 * joints]
+            return frame, noisy
+        # mixed: each group's frames into its robots' padded rows, zeros after
+        frame = np.zeros((envs.size, self.robots, self.frame_dim))
+        noisy = np.zeros_like(frame)
+        for body, members, frame_q, frame_qd, frame_command in self._groups:
+            q = self._qpos[envs][:, frame_q]  # (k, R_g, joints)
+            qd = self._qvel[envs][:, frame_qd]
+            command = st.joint_command[self.robot_rows(envs)].reshape(
+                envs.size, self.robots, -1)[:, members][..., frame_command]
+            eps = st.noise[envs, step][:, members]  # (k, R_g, frame_dim + 3)
+            joints = q.shape[-1]
+            own = np.concatenate([q, qd, command], axis=-1)
+            frame[:, members, :body.frame_dim] = own
+            own = own.copy()
+            own[..., :joints] += nc.arm_q_std_rad * eps[..., :joints]
+            own[..., joints:2 * joints] += nc.arm_qd_std_rad_s * eps[..., joints:2 * joints]
+            noisy[:, members, :body.frame_dim] = own
+        return (frame.reshape(-1, self.frame_dim), noisy.reshape(-1, self.frame_dim))
 
     def _refresh_derived(self) -> None:
         """Recompute the cached twist, kinematics, payload height and received wrench of every
@@ -728,7 +831,7 @@ class TransportEnv:
             joint_torque=self._act_force[:, self._arm_actuators].reshape(self.rows, -1),
             joint_vel=arm_qvel, joint_acc=joint_acc, action=action, prev_action=prev_action,
             terminated=row_terminated, arm_q=qpos[:, self._arm_q].reshape(self.rows, -1),
-            arm_default=self.embodiment.arm_pose,
+            arm_default=(self._row_arm_pose if self.mixed else self.embodiment.arm_pose),
             payload_tilt=np.repeat(payload_tilt, self.robots))
         row_unstable = np.repeat(unstable, self.robots)
         if row_unstable.any():  # keep NaNs out of rewards and observations of dead episodes
@@ -747,7 +850,7 @@ class TransportEnv:
         rows = self.rows
         step = np.minimum(st.step, self.config.max_steps)
         true_wrench = self._privileged_wrench()
-        frame_dim = self.embodiment.frame_dim
+        frame_dim = self.frame_dim
         eps = st.noise[np.arange(self.n), step, :, frame_dim:frame_dim + 3].reshape(rows, 3)
         noisy_wrench = true_wrench + eps * np.array([nc.force_std_n, nc.force_std_n,
                                                      nc.torque_std_nm])
@@ -913,15 +1016,94 @@ class TransportEnv:
 
     def critic_slices(self) -> dict[str, slice]:
         """Named column ranges of the ``critic`` observation."""
+        return _critic_slices(self.frame_dim * self.config.history)
+
+
+class TeamMember:
+    """One robot of a (mixed) team as its own embodiment sees the environment: what a policy
+    for that robot is built against (:meth:`TransportEnv.member`). Its rows are the robot's
+    rows of the team, one per environment; :meth:`observation` and :meth:`padded_action`
+    convert between the team's padded rows and the robot's own layout.
+
+    Attributes:
+        robot: the robot's index in the team.
+        config: :meth:`EnvConfig.member_config` (one robot of this embodiment).
+        embodiment: the robot's :class:`~paint_data.sim.embodiment.Embodiment`.
+        rows, n: environments (one row each).
+        robots: 1 (a policy built on a member acts for one robot).
+        action_dim: the embodiment's action width.
+        scene: the team's scene, with this robot's grip offset and embodiment.
+        dt: control period (s).
+    """
+
+    def __init__(self, env: TransportEnv, robot: int):
+        self.robot = robot
+        self.config = env.config.member_config(robot)
+        self.embodiment = env.robot_embodiments[robot]
+        self.rows = self.n = env.n
+        self.robots = 1
+        self.action_dim = self.embodiment.action_dim
+        self.scene = replace(env.scene, grip_offset_base=env.scene.grip_offsets[robot],
+                             embodiment=self.embodiment.name,
+                             embodiments=(self.embodiment.name,) * env.robots)
+        self.dt = env.dt
+        self._team_frame_dim = env.frame_dim
+        self._team_action_dim = env.action_dim
+        self._base_scale = env.base_scale
+
+    def encode_action(self, base_command: np.ndarray,
+                      arm_targets: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`TransportEnv.encode_action` in this robot's layout."""
+        return encode_for(self.embodiment, base_command, arm_targets, self._base_scale,
+                          self.config.arm_scale_rad)
+
+    def critic_slices(self) -> dict[str, slice]:
+        """The ``critic`` columns of :meth:`observation`'s output (this robot's o_trans)."""
         o = self.embodiment.o_trans_width(self.config.history)
-        names = [("o_trans", o), ("wrench", 3), ("base_twist", 3), ("ee_pos", 3),
-                 ("ee_vel", 3), ("ee_acc", 3), ("payload_pos", 3), ("payload_vel", 3),
-                 ("payload_acc", 3), ("ee_yaw", 1), ("payload_mass", 1), ("payload_height", 1)]
-        out, start = {}, 0
-        for name, width in names:
-            out[name] = slice(start, start + width)
-            start += width
+        return _critic_slices(o)
+
+    def observation(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """This robot's rows of the team's observation (padded frames) in its own layout: each
+        o_trans frame (in ``policy`` and at the start of ``critic``) cut to its channels."""
+        h, width, own = self.config.history, self._team_frame_dim, self.embodiment.frame_dim
+        out = dict(obs)
+        for key in ("policy", "critic"):
+            if key in obs:
+                value = obs[key]
+                frames = value[:, :h * width].reshape(len(value), h, width)[..., :own]
+                out[key] = np.concatenate([frames.reshape(len(value), h * own),
+                                           value[:, h * width:]], axis=1)
         return out
+
+    def padded_action(self, action: np.ndarray) -> np.ndarray:
+        """(n, action_dim) actions of this robot as team rows (zeros in the columns its
+        embodiment does not read)."""
+        out = np.zeros((len(action), self._team_action_dim))
+        out[:, :action.shape[1]] = action
+        return out
+
+
+def encode_for(body, base_command: np.ndarray, arm_targets: np.ndarray | None,
+               base_scale: np.ndarray, arm_scale_rad: float) -> np.ndarray:
+    """Physical commands (base (k, 3), arm targets (k, 6) rad or None) to embodiment
+    ``body``'s normalised actions, clipped to [-1, 1]."""
+    a = np.empty((base_command.shape[0], body.action_dim))
+    a[:, body.base_command_slice] = base_command / base_scale
+    if body.arm_target_slice is not None:
+        a[:, body.arm_target_slice] = (arm_targets - spot.ARM_DEFAULT) / arm_scale_rad
+    return np.clip(a, -1.0, 1.0)
+
+
+def _critic_slices(o_trans_width: int) -> dict[str, slice]:
+    """Named column ranges of a ``critic`` observation whose o_trans is this wide."""
+    names = [("o_trans", o_trans_width), ("wrench", 3), ("base_twist", 3), ("ee_pos", 3),
+             ("ee_vel", 3), ("ee_acc", 3), ("payload_pos", 3), ("payload_vel", 3),
+             ("payload_acc", 3), ("ee_yaw", 1), ("payload_mass", 1), ("payload_height", 1)]
+    out, start = {}, 0
+    for name, width in names:
+        out[name] = slice(start, start + width)
+        start += width
+    return out
 
 
 # ---------------------------------------------------------------------- helpers
@@ -937,9 +1119,9 @@ def env_scene(config: EnvConfig, assets=None) -> Scene:
     """The scene an :class:`EnvConfig` describes: its payload and terrain, ``robots`` robots
     at the payload preset's grasp points."""
     return build_scene(config.payload, config.terrain,
-                       grasp_mounts(config.payload, config.robots), assets=assets,
-                       grasp_time_constant_s=config.grasp_time_constant_s,
-                       embodiment=config.embodiment)
+                       grasp_mounts(config.payload, config.robots, config.team_embodiments),
+                       assets=assets, grasp_time_constant_s=config.grasp_time_constant_s,
+                       embodiment=config.robot_embodiments)
 
 
 def episode_seed(seed: int, index: int) -> int:

@@ -20,6 +20,14 @@ Grasp points per preset and team size (:data:`GRASP_LAYOUTS`, payload frame, on 
 a robot on an end faces along +x; a robot on a side faces into the payload; on the barrel
 every robot faces its axis. ``paint-data layouts`` draws them (README, "Teams").
 
+Mixed teams (robots of different embodiments on one payload, :data:`MIXED_LAYOUTS`): the
+arm robot's grip sits 0.22 m lower than the legs robot's mount, so one payload cannot rest
+level on both at their natural poses. The payload starts level at the highest carrier's
+height, and each lower carrier holds a *drop handle*: its grasp site hangs below the top face
+by the height difference, on a rigid strut (drawn, mass-less, colliding with nothing). The
+layout is end to end (the arm robot at the -x end, the legs robot under the payload toward
+the leader), so neither reaches over the other.
+
 Collision filtering: robots collide with the ground and each other (contype 1, conaffinity 1);
 the payload collides only with the ground (contype 2, conaffinity 0; ground conaffinity 3).
 """
@@ -41,6 +49,7 @@ from paint_data.validation import check_mass
 
 __all__ = [
     "GRASP_LAYOUTS",
+    "MIXED_LAYOUTS",
     "PAYLOAD_PRESETS",
     "grasp_mounts",
     "check_grasp_time_constant",
@@ -163,6 +172,13 @@ GRASP_LAYOUTS: dict[str, dict[int, list[tuple[float, float, float]]]] = {
 }
 
 
+# Mixed teams: preset -> {embodiments of robots 0, 1, ...: grasp points as above}. The arm robot
+# at the -x end (its base 1.0 m behind it), the legs robot's base centre under x = +0.25 m.
+MIXED_LAYOUTS: dict[str, dict[tuple[str, ...], list[tuple[float, float, float]]]] = {
+    "long": {("arm", "legs"): [(-1, 0, 0), (0.3125, 0, 0)]},
+}
+
+
 def check_grasp_time_constant(value) -> float:
     """``value`` (s), or ConfigError unless it is a grasp weld time constant of at least two
     physics steps and at most 1 s."""
@@ -177,9 +193,21 @@ def max_robots(preset: str) -> int:
     return max(GRASP_LAYOUTS[preset])
 
 
-def grasp_mounts(payload: PayloadConfig, robots: int = 1) -> list[RobotMount]:
+def grasp_mounts(payload: PayloadConfig, robots: int = 1,
+                 embodiments: Sequence[str] = ()) -> list[RobotMount]:
     """The :class:`RobotMount` of each of ``robots`` robots on ``payload`` (its preset's layout
-    scaled to its size); ConfigError when the preset has no layout for that many."""
+    scaled to its size); ConfigError when the preset has no layout for that many.
+    ``embodiments`` (one name per robot, not all the same) picks the preset's mixed-team
+    layout (:data:`MIXED_LAYOUTS`)."""
+    embodiments = tuple(embodiments)
+    if len(set(embodiments)) > 1:
+        mixed = MIXED_LAYOUTS.get(payload.preset, {})
+        if embodiments not in mixed:
+            known = [f"--payload {p} with {'+'.join(e)}" for p, layouts in MIXED_LAYOUTS.items()
+                     for e in layouts]
+            raise ConfigError(f"no mixed-team layout for {'+'.join(embodiments)} on the "
+                              f"{payload.preset!r} payload; mixed teams: {', '.join(known)}")
+        return _scaled_mounts(payload, mixed[embodiments])
     layouts = GRASP_LAYOUTS[payload.preset]
     if robots not in layouts:
         raise ConfigError(
@@ -187,9 +215,14 @@ def grasp_mounts(payload: PayloadConfig, robots: int = 1) -> list[RobotMount]:
             f"{max_robots(payload.preset)} robots, not {robots}; choose another --payload "
             f"({', '.join(p for p in GRASP_LAYOUTS if robots in GRASP_LAYOUTS[p])} hold "
             f"{robots}) or fewer --robots")
+    return _scaled_mounts(payload, layouts[robots])
+
+
+def _scaled_mounts(payload: PayloadConfig, layout) -> list[RobotMount]:
+    """A layout's (x, y, yaw) rows in half sizes and degrees as mounts on ``payload``."""
     half_l, half_w = 0.5 * payload.length_m, 0.5 * payload.width_m
     mounts = []
-    for a, b, yaw_deg in layouts[robots]:
+    for a, b, yaw_deg in layout:
         if payload.shape == "cylinder":
             angle = np.radians(a)
             mounts.append(RobotMount(grasp_xy=(half_l * np.cos(angle), half_l * np.sin(angle)),
@@ -284,8 +317,12 @@ class Scene:
         mounts: one per robot.
         init_qpos: (nq,) the initial state: robots standing, arms unstowed (stowed for
             ``legs``), payload in grasp.
-        grip_offset_base: (3,) grip-site position in the base frame at the default pose (m).
-        embodiment: the robots' embodiment name (``arm`` or ``legs``).
+        grip_offset_base: (3,) grip-site position in the base frame at the default pose (m;
+            robot 0's in a mixed team).
+        embodiment: the robots' embodiment name (``arm`` or ``legs``; robot 0's in a mixed
+            team).
+        embodiments: every robot's embodiment name, robot 0 first.
+        grip_offsets: (R, 3) each robot's grip-site position in its base frame (m).
     """
 
     model: mujoco.MjModel
@@ -296,11 +333,27 @@ class Scene:
     init_qpos: np.ndarray = field(repr=False)
     grip_offset_base: np.ndarray = field(repr=False)
     embodiment: str = "arm"
+    embodiments: tuple[str, ...] = ()
+    grip_offsets: np.ndarray | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        self.embodiments = tuple(self.embodiments) or (self.embodiment,) * len(self.mounts)
+        if self.grip_offsets is None:
+            self.grip_offsets = np.tile(self.grip_offset_base, (len(self.mounts), 1))
+
+    @property
+    def mixed(self) -> bool:
+        """Robots of more than one embodiment."""
+        return len(set(self.embodiments)) > 1
 
     @property
     def carrier_body(self) -> str:
-        """The robot body the ``grip`` site (and the payload's weld) is on."""
-        return spot.BASE_BODY if get_embodiment(self.embodiment).carries_on_base \
+        """The robot body the ``grip`` site (and the payload's weld) is on (robot 0's)."""
+        return self.carrier_body_of(0)
+
+    def carrier_body_of(self, k: int) -> str:
+        """The body of robot ``k`` its ``grip`` site (and the payload's weld) is on."""
+        return spot.BASE_BODY if get_embodiment(self.embodiments[k]).carries_on_base \
             else spot.GRIPPER_BODY
 
     @property
@@ -344,7 +397,9 @@ def _add_terrain(spec: mujoco.MjSpec, terrain: Terrain) -> None:
 
 
 def _add_payload(spec: mujoco.MjSpec, payload: PayloadConfig, mounts: list[RobotMount],
-                 pos: np.ndarray) -> None:
+                 pos: np.ndarray, drops: Sequence[float] | None = None) -> None:
+    """The payload body at ``pos`` with its sites; ``drops`` (m, per robot) hang a grasp site
+    that far below the top face, on a drawn strut (mixed teams)."""
     length, width, thick = payload.length_m, payload.width_m, payload.thickness_m
     mass = payload.sim_mass_kg
     body = spec.worldbody.add_body(name="payload", pos=pos.tolist())
@@ -369,10 +424,17 @@ def _add_payload(spec: mujoco.MjSpec, payload: PayloadConfig, mounts: list[Robot
     body.add_site(name="payload/com", pos=[0, 0, -0.5 * thick], size=[0.01] * 3)
     body.add_site(name="payload/partner", pos=[*payload.handle_xy, 0], size=[0.03] * 3,
                   rgba=[0.2, 0.6, 1.0, 1.0])
-    for k, mount in enumerate(mounts):
-        body.add_site(name=f"payload/grasp{k}", pos=[mount.grasp_xy[0], mount.grasp_xy[1], 0],
+    drops = drops if drops is not None else [0.0] * len(mounts)
+    for k, (mount, drop) in enumerate(zip(mounts, drops)):
+        body.add_site(name=f"payload/grasp{k}",
+                      pos=[mount.grasp_xy[0], mount.grasp_xy[1], -drop],
                       quat=[np.cos(mount.yaw / 2), 0, 0, np.sin(mount.yaw / 2)],
                       size=[0.02] * 3, rgba=[1.0, 0.2, 0.2, 1.0])
+        if drop > thick:  # the drop handle: from the underside down to the grasp site
+            body.add_geom(name=f"payload/handle{k}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                          size=[0.015, 0.5 * (drop - thick), 0],
+                          pos=[mount.grasp_xy[0], mount.grasp_xy[1], -0.5 * (drop + thick)],
+                          contype=0, conaffinity=0, mass=0, rgba=[0.55, 0.35, 0.2, 1.0])
     spec.add_sensor(name="payload/linvel", type=mujoco.mjtSensor.mjSENS_FRAMELINVEL,
                     objtype=mujoco.mjtObj.mjOBJ_SITE, objname="payload/com")
     spec.add_sensor(name="payload/angvel", type=mujoco.mjtSensor.mjSENS_FRAMEANGVEL,
@@ -391,7 +453,7 @@ def build_scene(
     assets: Assets | None = None,
     payload_yaw: float = 0.0,
     grasp_time_constant_s: float = 0.02,
-    embodiment: str = "arm",
+    embodiment: str | Sequence[str] = "arm",
 ) -> Scene:
     """Build and compile the transport scene.
 
@@ -406,20 +468,31 @@ def build_scene(
             0.02 holds rigidly (the default everywhere), larger values give a compliant grasp
             (a passive wrist); at least two physics steps (0.02 s).
         embodiment: ``arm`` (the payload in each gripper) or ``legs`` (on a mount on each
-            base, arms stowed).
+            base, arms stowed), or one name per robot (a mixed team: the payload level at the
+            highest carrier, drop handles for the others; see the module docstring).
     """
     check_grasp_time_constant(grasp_time_constant_s)
-    body: Embodiment = get_embodiment(embodiment)
     payload = payload or PayloadConfig()
     terrain_grid = make_terrain(terrain or TerrainConfig())
     mounts = list(mounts) if mounts is not None else grasp_mounts(payload, 1)
     if not 1 <= len(mounts) <= MAX_ROBOTS:
         raise ConfigError(f"a scene holds 1 to {MAX_ROBOTS} robots, got {len(mounts)}")
+    names = (embodiment,) * len(mounts) if isinstance(embodiment, str) else tuple(embodiment)
+    if len(names) != len(mounts):
+        raise ConfigError(f"{len(names)} embodiments for {len(mounts)} robots; give one per "
+                          "robot")
+    bodies: list[Embodiment] = [get_embodiment(name) for name in names]
     assets = assets or ensure_assets()
 
-    base_mount = mount_position(assets, payload) if body.carries_on_base else None
-    template = robot_spec(assets, base_mount)
-    grip_offset = _default_pose_grip_offset(template, body.arm_pose)
+    templates, offsets = {}, {}
+    for body in bodies:  # one robot template per embodiment
+        if body.name not in templates:
+            base_mount = mount_position(assets, payload) if body.carries_on_base else None
+            templates[body.name] = (robot_spec(assets, base_mount), base_mount)
+            offsets[body.name] = _default_pose_grip_offset(templates[body.name][0],
+                                                           body.arm_pose)
+    grip_offsets = np.array([offsets[body.name] for body in bodies])
+    grip_offset = grip_offsets[0]
 
     spec = mujoco.MjSpec()
     spec.modelname = "paint_transport"
@@ -434,23 +507,26 @@ def build_scene(
                              diffuse=[0.7, 0.7, 0.7], castshadow=0)
     _add_terrain(spec, terrain_grid)
 
-    payload_height = spot.STANDING_HEIGHT + grip_offset[2]
+    payload_height = spot.STANDING_HEIGHT + grip_offsets[:, 2].max()
     payload_pos = np.array([0.0, 0.0, payload_height])
     c, s = np.cos(payload_yaw), np.sin(payload_yaw)
     rot_payload = np.array([[c, -s], [s, c]])
-    _add_payload(spec, payload, mounts, payload_pos)
+    drops = grip_offsets[:, 2].max() - grip_offsets[:, 2]
+    _add_payload(spec, payload, mounts, payload_pos, drops if drops.any() else None)
     spec.body("payload").quat = [np.cos(payload_yaw / 2), 0, 0, np.sin(payload_yaw / 2)]
 
-    base_poses = []
-    for k, mount in enumerate(mounts):
+    base_poses, used = [], set()
+    for k, (mount, body) in enumerate(zip(mounts, bodies)):
         yaw = payload_yaw + mount.yaw
         cy, sy = np.cos(yaw), np.sin(yaw)
         grasp_world = payload_pos[:2] + rot_payload @ np.asarray(mount.grasp_xy)
-        base_xy = grasp_world - np.array([[cy, -sy], [sy, cy]]) @ grip_offset[:2]
+        base_xy = grasp_world - np.array([[cy, -sy], [sy, cy]]) @ grip_offsets[k, :2]
         base_poses.append((base_xy, yaw))
         frame = spec.worldbody.add_frame(pos=[base_xy[0], base_xy[1], 0.0])
-        spec.attach(robot_spec(assets, base_mount) if k else template, prefix=f"r{k}/",
-                    frame=frame)
+        template, base_mount = templates[body.name]
+        spec.attach(robot_spec(assets, base_mount) if body.name in used else template,
+                    prefix=f"r{k}/", frame=frame)
+        used.add(body.name)
         spec.body(f"r{k}/{spot.BASE_BODY}").pos = [0, 0, spot.STANDING_HEIGHT]
         spec.body(f"r{k}/{spot.BASE_BODY}").quat = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
         spec.add_equality(name=f"grasp{k}", type=mujoco.mjtEq.mjEQ_WELD,
@@ -461,9 +537,10 @@ def build_scene(
 
     model = spec.compile()
     init_qpos = model.qpos0.copy()
-    for k in range(len(mounts)):
+    for k, body in enumerate(bodies):
         for name, value in zip(spot.LEG_JOINTS + spot.ARM_JOINTS,
                                np.concatenate([spot.STANDING_LEGS, body.arm_pose])):
             init_qpos[model.joint(f"r{k}/{name}").qposadr[0]] = value
     return Scene(model=model, spec=spec, terrain=terrain_grid, payload=payload, mounts=mounts,
-                 init_qpos=init_qpos, grip_offset_base=grip_offset, embodiment=body.name)
+                 init_qpos=init_qpos, grip_offset_base=grip_offset, embodiment=names[0],
+                 embodiments=names, grip_offsets=grip_offsets)
