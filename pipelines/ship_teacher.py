@@ -133,8 +133,10 @@ def main() -> None:
     section, _ = evaluation_section(args.episodes, args.embodiment,
                                     run_config.get("payload_tilt_weight", 0.0))
     curve = args.run / "learning_curve.png"
+    figure = ""
     if curve.exists():
         shutil.copyfile(curve, folder / "learning_curve.png")
+        figure = "![learning curve](learning_curve.png)\n\n"
     legs = args.embodiment == "legs"
     plural = "" if summary["iterations"] == 1 else "s"
     frame = ("leg q, q̇ and the LL's previous leg targets" if legs
@@ -165,9 +167,7 @@ start {summary['bc_seconds']:.0f} s). Environments: 64 (a quarter on 5 cm rough 
 payload 0-10 kg, ramp-hold-ramp intents, observation noise; training reward weights in
 `paint_data/models/teacher_config.py` (`TeacherConfig`).
 
-{args.note + chr(10) + chr(10) if args.note else ""}![learning curve](learning_curve.png)
-
-{section}"""
+{args.note + chr(10) + chr(10) if args.note else ""}{figure}{section}"""
     (folder / "MODEL_CARD.md").write_text(card)
     print(card)
 
