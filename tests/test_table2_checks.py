@@ -56,3 +56,39 @@ def test_stage_files_are_ordered_by_round(tmp_path):
 def test_stage_files_skip_a_missing_offline_student(tmp_path):
     (tmp_path / "student_dagger_1.onnx").write_bytes(b"")
     assert [s for s, _ in table2._stage_files(tmp_path)] == ["dagger_1"]
+
+
+def test_admittance_is_a_reference_row_and_legs_tables_have_no_paper_columns():
+    """Admittance reads the true wrench: shown, not ranked (PAINT-8 is best here although
+    admittance is lower); a legs table has no paper numbers beside ours."""
+    results = {"admittance": _result(0.05, 0.001), "pure_rl_4": _result(0.200, 0.005),
+               "paint_8": _result(0.100, 0.005)}
+    row = next(line for line in table2.checks(results).splitlines()
+               if line.startswith("| lin_tracking_error"))
+    assert row.count("best: 0.100 (next: Pure RL-4 0.200)") == 3
+    _, arm_md, _ = table2.tables({"paint_8": _result(0.1, 0.01)})
+    _, legs_md, legs_page = table2.tables({"paint_8": _result(0.1, 0.01)}, paper_columns=False)
+    assert "(ours / paper)" in arm_md and "(0.119 / 0.135 / 0.202)" in arm_md
+    assert "paper" not in legs_md.splitlines()[0] and "(0.119" not in legs_md
+    assert "in parentheses" not in legs_page
+
+
+def test_the_dataset_and_teacher_must_match_the_embodiment(tmp_path):
+    """`--embodiment legs` with the arm teacher (or an arm dataset) names the mismatch."""
+    import json
+    from types import SimpleNamespace
+
+    root = Path(__file__).parents[1]
+    dataset = tmp_path / "ds"
+    (dataset / "meta").mkdir(parents=True)
+    (dataset / "meta" / "info.json").write_text(json.dumps({"robot_type": "spot_legs"}))
+    legs_teacher = root / "artifacts" / "legs" / "teacher" / "teacher.onnx"
+    arm_teacher = root / "artifacts" / "teacher" / "teacher.onnx"
+    args = SimpleNamespace(dataset=str(dataset), teacher=str(legs_teacher), embodiment="legs")
+    assert table2._embodiment_mismatch(args) is None
+    args.teacher = str(arm_teacher)
+    assert "made for the 'arm' embodiment" in table2._embodiment_mismatch(args)
+    args.embodiment, args.teacher = "arm", str(arm_teacher)
+    assert "--dataset" in table2._embodiment_mismatch(args)
+    args.dataset = str(tmp_path / "missing")
+    assert "not a LeRobot dataset" in table2._embodiment_mismatch(args)

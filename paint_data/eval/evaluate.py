@@ -55,7 +55,8 @@ UNITS = {"lin_tracking_error": "m/s", "ang_tracking_error": "rad/s", "ee_force":
          "spacing_cov": "", "payload_tilt_p50_deg": "deg", "payload_tilt_p95_deg": "deg",
          "success_rate": "", "internal_force_share": "", "leader_force_mean_n": "N",
          "leader_force_p95_n": "N", "leader_impulse_n_s_per_m": "N·s/m",
-         "path_deviation_m": "m", "sparc": ""}
+         "path_deviation_m": "m", "sparc": "", "carrying_speed_p50_m_s": "m/s",
+         "carrying_speed_moving_p50_m_s": "m/s"}
 
 
 def mass_key(mass: float) -> str:
