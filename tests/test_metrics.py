@@ -78,18 +78,18 @@ def test_standard_errors_come_from_the_spread_over_episodes():
     assert se["ee_force"] == 0.0 and se["base_alignment"] == 0.0
 
 
-def test_carrying_speed_is_the_median_payload_speed_and_the_median_while_moving():
-    """Episode 0 stands for 30 steps, then carries at 0.3 m/s (170 steps, the first at 0.15 by
-    the central difference); episode 1 carries at 0.1 m/s until it falls at step 150. Over the
-    350 alive steps the median is 0.1 m/s; over the 320 moving ones (> 0.05 m/s) it is 0.3."""
+def test_carrying_speed_is_the_median_payload_speed_over_1_s_windows():
+    """Episode 0 stands (150 one-second windows at 0 m/s), episode 1 carries at 0.1 m/s with a
+    5 cm, 2 Hz sway on top until it falls at step 150 (100 windows of 0.1 m/s: the sway, a
+    whole number of periods per window, cancels). The median over the 250 windows is 0; over
+    the moving ones it is 0.1 m/s."""
     from paint_data.eval.partner_metrics import partner_metrics
 
     traj = _trajectory()
-    T = traj.alive.shape[0]
-    t = np.arange(T) * 0.02
-    traj.payload_xy[:, 0, 0] = np.where(np.arange(T) < 30, 0.0, 0.3 * (t - t[30]))
-    traj.payload_xy[:, 1, 1] = 0.1 * t
+    traj.alive[:, 0] = True
+    t = np.arange(traj.alive.shape[0]) * 0.02
+    traj.payload_xy[:, 1, 0] = 0.1 * t + 0.05 * np.sin(2 * np.pi * 2.0 * t)
     traj.leader_wrench = traj.wrench.copy()
     m = partner_metrics(traj, dt=0.02)
-    assert m["carrying_speed_p50_m_s"] == pytest.approx(0.1, abs=1e-9)
-    assert m["carrying_speed_moving_p50_m_s"] == pytest.approx(0.3, abs=1e-9)
+    assert m["carrying_speed_p50_m_s"] == pytest.approx(0.0, abs=1e-12)
+    assert m["carrying_speed_moving_p50_m_s"] == pytest.approx(0.1, abs=1e-9)

@@ -13,10 +13,13 @@ smoothness, from a recorded trajectory (any partner; the reference needs an emer
                            et al. 2015: cut-off 10 Hz, amplitude threshold 0.05; closer to 0 is
                            smoother; about -1.6 for one minimum-jerk reach), averaged over
                            episodes
-    carrying_speed_p50_m_s median planar speed of the payload over the alive steps of every
-                           episode (m/s): the paper's "median carrying speed" (Sec. V-E)
+    carrying_speed_p50_m_s median planar speed of the payload, each speed the distance it
+                           covered in a 1 s window (every window of alive steps, sliding by
+                           one step, of every episode) over 1 s (m/s): the paper's "median
+                           carrying speed" (Sec. V-E); the window averages out the gait's
+                           sway (1.6-2 Hz), which instantaneous speeds would count
     carrying_speed_moving_p50_m_s
-                           the same over the steps it moves faster than 0.05 m/s (m/s)
+                           the same over the windows it moves faster than 0.05 m/s (m/s)
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ PARTNER_METRIC_NAMES = ("leader_force_mean_n", "leader_force_p95_n", "leader_imp
                         "path_deviation_m", "sparc", "carrying_speed_p50_m_s",
                         "carrying_speed_moving_p50_m_s")
 MOVING_SPEED_M_S = 0.05  # slower counts as standing for carrying_speed_moving_p50_m_s
+CARRYING_WINDOW_S = 1.0
 
 
 def sparc(speed: np.ndarray, dt: float = CONTROL_DT_S, cutoff_hz: float = 10.0,
@@ -72,7 +76,11 @@ def partner_metrics(traj: Trajectory, dt: float = CONTROL_DT_S,
             impulses.append(force[rows, j].sum() * dt / travelled)
         speed = np.linalg.norm(np.gradient(payload[rows, j], dt, axis=0), axis=-1)
         smoothness.append(sparc(speed, dt))
-        speeds.append(speed)
+        window = int(round(CARRYING_WINDOW_S / dt))
+        if rows.size > window:
+            path = payload[rows, j]
+            speeds.append(np.linalg.norm(path[window:] - path[:-window], axis=-1)
+                          / (window * dt))
     deviation = float("nan")
     if traj.leader_reference is not None:
         gap = np.linalg.norm(traj.partner_xy[:, select] - traj.leader_reference[:, select, :2],
@@ -90,7 +98,7 @@ def partner_metrics(traj: Trajectory, dt: float = CONTROL_DT_S,
 
 
 def _carrying_speeds(speed: np.ndarray) -> dict:
-    """Median payload speed (m/s) over ``speed``'s steps, and over those it moves."""
+    """Median payload speed (m/s) over ``speed``'s windows, and over those it moves."""
     moving = speed[speed > MOVING_SPEED_M_S]
     return {"carrying_speed_p50_m_s": float(np.median(speed)) if speed.size else float("nan"),
             "carrying_speed_moving_p50_m_s": float(np.median(moving)) if moving.size
