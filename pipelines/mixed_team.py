@@ -34,7 +34,6 @@ from paint_data.eval.evaluate import evaluate
 from paint_data.sim.env import EnvConfig
 from paint_data.sim.scene import PayloadConfig
 
-ROOT = Path(__file__).resolve().parent.parent
 METRICS = ("intent_alignment", "payload_alignment", "spacing_cov", "payload_tilt_deg",
            "payload_tilt_p95_deg", "internal_force_share", "success_rate", "fall_rate",
            "lin_tracking_error", "ang_tracking_error")
@@ -92,9 +91,9 @@ def markdown(results: list[dict], args) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--arm-student", type=Path,
-                        default=ROOT / "artifacts" / "student" / "student.onnx")
+                        default=Path("artifacts/student/student.onnx"))
     parser.add_argument("--legs-student", type=Path,
-                        default=ROOT / "artifacts" / "legs" / "student" / "student.onnx")
+                        default=Path("artifacts/legs/student/student.onnx"))
     parser.add_argument("--mass", type=float, default=8.0, help="payload mass (kg)")
     parser.add_argument("--episodes", type=int, default=16, help="episodes per team")
     parser.add_argument("--compliant", type=float, default=0.1,
