@@ -161,7 +161,9 @@ run.
 
 {name}'s rows "online estimator" in the student card: force
 {_cells(results[args.method], 'force_est_error')} N, torque
-{_cells(results[args.method], 'torque_est_error')} N·m at 2 / 4 / 8 kg.
+{_cells(results[args.method], 'torque_est_error')} N·m at 2 / 4 / 8 kg. Which joints it reads, and
+with what lag: `paint-data saliency --estimator {shipped_estimator}` (README, "Saliency" and
+"Cross-embodiment").
 """
     (folders["estimator"] / "MODEL_CARD.md").write_text(estimator_card)
     print(student_card)
