@@ -430,7 +430,7 @@ class TransportEnv:
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         if self.mixed:  # padded rows: base command first for every embodiment
             base = self.envelope.clip(a[:, 0:3] * self.base_scale)
-            rows = self.robot_rows_of(a.shape[0])
+            rows = self._row_index(a.shape[0])
             arm = np.clip(spot.ARM_DEFAULT + a[:, 3:9] * self.config.arm_scale_rad,
                           *self._arm_limits)
             return base, np.where(self._row_has_arm[rows, None], arm, self._row_arm_pose[rows])
@@ -450,23 +450,25 @@ class TransportEnv:
             return encode_for(self.embodiment, base_command, arm_targets, self.base_scale,
                               self.config.arm_scale_rad)
         a = np.empty((base_command.shape[0], self.action_dim))  # padded rows
-        rows = self.robot_rows_of(a.shape[0])
+        rows = self._row_index(a.shape[0])
         a[:, 0:3] = base_command / self.base_scale
         arm = (np.zeros((a.shape[0], 6)) if arm_targets is None
                else (arm_targets - spot.ARM_DEFAULT) / self.config.arm_scale_rad)
         a[:, 3:9] = np.where(self._row_has_arm[rows, None], arm, 0.0)
         return np.clip(a, -1.0, 1.0)
 
-    def robot_rows_of(self, count: int) -> np.ndarray:
-        """Row indices into per-row tables for ``count`` rows: every row (``count`` = rows),
-        or ``count`` rows of one robot position cycling as in a full batch."""
+    def _row_index(self, count: int) -> np.ndarray:
+        """Indices into the per-row tables (``_row_has_arm``, ``_row_arm_pose``) of a batch of
+        ``count`` action rows: a full batch is rows 0 .. rows-1; a longer one repeats them."""
         return np.arange(count) % self.rows
 
     def member(self, robot: int) -> TeamMember:
         """Robot ``robot``'s view of the environment: its embodiment's contract, one row per
         environment (what a policy for that robot is built against; see the module
         docstring on mixed teams)."""
-        check_count(robot + 1, "robot", 1, self.robots)
+        if not 0 <= robot < self.robots:
+            raise ConfigError(f"robot {robot} is not in this team of {self.robots} (0 .. "
+                              f"{self.robots - 1})")
         return TeamMember(self, robot)
 
     def robot_rows(self, env_ids) -> np.ndarray:
@@ -690,19 +692,7 @@ class TransportEnv:
         st, nc = self.state, self.config.noise
         envs = np.arange(self.n) if ids is None else np.asarray(ids, dtype=int)
         step = np.minimum(st.step[envs], self.config.max_steps)
-        if len(self._groups) == 1:
-            _, _, frame_q, frame_qd, frame_command = self._groups[0]
-            rows = self.robot_rows(envs)
-            q = self._qpos[envs][:, frame_q].reshape(rows.size, -1)
-            qd = self._qvel[envs][:, frame_qd].reshape(rows.size, -1)
-            frame = np.concatenate([q, qd, st.joint_command[rows][:, frame_command]], axis=1)
-            eps = st.noise[envs, step].reshape(rows.size, -1)  # (k * R, frame_dim + 3)
-            noisy = frame.copy()
-            joints = q.shape[1]
-            noisy[:, :joints] += nc.arm_q_std_rad * eps[:, :joints]
-            noisy[:, joints:2 * joints] += nc.arm_qd_std_rad_s * eps[:, joints:2 * joints]
-            return frame, noisy
-        # mixed: each group's frames into its robots' padded rows, zeros after
+        # each embodiment group's frames into its robots' rows (a mixed team's padded)
         frame = np.zeros((envs.size, self.robots, self.frame_dim))
         noisy = np.zeros_like(frame)
         for body, members, frame_q, frame_qd, frame_command in self._groups:
@@ -713,8 +703,7 @@ class TransportEnv:
             eps = st.noise[envs, step][:, members]  # (k, R_g, frame_dim + 3)
             joints = q.shape[-1]
             own = np.concatenate([q, qd, command], axis=-1)
-            frame[:, members, :body.frame_dim] = own
-            own = own.copy()
+            frame[:, members, :body.frame_dim] = own  # a copy: the noise below is the noisy's
             own[..., :joints] += nc.arm_q_std_rad * eps[..., :joints]
             own[..., joints:2 * joints] += nc.arm_qd_std_rad_s * eps[..., joints:2 * joints]
             noisy[:, members, :body.frame_dim] = own
