@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import replace
 from pathlib import Path
 
 from paint_data.eval.evaluate import evaluate
@@ -62,7 +61,7 @@ def run_row(row: dict, args) -> dict:
     name = (row["team"].replace(" + ", "_").replace(", ", "_").replace(" ", "_")
             + f"_grasp{row['grasp_s']:g}")
     started = time.perf_counter()
-    result = evaluate(row["policies"], replace(base), [args.mass], args.episodes, args.seed,
+    result = evaluate(row["policies"], base, [args.mass], args.episodes, args.seed,
                       Path(args.out) / name, clip=False, report_partner=True)
     return {**row, "dir": name, "seconds": time.perf_counter() - started,
             "metrics": result["per_mass"][f"{args.mass:g}"],

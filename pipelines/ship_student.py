@@ -83,9 +83,8 @@ def main() -> None:
         folder.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(student, folders["student"] / "student.onnx")
     shutil.copyfile(estimator, folders["estimator"] / "estimator.onnx")
-    for name in ("curve.png",):
-        if (run / name).exists():
-            shutil.copyfile(run / name, folders["student"] / "learning_curve.png")
+    if (run / "curve.png").exists():
+        shutil.copyfile(run / "curve.png", folders["student"] / "learning_curve.png")
     config = json.loads((run / "metrics.json").read_text())["config"]
     table2_command = (f"python pipelines/table2.py --dataset {config['dataset']} --teacher "
                       f"{config['teacher']} --embodiment {args.embodiment} --out {args.table2}")

@@ -211,12 +211,11 @@ def eval_command(
         if embodiment is not None:
             raise ConfigError("give --embodiment (every robot) or --team-embodiments (one per "
                               "robot), not both")
-        names = list(team_embodiments)  # parsed by its option kind
-        if robots not in (1, len(names)):
-            raise ConfigError(f"--robots {robots} but --team-embodiments names {len(names)} "
-                              "robots; leave --robots out")
-        robots = len(names)
-        team = {"team_embodiments": tuple(names)}
+        if robots not in (1, len(team_embodiments)):  # a tuple: parsed by its option kind
+            raise ConfigError(f"--robots {robots} but --team-embodiments names "
+                              f"{len(team_embodiments)} robots; leave --robots out")
+        robots = len(team_embodiments)
+        team = {"team_embodiments": team_embodiments}
     base = env_config(terrain=terrain, payload=payload, mass=None, mass_range=None,
                       profile=profile, episode_seconds=episode_seconds, history=history,
                       seed=seed, num_envs=1, config_file=config,

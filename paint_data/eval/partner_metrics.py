@@ -67,18 +67,18 @@ def partner_metrics(traj: Trajectory, dt: float = CONTROL_DT_S,
     force = np.linalg.norm(traj.leader_wrench[:, select, :2], axis=-1)
     payload = traj.payload_xy[:, select]
     impulses, smoothness, speeds = [], [], []
+    window = int(round(CARRYING_WINDOW_S / dt))  # steps per carrying-speed window
     for j in range(len(select)):
         rows = np.flatnonzero(alive[:, j])
         if rows.size < 2:
             continue
-        travelled = np.linalg.norm(np.diff(payload[rows, j], axis=0), axis=-1).sum()
+        path = payload[rows, j]
+        travelled = np.linalg.norm(np.diff(path, axis=0), axis=-1).sum()
         if travelled > 0.05:
             impulses.append(force[rows, j].sum() * dt / travelled)
-        speed = np.linalg.norm(np.gradient(payload[rows, j], dt, axis=0), axis=-1)
+        speed = np.linalg.norm(np.gradient(path, dt, axis=0), axis=-1)
         smoothness.append(sparc(speed, dt))
-        window = int(round(CARRYING_WINDOW_S / dt))
         if rows.size > window:
-            path = payload[rows, j]
             speeds.append(np.linalg.norm(path[window:] - path[:-window], axis=-1)
                           / (window * dt))
     deviation = float("nan")
