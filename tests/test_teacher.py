@@ -132,10 +132,17 @@ def test_force_estimator_baseline_trains_its_estimator_inside_the_ppo_loop(tmp_p
     from paint_data.formats.policy_file import read_spec
 
     config = TeacherConfig(out=str(tmp_path / "fe"), iterations=2, envs=8, episode_seconds=2.0,
-                           steps_per_env=16, estimator=str(ESTIMATOR), estimator_online=True)
+                           steps_per_env=16, estimator=str(ESTIMATOR), estimator_online=True,
+                           consolidation_steps=20, consolidation_updates=40)
     summary = train_teacher(config, command="pytest force est online")
     trained = Path(config.out) / "estimator_online.onnx"
     assert summary["estimator"] == str(trained) and trained.exists()
+    consolidation = summary["consolidation"]
+    assert consolidation["steps"] == 20 and consolidation["gradient_steps"] == 40
+    assert consolidation["loss_after"] < consolidation["loss_before"]
+    from paint_data.formats.estimator_file import read_estimator_spec
+
+    assert read_estimator_spec(trained).metrics["consolidation_steps"] == 40
     assert read_spec(summary["teacher"]).kind == "student"
 
     def weights(path):
@@ -149,3 +156,136 @@ def test_force_estimator_baseline_trains_its_estimator_inside_the_ppo_loop(tmp_p
 def test_estimator_online_needs_an_estimator(tmp_path):
     with pytest.raises(ConfigError, match="--estimator PATH"):
         TeacherConfig(out=str(tmp_path / "x"), estimator_online=True)
+
+
+def _filled_online_estimator(steps: int = 60):
+    from paint_data.models.online_estimator import OnlineEstimator
+    from paint_data.sim.env import EnvConfig, TransportEnv
+    from paint_data.sim.vec_env import true_wrench
+
+    env = TransportEnv(EnvConfig(num_envs=8, history=8, episode_seconds=3.0))
+    online = OnlineEstimator(ESTIMATOR, update_every=5, gradient_steps=4, batch_size=256,
+                             learning_rate=1e-3)
+    online.updating = False
+    obs = env.reset()
+    rng = np.random.default_rng(1)
+    for _ in range(steps):
+        obs, *_ = env.step(rng.uniform(-1, 1, (env.n, env.action_dim)))
+        online.observe(obs["policy"], true_wrench(obs))
+    return online
+
+
+def test_consolidation_fits_the_buffer_and_leaves_the_step_size_as_it_was():
+    """With ``updating`` off the estimator only stores; ``consolidate`` then lowers the Eq. 8
+    loss over the whole buffer, counts its steps apart from the in-loop updates and restores
+    Adam's step size."""
+    online = _filled_online_estimator()
+    assert online.updates_ == 0  # stored, not trained
+    before = online.buffer_loss()
+    loss = online.consolidate(60)
+    after = online.buffer_loss()
+    assert after < 0.7 * before, (before, after)
+    assert np.isfinite(loss) and online.consolidation_steps_ == 60 and online.updates_ == 0
+    assert [g["lr"] for g in online._optimiser.param_groups] == [1e-3]
+    online.reset_buffer(100)
+    assert online.buffer_loss() == 0.0  # empty
+
+
+SHIPPED_TEACHER = ESTIMATOR.parent.parent / "teacher" / "teacher.onnx"
+
+
+def test_init_teacher_starts_the_run_exactly_from_the_file(tmp_path):
+    """--init-teacher copies the file's normaliser, MLP and action std: with a zero step size
+    the exported policy acts exactly like the file it started from."""
+    import onnxruntime as ort
+
+    config = TeacherConfig(out=str(tmp_path / "t"), iterations=2, envs=4, episode_seconds=1.0,
+                           steps_per_env=8, init_teacher=str(SHIPPED_TEACHER),
+                           critic_warmup_iterations=1, learning_rate=0.0)
+    summary = train_teacher(config, command="pytest init teacher")
+    assert summary["bc_loss"] is None  # no behaviour cloning
+    rng = np.random.default_rng(0)
+    inputs = {"policy": rng.normal(size=(32, 144)).astype(np.float32),
+              "wrench": rng.normal(0, 10, (32, 3)).astype(np.float32)}
+    start, end = (ort.InferenceSession(str(p)).run(None, inputs)
+                  for p in (SHIPPED_TEACHER, summary["teacher"]))
+    np.testing.assert_array_equal(start[0], end[0])
+    np.testing.assert_array_equal(start[1], end[1])
+
+
+def test_critic_warmup_freezes_the_actor_then_resets_the_step_size(tmp_path):
+    from paint_data.models.actor_init import actor_from_policy_file, learn_with_critic_warmup
+    from paint_data.models.teacher import build_runner
+
+    config = TeacherConfig(out=str(tmp_path / "w"), iterations=3, envs=4, episode_seconds=1.0,
+                           steps_per_env=8)
+    runner = build_runner(config, None)
+    actor_from_policy_file(runner.alg.actor, SHIPPED_TEACHER)
+    initial = [p.detach().clone() for p in runner.alg.actor.parameters()]
+    learn, calls = runner.learn, []
+
+    def spy(iterations, **kwargs):
+        calls.append((iterations, runner.alg.learning_rate))
+        learn(iterations, **kwargs)
+        calls[-1] += ([p.detach().clone() for p in runner.alg.actor.parameters()],)
+
+    runner.learn = spy
+    learn_with_critic_warmup(runner, 3, 2, 3e-4)
+    (warm, _, after_warmup), (rest, lr, after) = calls
+    assert (warm, rest, lr) == (2, 1, 3e-4)
+    assert all(torch.equal(a, b) for a, b in zip(initial, after_warmup))
+    assert any(not torch.equal(a, b) for a, b in zip(initial, after))
+    assert runner.alg.actor.obs_normalizer.until == 0  # the copied normaliser stays frozen
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--init-teacher", str(ESTIMATOR.parent.parent / "student" / "student.onnx")],
+     "is a student policy, not a teacher"),
+    (["--init-teacher", str(SHIPPED_TEACHER), "--history", "4"], "pass --history 8"),
+    (["--init-teacher", str(SHIPPED_TEACHER), "--history", "16"], "reads H = 8, this run H = 16"),
+    (["--init-teacher", str(SHIPPED_TEACHER), "--pure-rl"], "cannot start --pure-rl"),
+])
+def test_init_teacher_refusals_are_one_line_and_leave_nothing(tmp_path, extra, needle):
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    result = subprocess.run([sys.executable, "-c", "from paint_data.cli import main; main()",
+                             "train-teacher", "--out", str(out), "--iterations", "1",
+                             "--envs", "2", *extra], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 2, result.stderr[-2000:]
+    assert needle in result.stderr and "Traceback" not in result.stderr
+    assert not (out / "teacher_config.json").exists()
+
+
+def test_init_default_arm_joints_puts_those_targets_at_the_default_pose(tmp_path):
+    """The start with elbow roll and wrist at the default: those three action means are 0,
+    the other six exactly the shipped teacher's."""
+    import onnxruntime as ort
+
+    config = TeacherConfig(out=str(tmp_path / "t"), iterations=2, envs=4, episode_seconds=1.0,
+                           steps_per_env=8, init_teacher=str(SHIPPED_TEACHER),
+                           init_default_arm_joints=[3, 4, 5], critic_warmup_iterations=1,
+                           learning_rate=0.0)
+    assert config.init_default_arm_joints == (3, 4, 5)
+    summary = train_teacher(config, command="pytest init default arm")
+    rng = np.random.default_rng(1)
+    inputs = {"policy": rng.normal(size=(16, 144)).astype(np.float32),
+              "wrench": rng.normal(0, 10, (16, 3)).astype(np.float32)}
+    start, end = (ort.InferenceSession(str(p)).run(None, inputs)[0]
+                  for p in (SHIPPED_TEACHER, summary["teacher"]))
+    np.testing.assert_array_equal(end[:, 6:], 0.0)
+    np.testing.assert_array_equal(end[:, :6], start[:, :6])
+    assert np.abs(start[:, 6:]).mean() > 0.1  # the teacher itself holds them away from 0
+
+
+@pytest.mark.parametrize("fields, needle", [
+    ({"init_default_arm_joints": [6]}, "arm joints 0-5"),
+    ({"init_default_arm_joints": [3]}, "pass --init-teacher PATH"),
+    ({"init_default_arm_joints": [3], "init_teacher": str(SHIPPED_TEACHER),
+      "embodiment": "legs"}, "has none"),
+    ({"critic_warmup_iterations": -1}, "critic_warmup_iterations"),
+])
+def test_bad_start_fields_are_refused(tmp_path, fields, needle):
+    with pytest.raises(ConfigError, match=needle):
+        TeacherConfig(out=str(tmp_path / "x"), **fields)

@@ -47,6 +47,7 @@ from paint_data.cli.options import (
     MASS_LIST,
     OUTPUT_DIR,
     OUTPUT_FILE,
+    POLICY_FILE,
     SEED,
     TEAM_EMBODIMENTS,
     TEXT,
@@ -262,6 +263,11 @@ def train_teacher_command(
         "--estimator-online", help="With --estimator: keep training the estimator inside "
                                    "the PPO loop on the policy's own rollouts (supervised on "
                                    "the true wrench); writes estimator_online.onnx.")] = False,
+    init_teacher: Annotated[Path | None, option(
+        POLICY_FILE, "Start from this teacher file's actor exactly (same embodiment and H) "
+                     "instead of the behaviour-cloning warm start, the critic training alone "
+                     "for the first 100 iterations: e.g. to continue a teacher under another "
+                     "reward (--config).", "--init-teacher")] = None,
     embodiment: Embodiment = None,
     config: Annotated[Path | None, option(
         CONFIG_FILE, "YAML file of TeacherConfig fields; options override it.",
@@ -278,6 +284,7 @@ def train_teacher_command(
                "privileged": False if pure_rl else None,
                "estimator": None if estimator is None else str(estimator),
                "estimator_online": estimator_online or None, "embodiment": embodiment,
+               "init_teacher": None if init_teacher is None else str(init_teacher),
                "threads": resolve_threads(threads)}
     config = config_with_overrides(TeacherConfig, config, options,
                                    {"out": str(out), "resume": resume})

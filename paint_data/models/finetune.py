@@ -31,6 +31,7 @@ from paint_data.errors import ConfigError
 from paint_data.eval.evaluate import evaluate
 from paint_data.formats.estimator_file import load_estimator
 from paint_data.formats.policy_file import read_spec
+from paint_data.models.actor_init import actor_from_student, learn_with_critic_warmup
 from paint_data.models.teacher import export_teacher
 from paint_data.models.teacher_config import TeacherConfig, rsl_train_cfg
 from paint_data.networks.gaussian import gaussian_kl
@@ -118,26 +119,6 @@ class TeacherKLLoss:
         return kl
 
 
-def _initialise_actor(actor, saved: dict) -> None:
-    state = saved["state_dict"]
-    linear = [m for m in actor.mlp if isinstance(m, torch.nn.Linear)]
-    ours = sorted({int(k.split(".")[1]) for k in state if k.startswith("actor.")})
-    if len(linear) != len(ours):
-        raise ConfigError("the student's actor layers do not match rsl_rl's MLP")
-    with torch.no_grad():
-        for layer, index in zip(linear, ours):
-            layer.weight.copy_(state[f"actor.{index}.weight"])
-            layer.bias.copy_(state[f"actor.{index}.bias"])
-        mean = torch.cat([state["obs_mean"], torch.zeros(3)])
-        std = torch.cat([state["obs_std"], state["wrench_scale"]])
-        norm = actor.obs_normalizer
-        norm._mean.copy_(mean.unsqueeze(0))
-        norm._std.copy_(std.unsqueeze(0))
-        norm._var.copy_((std ** 2).unsqueeze(0))
-        norm.eps, norm.until = 0.0, 0  # frozen: exactly the student's normalisation
-        actor.distribution.log_std_param.copy_(state["log_std"])
-
-
 def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
     """Fine-tune the student with PPO plus lambda_KL * KL to the teacher; return a summary."""
     torch.manual_seed(config.seed)
@@ -162,18 +143,12 @@ def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:
     runner = OnPolicyRunner(vec_env, train_cfg, log_dir=str(out), device="cpu")
     runner.alg.update = on_torch_threads(runner.alg.update, config.threads)
     actor = runner.alg.actor
-    _initialise_actor(actor, saved)
+    actor_from_student(actor, saved)
     penalty = TeacherKLLoss(teacher, config.kl_weight)
     runner.alg.symmetry = penalty
     started = time.perf_counter()
-    warmup = min(config.critic_warmup_iterations, config.iterations - 1)
-    if warmup > 0:
-        for parameter in actor.parameters():
-            parameter.requires_grad_(False)
-        runner.learn(warmup)
-        for parameter in actor.parameters():
-            parameter.requires_grad_(True)
-    runner.learn(config.iterations - warmup)
+    learn_with_critic_warmup(runner, config.iterations, config.critic_warmup_iterations,
+                             config.learning_rate)
     seconds = time.perf_counter() - started
     spec_env = replace(env_configs[0], history=saved["history"])
     path = export_teacher(runner, out / "student_rl.onnx", spec_env,

@@ -49,6 +49,9 @@ class OnlineEstimator:
         history: H, frames of o_trans it reads.
         updates_: updates done so far.
         loss_: Eq. 8 loss (N² + (N·m)²) of the last update's minibatches, mean.
+        consolidation_steps_: Adam steps of :meth:`consolidate` so far.
+        updating: whether :meth:`observe` updates the network when due (False: it only
+            stores, e.g. while the final policy fills a fresh buffer for :meth:`consolidate`).
     """
 
     def __init__(self, init: str | Path, buffer_windows: int = 65536, update_every: int = 24,
@@ -61,13 +64,20 @@ class OnlineEstimator:
         self.history = self.spec.history
         self.update_every, self.gradient_steps = update_every, gradient_steps
         self.batch_size = batch_size
-        width = self.history * self.spec.frame_dim
-        self._windows = np.zeros((buffer_windows, width), np.float32)
-        self._wrenches = np.zeros((buffer_windows, 3), np.float32)
-        self._filled = self._cursor = self._steps = 0
+        self.reset_buffer(buffer_windows)
+        self._steps = 0
+        self.updating = True
         self._optimiser = torch.optim.Adam(self.net.parameters(), lr=learning_rate)
         self._rng = np.random.default_rng(seed)
         self.updates_, self.loss_ = 0, float("nan")
+        self.consolidation_steps_ = 0
+
+    def reset_buffer(self, windows: int) -> None:
+        """Empty the buffer and make room for ``windows`` pairs."""
+        width = self.history * self.spec.frame_dim
+        self._windows = np.zeros((windows, width), np.float32)
+        self._wrenches = np.zeros((windows, 3), np.float32)
+        self._filled = self._cursor = 0
 
     def predict_last(self, o_trans: np.ndarray) -> np.ndarray:
         """(n, 3) wrench from the last H frames of (n, >= H * frame_dim) o_trans."""
@@ -85,29 +95,65 @@ class OnlineEstimator:
         self._cursor = int(slots[-1] + 1) % len(self._windows)
         self._filled = min(self._filled + len(window), len(self._windows))
         self._steps += 1
-        if self._steps % self.update_every == 0:
+        if self.updating and self._steps % self.update_every == 0:
             self.update()
 
     def update(self) -> None:
-        """``gradient_steps`` Adam steps on Eq. 8 over minibatches of the buffer (gradients on
-        even inside rsl_rl's rollout, which collects under ``torch.inference_mode``)."""
-        with torch.inference_mode(False), torch.enable_grad():
-            self._update()
-
-    def _update(self) -> None:
-        self.net.train()
-        losses = []
-        for _ in range(self.gradient_steps):
-            index = self._rng.integers(0, self._filled, min(self.batch_size, self._filled))
-            pred = self.net(torch.from_numpy(self._windows[index]))
-            loss = ((pred - torch.from_numpy(self._wrenches[index])) ** 2).sum(dim=1).mean()
-            self._optimiser.zero_grad(set_to_none=True)
-            loss.backward()
-            self._optimiser.step()
-            losses.append(float(loss.detach()))
-        self.net.eval()
+        """``gradient_steps`` Adam steps on Eq. 8 over minibatches of the buffer."""
+        self.loss_ = self._adam_steps(self.gradient_steps)
         self.updates_ += 1
-        self.loss_ = float(np.mean(losses))
+
+    def consolidate(self, gradient_steps: int) -> float:
+        """``gradient_steps`` Adam steps over the buffer, the step size decaying linearly
+        from the estimator's to 0; returns the mean Eq. 8 loss of the last tenth of them.
+
+        Run once the policy is final and has filled the buffer with its own windows: the
+        in-loop updates chase a moving policy, this fits the estimator to the one it serves.
+        """
+        groups = self._optimiser.param_groups
+        base = [group["lr"] for group in groups]
+
+        def decay(k: int) -> None:
+            for group, lr in zip(groups, base):
+                group["lr"] = lr * (1.0 - k / gradient_steps)
+
+        tail = max(1, gradient_steps // 10)
+        self._adam_steps(gradient_steps - tail, decay)
+        self.loss_ = self._adam_steps(tail, lambda k: decay(gradient_steps - tail + k))
+        for group, lr in zip(groups, base):
+            group["lr"] = lr
+        self.consolidation_steps_ += gradient_steps
+        return self.loss_
+
+    def buffer_loss(self, batch_size: int = 65536) -> float:
+        """Eq. 8 loss (N² + (N·m)²) of the current network over the whole buffer, mean."""
+        total = 0.0
+        with torch.no_grad():
+            for start in range(0, self._filled, batch_size):
+                stop = min(start + batch_size, self._filled)
+                pred = self.net(torch.from_numpy(self._windows[start:stop]))
+                total += float(((pred - torch.from_numpy(self._wrenches[start:stop])) ** 2)
+                               .sum(dim=1).sum())
+        return total / max(self._filled, 1)
+
+    def _adam_steps(self, count: int, before_step=None) -> float:
+        """``count`` Adam steps on minibatches of the buffer; their mean loss (gradients on
+        even inside rsl_rl's rollout, which collects under ``torch.inference_mode``)."""
+        losses = []
+        with torch.inference_mode(False), torch.enable_grad():
+            self.net.train()
+            for k in range(count):
+                if before_step is not None:
+                    before_step(k)
+                index = self._rng.integers(0, self._filled, min(self.batch_size, self._filled))
+                pred = self.net(torch.from_numpy(self._windows[index]))
+                loss = ((pred - torch.from_numpy(self._wrenches[index])) ** 2).sum(dim=1).mean()
+                self._optimiser.zero_grad(set_to_none=True)
+                loss.backward()
+                self._optimiser.step()
+                losses.append(float(loss.detach()))
+            self.net.eval()
+        return float(np.mean(losses)) if losses else float("nan")
 
     def export(self, path: str | Path, produced_by: str) -> Path:
         """Write the current network as an estimator file (same H and contract as ``init``)."""
@@ -115,6 +161,7 @@ class OnlineEstimator:
                              frame_dim=self.spec.frame_dim, produced_by=produced_by,
                              dataset={"online": "the PPO run's own rollouts",
                                       "initialised_from": self.init},
-                             metrics={"updates": self.updates_, "last_loss": self.loss_},
+                             metrics={"updates": self.updates_, "last_loss": self.loss_,
+                                      "consolidation_steps": self.consolidation_steps_},
                              contract=self.spec.contract)
         return export_estimator(self.net, path, spec)

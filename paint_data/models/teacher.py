@@ -11,6 +11,7 @@ This module is the runner (train, resume, export); the pieces it runs live besid
 
     models/teacher_config.py       TeacherConfig, its environments, the rsl_rl training dict
     models/behaviour_cloning.py    the admittance warm start
+    models/actor_init.py           the start from a teacher file (--init-teacher)
     models/learning_curve.py       the learning curve from the TensorBoard logs
     networks/policy_module.py      ExportedActor, the module a policy file is exported from
 """
@@ -27,7 +28,12 @@ from rsl_rl.runners import OnPolicyRunner
 
 from paint_data.errors import ConfigError
 from paint_data.formats.estimator_file import load_estimator, torch_estimator
-from paint_data.formats.policy_file import PolicySpec, export_policy
+from paint_data.formats.policy_file import PolicySpec, checked_spec, export_policy
+from paint_data.models.actor_init import (
+    actor_from_policy_file,
+    learn_with_critic_warmup,
+    zero_actions,
+)
 from paint_data.models.behaviour_cloning import behaviour_clone
 from paint_data.models.learning_curve import plot_learning_curve
 from paint_data.models.online_estimator import OnlineEstimator
@@ -39,7 +45,8 @@ from paint_data.sim.vec_env import RslVecEnv
 from paint_data.threads import on_torch_threads, set_torch_threads, torch_threads
 
 __all__ = ["train_teacher", "build_runner", "export_teacher", "export_checkpoint",
-           "load_run_estimator", "run_estimator_file", "ONLINE_ESTIMATOR_FILE"]
+           "load_run_estimator", "run_estimator_file", "consolidate_estimator",
+           "ONLINE_ESTIMATOR_FILE"]
 
 
 def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by: str,
@@ -89,6 +96,13 @@ def build_runner(config: TeacherConfig, log_dir: str | None) -> OnPolicyRunner:
     return runner
 
 
+def _check_init_teacher(path: str, env_config: EnvConfig) -> None:
+    spec = checked_spec(path, "teacher", env_config)
+    if spec.history != env_config.history:
+        raise ConfigError(f"--init-teacher {path} reads H = {spec.history}, this run "
+                          f"H = {env_config.history}: pass --history {spec.history}")
+
+
 def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> dict:
     """Train (or resume) a teacher; returns a summary with timings and file paths."""
     torch.manual_seed(config.seed)
@@ -99,23 +113,36 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
         raise ConfigError(f"nothing to resume: no model_*.pt in {out}")
     if not config.resume and checkpoints:
         raise ConfigError(f"{out} already holds a training run: pass --resume or another --out")
-    (out / "teacher_config.json").write_text(json.dumps(asdict(config), indent=2))
     env_configs = config.env_configs()
+    if config.init_teacher and not config.resume:
+        _check_init_teacher(config.init_teacher, env_configs[0])
+    (out / "teacher_config.json").write_text(json.dumps(asdict(config), indent=2))
     started = time.perf_counter()
     runner = build_runner(config, str(out))
     vec_env = runner.env
     bc_loss = None
     if config.resume:
         runner.load(str(checkpoints[-1]))
+        if config.init_teacher:  # the normaliser's frozen state is not in the checkpoint
+            runner.alg.actor.obs_normalizer.until = 0
+    elif config.init_teacher:
+        actor_from_policy_file(runner.alg.actor, config.init_teacher)
+        zero_actions(runner.alg.actor, [3 + j for j in config.init_default_arm_joints])
     elif config.bc_steps > 0 and config.privileged:
         with torch_threads(config.threads):
             bc_loss = behaviour_clone(runner, vec_env, config.bc_steps, config.bc_epochs,
                                       config.seed)
     bc_seconds = time.perf_counter() - started
     learn_started = time.perf_counter()
-    runner.learn(config.iterations)
+    learn_with_critic_warmup(runner, config.iterations,
+                             0 if config.resume else config.warmup_iterations,
+                             config.learning_rate)
     learn_seconds = time.perf_counter() - learn_started
+    consolidation = None
     if config.estimator_online:
+        if config.consolidation_updates:
+            consolidation = consolidate_estimator(runner, config.consolidation_steps,
+                                                  config.consolidation_updates)
         vec_env.estimator.export(out / ONLINE_ESTIMATOR_FILE, f"{command} (in-loop estimator)")
     env_steps = config.iterations * config.steps_per_env * vec_env.num_envs
     teacher = export_teacher(runner, out / config.policy_file, env_configs[0], command or
@@ -127,9 +154,33 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
                "env_steps_per_s": env_steps / learn_seconds, "threads": config.threads,
                "total_seconds": time.perf_counter() - started, "teacher": str(teacher),
                "learning_curve": str(curve) if curve else None,
-               "estimator": run_estimator_file(config)}
+               "estimator": run_estimator_file(config), "consolidation": consolidation}
     (out / "train_summary.json").write_text(json.dumps(summary, indent=2))
     return summary
+
+
+def consolidate_estimator(runner, steps: int, gradient_steps: int) -> dict:
+    """Run the final policy (mean actions) ``steps`` steps, its windows on flat ground filling
+    a fresh buffer of the in-loop estimator (no updates meanwhile), then fit the estimator to
+    them (``OnlineEstimator.consolidate``).
+
+    Flat only: the estimator serves on flat ground (Table II), and rough-ground windows, whose
+    wrench the terrain's bumps blur, would take a share of its fit there."""
+    vec_env, started = runner.env, time.perf_counter()
+    estimator = vec_env.estimator
+    policy = runner.get_inference_policy()
+    flat = {k for k, env in enumerate(vec_env.envs) if env.config.terrain.kind == "flat"}
+    estimator.reset_buffer(steps * sum(vec_env.envs[k].n for k in flat))
+    estimator.updating, vec_env.observed_batches = False, flat
+    obs = vec_env.get_observations()
+    with torch.inference_mode():
+        for _ in range(steps):
+            obs = vec_env.step(policy(obs))[0]
+    estimator.updating, vec_env.observed_batches = True, None
+    before = estimator.buffer_loss()
+    loss = estimator.consolidate(gradient_steps)
+    return {"steps": steps, "gradient_steps": gradient_steps, "loss_before": before,
+            "loss_after": loss, "seconds": time.perf_counter() - started}
 
 
 def export_checkpoint(run_dir: str | Path, checkpoint: str | Path | None = None,

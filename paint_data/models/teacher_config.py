@@ -12,6 +12,7 @@ from paint_data.sim.rewards import RewardConfig
 from paint_data.sim.terrain import TerrainConfig
 from paint_data.task import CONTROL_DT_S
 from paint_data.validation import (
+    MAX_COUNT,
     MAX_ENVS,
     MAX_WORKERS,
     check_count,
@@ -39,6 +40,19 @@ class TeacherConfig:
         resume: continue from the newest checkpoint in ``out``.
         bc_steps: admittance steps per environment for the behaviour-cloning warm start
             (0 skips the warm start).
+        init_teacher: a teacher policy file (same embodiment and H) whose actor — observation
+            normaliser (then frozen), MLP and action std — starts this run exactly, in place of
+            the behaviour-cloning warm start: to continue a trained teacher under another
+            reward (e.g. the shipped teacher with the payload-tilt term).
+        init_default_arm_joints: with ``init_teacher``: arm joints (0-5: shoulder yaw and
+            pitch, elbow pitch and roll, wrist pitch and roll) whose targets the start puts at
+            the default pose (the actor's last-layer rows for them zeroed). E.g. (3, 4, 5)
+            takes the shipped teacher's saturated elbow-roll and wrist targets back to the
+            level default: 4-5 degrees of payload tilt instead of 16-18.
+        critic_warmup_iterations: first iterations in which only the critic trains (the actor
+            frozen), so a fresh critic does not pull a trained actor off its policy; the
+            learning rate is reset to ``learning_rate`` after them. None: 100 for a run
+            started from ``init_teacher``, else 0.
         bc_epochs: epochs of the warm start.
         steps_per_env: rollout length per iteration.
         learning_rate: PPO learning rate (adaptive schedule on the KL).
@@ -66,6 +80,15 @@ class TeacherConfig:
             baseline's sources do (:class:`paint_data.models.online_estimator.OnlineEstimator`;
             ``estimator`` only initialises it). The trained estimator is written beside the
             policy as ``estimator_online.onnx`` (and embedded in it). False keeps it frozen.
+        consolidation_steps: with ``estimator_online``: environment steps the final policy
+            runs after PPO (mean actions), its windows filling a fresh buffer of the
+            estimator (steps x envs windows: 4 episodes of every environment by default).
+        consolidation_updates: then Adam steps of the estimator on that buffer, the step size
+            decaying to 0 (:meth:`OnlineEstimator.consolidate`); 0 (the default) skips the
+            consolidation. Measured on the Table II Force Est.-4 run (16 episodes per mass):
+            its online force error 2.8 / 2.9 / 4.0 N at 2 / 4 / 8 kg became 3.9 / 4.3 / 5.0 N
+            after 4,000 steps and 4,000 updates (flat windows), 3.3 / 3.0 / 3.0 N after 1,024
+            steps of every batch and 2,000 updates: no reliable gain, so it is off.
         embodiment: the robot trained: ``arm`` or ``legs`` (the payload on a base mount, arm
             stowed, o_trans from the leg joints, base commands only). For ``legs`` the arm
             posture term has nothing to act on (the arm is held stowed) and the joint terms
@@ -97,7 +120,15 @@ class TeacherConfig:
     -3 / rad, 0             3,000   0.104 / 0.103 / 0.099  0.126 / 0.128 / 0.128  1.5 deg, 0-3 %
     -3 / rad, 3.5 deg       2,500   0.104 / 0.104 / 0.111  0.161 / 0.164 / 0.166  1.9 deg, 2-5 %
     same, torque weight 1   2,500   0.169 / 0.159 / 0.149  0.106 / 0.108 / 0.130  2-3 deg, 0-2 %
+    shipped, joints 3-5 a)  0       0.099 / 0.101 / 0.108  0.160 / 0.162 / 0.173  4-5 deg, 1.6 %
+    a), then -1 / rad b)    500     0.165 / 0.164 / 0.164  0.235 / 0.221 / 0.200  6-7 deg, 3.1 %
     =====================  ======  =====================  =====================  =========
+
+    a) ``init_teacher`` the shipped teacher with ``init_default_arm_joints`` (3, 4, 5): its
+    saturated elbow-roll and wrist targets at the default pose. b) step size 3e-5, after
+    100 critic-only iterations. Continuing the shipped teacher itself under the tilt term
+    does not level it (3e-4: its tracking is lost in the first updates; 1e-5: the tilt term
+    does not move in 600 iterations).
 
     Every level teacher tracks worse than the tilted one (1.3x at best on either metric), and
     a free band does not buy the tracking back: with the penalty off below 3.5 degrees the
@@ -117,6 +148,9 @@ class TeacherConfig:
     resume: bool = False
     bc_steps: int = 200
     bc_epochs: int = 40
+    init_teacher: str | None = None
+    init_default_arm_joints: tuple[int, ...] = ()
+    critic_warmup_iterations: int | None = None
     steps_per_env: int = 24
     learning_rate: float = 3e-4
     init_std: float = 0.15
@@ -132,6 +166,8 @@ class TeacherConfig:
     privileged: bool = True
     estimator: str | None = None
     estimator_online: bool = False
+    consolidation_steps: int = 4000
+    consolidation_updates: int = 0
     embodiment: str = "arm"
     threads: int = 1
 
@@ -141,6 +177,15 @@ class TeacherConfig:
         if self.estimator:
             return "force_estimator.onnx"
         return "teacher.onnx" if self.privileged else "pure_rl.onnx"
+
+    @property
+    def warmup_iterations(self) -> int:
+        """Critic-only iterations at the start (``critic_warmup_iterations`` resolved)."""
+        check_count(self.consolidation_steps, "consolidation_steps", 1, MAX_COUNT)
+        check_count(self.consolidation_updates, "consolidation_updates", 0, MAX_COUNT)
+        if self.critic_warmup_iterations is not None:
+            return self.critic_warmup_iterations
+        return 100 if self.init_teacher else 0
 
     @property
     def actor_groups(self) -> list[str]:
@@ -162,6 +207,24 @@ class TeacherConfig:
             raise ConfigError("--estimator-online trains an estimator inside PPO and needs the "
                               "file that starts it: pass --estimator PATH")
         check_count(self.threads, "--threads", 1, MAX_WORKERS)
+        check_count(self.consolidation_steps, "consolidation_steps", 1, MAX_COUNT)
+        check_count(self.consolidation_updates, "consolidation_updates", 0, MAX_COUNT)
+        if self.critic_warmup_iterations is not None:
+            check_count(self.critic_warmup_iterations, "critic_warmup_iterations", 0,
+                        MAX_COUNT)
+        self.init_default_arm_joints = tuple(self.init_default_arm_joints)
+        if any(j not in range(6) for j in self.init_default_arm_joints):
+            raise ConfigError("init_default_arm_joints must be arm joints 0-5, got "
+                              f"{list(self.init_default_arm_joints)}")
+        if self.init_default_arm_joints and self.embodiment != "arm":
+            raise ConfigError("init_default_arm_joints sets arm targets: the "
+                              f"{self.embodiment} embodiment has none")
+        if self.init_default_arm_joints and not self.init_teacher:
+            raise ConfigError("init_default_arm_joints edits the start of --init-teacher: "
+                              "pass --init-teacher PATH")
+        if self.init_teacher and not (self.privileged and not self.estimator):
+            raise ConfigError("--init-teacher starts a privileged teacher run: it reads the "
+                              "true wrench, so it cannot start --pure-rl or --estimator runs")
 
     def env_configs(self) -> list[EnvConfig]:
         """The run's environments: the flat ones, then the rough ones (seed + 1); payloads of

@@ -50,6 +50,8 @@ class RslVecEnv(VecEnv):
         self.cfg = {"envs": [dump_config(env.config) for env in envs]}
         self._splits = np.cumsum([0] + [env.n for env in envs])
         self.estimator = estimator
+        # Env batches whose windows an in-loop estimator is shown (None: every batch).
+        self.observed_batches: set[int] | None = None
         # The latest numpy observation groups of each batch (scripted policies read these).
         self.batch_observations = [self._with_estimate(env.reset()) for env in envs]
 
@@ -73,7 +75,8 @@ class RslVecEnv(VecEnv):
         for k, env in enumerate(self.envs):
             part = actions[self._splits[k]:self._splits[k + 1]]
             obs, reward, terminated, truncated, info = env.step(part)
-            if hasattr(self.estimator, "observe"):
+            if hasattr(self.estimator, "observe") and (
+                    self.observed_batches is None or k in self.observed_batches):
                 self.estimator.observe(obs["policy"], true_wrench(obs))
             self.batch_observations[k] = self._with_estimate(obs)
             rewards.append(reward)
