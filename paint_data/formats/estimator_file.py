@@ -21,7 +21,12 @@ import numpy as np
 
 from paint_data.datasets.schema import STATE_KEY
 from paint_data.errors import ConfigError
-from paint_data.formats.onnx_spec import export_with_spec, read_spec_entry, runtime_session
+from paint_data.formats.onnx_spec import (
+    export_with_spec,
+    onnx_weights,
+    read_spec_entry,
+    runtime_session,
+)
 from paint_data.sim.embodiment import ARM, Embodiment, check_history_fits, get_embodiment
 
 __all__ = ["EstimatorSpec", "export_estimator", "load_estimator", "read_estimator_spec",
@@ -149,14 +154,12 @@ def load_estimator(path: str | Path) -> OnnxEstimator:
 def torch_estimator(path: str | Path):
     """The estimator file as a torch ``WrenchNet`` (same weights, differentiable), e.g. to
     embed a frozen estimator in a student policy."""
-    import onnx
     import torch  # heavy: only training imports torch, collection and evaluation do not
-    from onnx import numpy_helper
 
     from paint_data.networks.mlp import WrenchNet, mlp
 
     spec = read_estimator_spec(path)
-    weights = {i.name: numpy_helper.to_array(i) for i in onnx.load(str(path)).graph.initializer}
+    weights = onnx_weights(path)
     if "body.weight" in weights:
         body = torch.nn.Linear(*weights["body.weight"].shape[::-1])
     else:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from paint_data.errors import ConfigError
 
-__all__ = ["export_with_spec", "read_spec_entry", "runtime_session"]
+__all__ = ["export_with_spec", "read_spec_entry", "runtime_session", "onnx_weights"]
 
 
 def export_with_spec(module, path: str | Path, example: tuple, input_names: list[str],
@@ -32,6 +32,16 @@ def export_with_spec(module, path: str | Path, example: tuple, input_names: list
     path.parent.mkdir(parents=True, exist_ok=True)
     onnx.save(model, str(path))
     return path
+
+
+def onnx_weights(path: str | Path) -> dict:
+    """The initialisers (weights and constants) of ONNX file ``path`` as numpy arrays, by name."""
+    import numpy as np
+    import onnx
+    from onnx import numpy_helper
+
+    graph = onnx.load(str(path)).graph
+    return {i.name: np.array(numpy_helper.to_array(i)) for i in graph.initializer}
 
 
 def read_spec_entry(path: str | Path, spec_key: str, what: str, missing_hint: str = "") -> dict:

@@ -15,10 +15,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from paint_data.errors import ConfigError
+from paint_data.formats.onnx_spec import onnx_weights
 
 __all__ = ["actor_from_policy_file", "actor_from_student", "learn_with_critic_warmup",
            "zero_actions"]
@@ -50,11 +50,9 @@ def actor_from_policy_file(actor, path: str | Path) -> None:
         ConfigError: the file's layers or input width do not match ``actor``.
     """
     import onnx
-    from onnx import numpy_helper
 
     graph = onnx.load(str(path)).graph
-    weights = {i.name: torch.from_numpy(np.array(numpy_helper.to_array(i))) for i in
-               graph.initializer}
+    weights = {name: torch.from_numpy(value) for name, value in onnx_weights(path).items()}
     by_op = {node.op_type: node for node in graph.node if node.op_type in ("Sub", "Div")}
     gemms = [node for node in graph.node if node.op_type == "Gemm"]
     linear = _linear_layers(actor)
@@ -78,11 +76,10 @@ def actor_from_policy_file(actor, path: str | Path) -> None:
 def zero_actions(actor, indices) -> None:
     """Make the actor's mean 0 on action ``indices`` (normalised units: for arm targets, the
     default pose) by zeroing the last layer's rows; PPO can still move them from there."""
-    last = _linear_layers(actor)[-1]
+    last, rows = _linear_layers(actor)[-1], list(indices)
     with torch.no_grad():
-        for index in indices:
-            last.weight[index].zero_()
-            last.bias[index].zero_()
+        last.weight[rows] = 0.0
+        last.bias[rows] = 0.0
 
 
 def actor_from_student(actor, saved: dict) -> None:

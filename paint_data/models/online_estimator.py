@@ -100,7 +100,7 @@ class OnlineEstimator:
 
     def update(self) -> None:
         """``gradient_steps`` Adam steps on Eq. 8 over minibatches of the buffer."""
-        self.loss_ = self._adam_steps(self.gradient_steps)
+        self.loss_ = float(np.mean(self._adam_steps(self.gradient_steps)))
         self.updates_ += 1
 
     def consolidate(self, gradient_steps: int) -> float:
@@ -117,12 +117,10 @@ class OnlineEstimator:
             for group, lr in zip(groups, base):
                 group["lr"] = lr * (1.0 - k / gradient_steps)
 
-        tail = max(1, gradient_steps // 10)
-        self._adam_steps(gradient_steps - tail, decay)
-        self.loss_ = self._adam_steps(tail, lambda k: decay(gradient_steps - tail + k))
-        for group, lr in zip(groups, base):
-            group["lr"] = lr
+        losses = self._adam_steps(gradient_steps, decay)
+        decay(0)  # the step size back where it was
         self.consolidation_steps_ += gradient_steps
+        self.loss_ = float(np.mean(losses[-max(1, gradient_steps // 10):]))
         return self.loss_
 
     def buffer_loss(self, batch_size: int = 65536) -> float:
@@ -130,15 +128,18 @@ class OnlineEstimator:
         total = 0.0
         with torch.no_grad():
             for start in range(0, self._filled, batch_size):
-                stop = min(start + batch_size, self._filled)
-                pred = self.net(torch.from_numpy(self._windows[start:stop]))
-                total += float(((pred - torch.from_numpy(self._wrenches[start:stop])) ** 2)
-                               .sum(dim=1).sum())
+                rows = slice(start, min(start + batch_size, self._filled))
+                total += float(self._loss(rows).sum())
         return total / max(self._filled, 1)
 
-    def _adam_steps(self, count: int, before_step=None) -> float:
-        """``count`` Adam steps on minibatches of the buffer; their mean loss (gradients on
-        even inside rsl_rl's rollout, which collects under ``torch.inference_mode``)."""
+    def _loss(self, rows) -> torch.Tensor:
+        """Eq. 8 loss of each buffer row in ``rows`` (an index array or a slice)."""
+        pred = self.net(torch.from_numpy(self._windows[rows]))
+        return ((pred - torch.from_numpy(self._wrenches[rows])) ** 2).sum(dim=1)
+
+    def _adam_steps(self, count: int, before_step=None) -> list[float]:
+        """``count`` Adam steps on minibatches of the buffer; their losses (gradients on even
+        inside rsl_rl's rollout, which collects under ``torch.inference_mode``)."""
         losses = []
         with torch.inference_mode(False), torch.enable_grad():
             self.net.train()
@@ -146,14 +147,13 @@ class OnlineEstimator:
                 if before_step is not None:
                     before_step(k)
                 index = self._rng.integers(0, self._filled, min(self.batch_size, self._filled))
-                pred = self.net(torch.from_numpy(self._windows[index]))
-                loss = ((pred - torch.from_numpy(self._wrenches[index])) ** 2).sum(dim=1).mean()
+                loss = self._loss(index).mean()
                 self._optimiser.zero_grad(set_to_none=True)
                 loss.backward()
                 self._optimiser.step()
                 losses.append(float(loss.detach()))
             self.net.eval()
-        return float(np.mean(losses)) if losses else float("nan")
+        return losses
 
     def export(self, path: str | Path, produced_by: str) -> Path:
         """Write the current network as an estimator file (same H and contract as ``init``)."""

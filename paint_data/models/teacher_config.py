@@ -181,8 +181,6 @@ class TeacherConfig:
     @property
     def warmup_iterations(self) -> int:
         """Critic-only iterations at the start (``critic_warmup_iterations`` resolved)."""
-        check_count(self.consolidation_steps, "consolidation_steps", 1, MAX_COUNT)
-        check_count(self.consolidation_updates, "consolidation_updates", 0, MAX_COUNT)
         if self.critic_warmup_iterations is not None:
             return self.critic_warmup_iterations
         return 100 if self.init_teacher else 0
