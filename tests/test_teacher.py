@@ -285,7 +285,37 @@ def test_init_default_arm_joints_puts_those_targets_at_the_default_pose(tmp_path
     ({"init_default_arm_joints": [3], "init_teacher": str(SHIPPED_TEACHER),
       "embodiment": "legs"}, "has none"),
     ({"critic_warmup_iterations": -1}, "critic_warmup_iterations"),
+    ({"init_kl_weight": 0.5}, "init_kl_weight acts on the start of --init-teacher"),
+    ({"init_kl_weight": -1.0, "init_teacher": str(SHIPPED_TEACHER)}, "init_kl_weight"),
 ])
 def test_bad_start_fields_are_refused(tmp_path, fields, needle):
     with pytest.raises(ConfigError, match=needle):
         TeacherConfig(out=str(tmp_path / "x"), **fields)
+
+
+def test_init_kl_weight_anchors_ppo_to_the_start_it_writes(tmp_path):
+    """With init_kl_weight the run writes its start (arm joints 3-5 at the default) as
+    start.onnx and adds the KL to it to PPO's loss: zero while the actor is frozen, positive
+    once it moves."""
+    import onnxruntime as ort
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    out = tmp_path / "kl"
+    config = TeacherConfig(out=str(out), iterations=3, envs=4, episode_seconds=1.0,
+                           steps_per_env=8, init_teacher=str(SHIPPED_TEACHER),
+                           init_default_arm_joints=[3, 4, 5], critic_warmup_iterations=1,
+                           init_kl_weight=1.0)
+    train_teacher(config, command="pytest kl anchor")
+    rng = np.random.default_rng(2)
+    inputs = {"policy": rng.normal(size=(8, 144)).astype(np.float32),
+              "wrench": rng.normal(0, 10, (8, 3)).astype(np.float32)}
+    start, shipped = (ort.InferenceSession(str(p)).run(None, inputs)[0]
+                      for p in (out / "start.onnx", SHIPPED_TEACHER))
+    np.testing.assert_array_equal(start[:, 6:], 0.0)
+    np.testing.assert_array_equal(start[:, :6], shipped[:, :6])
+    symmetry = []
+    for events in sorted(out.glob("events.out.tfevents.*")):
+        accumulator = EventAccumulator(str(events))
+        accumulator.Reload()
+        symmetry += [e.value for e in accumulator.Scalars("Loss/symmetry")]
+    assert len(symmetry) == 3 and symmetry[0] == 0.0 and min(symmetry[1:]) > 0.0, symmetry

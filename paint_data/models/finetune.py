@@ -5,12 +5,12 @@
 The KL term is added to PPO's loss on every minibatch: the student's current Gaussian (the
 PPO actor, differentiable) and the teacher's (its policy file, on the same stored
 observations plus the true wrench) are compared in closed form, and lambda_KL times their mean
-KL joins the surrogate and value losses. (rsl_rl's PPO has one hook for an extra actor loss,
-its symmetry extension; :class:`TeacherKLLoss` fills it, so rsl_rl logs the term as
-``symmetry``.) The actor is rsl_rl's MLP initialised from the
-distilled student (same layers; the student's input normalisation copied into rsl_rl's
-normaliser and frozen); it reads o_trans and the student's own estimator output, which stays
-frozen. The result is exported like the student: one policy file with the estimator inside.
+KL joins the surrogate and value losses (:class:`paint_data.models.policy_kl.TeacherKLLoss`,
+in rsl_rl's extra-loss slot; rsl_rl logs the term as ``symmetry``). The actor is rsl_rl's MLP
+initialised from the distilled student (same layers; the student's input normalisation
+copied into rsl_rl's normaliser and frozen); it reads o_trans and the student's own
+estimator output, which stays frozen. The result is exported like the student: one policy file
+with the estimator inside.
 
     result = rl_finetune(FinetuneConfig(student="runs/student", teacher="teacher.onnx",
                                         out="runs/student/rl_finetune", iterations=300))
@@ -23,7 +23,6 @@ import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
-import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
@@ -32,9 +31,9 @@ from paint_data.eval.evaluate import evaluate
 from paint_data.formats.estimator_file import load_estimator
 from paint_data.formats.policy_file import read_spec
 from paint_data.models.actor_init import actor_from_student, learn_with_critic_warmup
+from paint_data.models.policy_kl import TeacherKLLoss
 from paint_data.models.teacher import export_teacher
 from paint_data.models.teacher_config import TeacherConfig, rsl_train_cfg
-from paint_data.networks.gaussian import gaussian_kl
 from paint_data.policies.exported import ExportedPolicy
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.vec_env import RslVecEnv
@@ -94,29 +93,6 @@ class FinetuneConfig:
             if not (Path(self.student) / name).exists():
                 raise ConfigError(f"{Path(self.student) / name} does not exist: fine-tuning "
                                   "needs a student trained with an estimator (train-student)")
-
-
-class TeacherKLLoss:
-    """lambda_KL * mean KL(pi_S || pi_T) over a PPO minibatch, in rsl_rl's extra-loss slot."""
-
-    use_mirror_loss = True
-
-    def __init__(self, teacher, weight: float):
-        self.teacher, self.mirror_loss_coeff = teacher, weight
-        self.last_mean_kl = 0.0
-
-    def augment_batch(self, batch, original_batch_size: int) -> None:
-        pass  # no data augmentation: only the loss slot is used
-
-    def compute_loss(self, actor, batch, original_batch_size: int) -> torch.Tensor:
-        mean_s, std_s = (p[:original_batch_size] for p in actor.output_distribution_params)
-        obs = batch.observations[:original_batch_size]
-        mean_t, std_t = self.teacher.distribution(
-            {"policy": obs["policy"].numpy(), "wrench": obs["wrench"].numpy()})
-        kl = gaussian_kl(mean_s, std_s, torch.from_numpy(mean_t.astype(np.float32)),
-                         torch.from_numpy(std_t.astype(np.float32))).mean()
-        self.last_mean_kl = float(kl.detach())
-        return kl
 
 
 def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:

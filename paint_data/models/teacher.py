@@ -37,8 +37,10 @@ from paint_data.models.actor_init import (
 from paint_data.models.behaviour_cloning import behaviour_clone
 from paint_data.models.learning_curve import plot_learning_curve
 from paint_data.models.online_estimator import OnlineEstimator
+from paint_data.models.policy_kl import TeacherKLLoss
 from paint_data.models.teacher_config import TeacherConfig, rsl_train_cfg
 from paint_data.networks.policy_module import ExportedActor
+from paint_data.policies.exported import ExportedPolicy
 from paint_data.sim.embodiment import check_history_fits
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.vec_env import RslVecEnv
@@ -61,6 +63,7 @@ def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by:
 
 
 ONLINE_ESTIMATOR_FILE = "estimator_online.onnx"
+START_FILE = "start.onnx"  # the run's start, the anchor of ``init_kl_weight``
 
 
 def run_estimator_file(config: TeacherConfig) -> str | None:
@@ -128,6 +131,13 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     elif config.init_teacher:
         actor_from_policy_file(runner.alg.actor, config.init_teacher)
         zero_actions(runner.alg.actor, [3 + j for j in config.init_default_arm_joints])
+        if config.init_kl_weight:
+            export_teacher(runner, out / START_FILE, env_configs[0],
+                           f"the start of {command or config.out}")
+    if config.init_kl_weight:  # resumed runs keep their anchor
+        runner.alg.symmetry = TeacherKLLoss(
+            ExportedPolicy(out / START_FILE, vec_env.envs[0], kind="teacher"),
+            config.init_kl_weight)
     elif config.bc_steps > 0 and config.privileged:
         with torch_threads(config.threads):
             bc_loss = behaviour_clone(runner, vec_env, config.bc_steps, config.bc_epochs,

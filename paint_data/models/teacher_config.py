@@ -49,6 +49,10 @@ class TeacherConfig:
             the default pose (the actor's last-layer rows for them zeroed). E.g. (3, 4, 5)
             takes the shipped teacher's saturated elbow-roll and wrist targets back to the
             level default: 4-5 degrees of payload tilt instead of 16-18.
+        init_kl_weight: with ``init_teacher``: lambda of the KL from the PPO actor to the run's
+            start (after ``init_default_arm_joints``; written as ``start.onnx``) added to
+            PPO's loss on every minibatch, so PPO changes the start only where the reward
+            pays for it (:class:`paint_data.models.policy_kl.TeacherKLLoss`). 0: no anchor.
         critic_warmup_iterations: first iterations in which only the critic trains (the actor
             frozen), so a fresh critic does not pull a trained actor off its policy; the
             learning rate is reset to ``learning_rate`` after them. None: 100 for a run
@@ -150,6 +154,7 @@ class TeacherConfig:
     bc_epochs: int = 40
     init_teacher: str | None = None
     init_default_arm_joints: tuple[int, ...] = ()
+    init_kl_weight: float = 0.0
     critic_warmup_iterations: int | None = None
     steps_per_env: int = 24
     learning_rate: float = 3e-4
@@ -217,9 +222,11 @@ class TeacherConfig:
         if self.init_default_arm_joints and self.embodiment != "arm":
             raise ConfigError("init_default_arm_joints sets arm targets: the "
                               f"{self.embodiment} embodiment has none")
-        if self.init_default_arm_joints and not self.init_teacher:
-            raise ConfigError("init_default_arm_joints edits the start of --init-teacher: "
-                              "pass --init-teacher PATH")
+        check_number(self.init_kl_weight, "init_kl_weight", 0.0)
+        for name in ("init_default_arm_joints", "init_kl_weight"):
+            if getattr(self, name) and not self.init_teacher:
+                raise ConfigError(f"{name} acts on the start of --init-teacher: "
+                                  "pass --init-teacher PATH")
         if self.init_teacher and not (self.privileged and not self.estimator):
             raise ConfigError("--init-teacher starts a privileged teacher run: it reads the "
                               "true wrench, so it cannot start --pure-rl or --estimator runs")
