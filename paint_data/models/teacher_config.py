@@ -126,20 +126,24 @@ class TeacherConfig:
     same, torque weight 1   2,500   0.169 / 0.159 / 0.149  0.106 / 0.108 / 0.130  2-3 deg, 0-2 %
     shipped, joints 3-5 a)  0       0.099 / 0.101 / 0.108  0.160 / 0.162 / 0.173  4-5 deg, 1.6 %
     a), then -1 / rad b)    500     0.165 / 0.164 / 0.164  0.235 / 0.221 / 0.200  6-7 deg, 3.1 %
+    a), KL 0.1, tq 1 c)     1,500   0.089 / 0.093 / 0.100  0.138 / 0.139 / 0.148  4-5 deg, 1.6 %
+    a), KL 0.03, tq 1 c)    1,500   0.106 / 0.106 / 0.111  0.124 / 0.124 / 0.134  4-5 deg, 1.6 %
     =====================  ======  =====================  =====================  =========
 
     a) ``init_teacher`` the shipped teacher with ``init_default_arm_joints`` (3, 4, 5): its
     saturated elbow-roll and wrist targets at the default pose. b) step size 3e-5, after
-    100 critic-only iterations. Continuing the shipped teacher itself under the tilt term
+    100 critic-only iterations. c) tilt -1 / rad, ``init_kl_weight`` 0.1 or 0.03 (anchored
+    to the start), step size 1e-4, torque-tracking weight 1 (README "Carrying level": lambda
+    0.3 keeps the start as it is). Continuing the shipped teacher itself under the tilt term
     does not level it (3e-4: its tracking is lost in the first updates; 1e-5: the tilt term
     does not move in 600 iterations).
 
     Every level teacher tracks worse than the tilted one (1.3x at best on either metric), and
     a free band does not buy the tracking back: with the penalty off below 3.5 degrees the
     policy still holds 1.9 degrees, the level posture the behaviour-cloning warm start
-    (admittance, 2 degrees) begins in. The shipped teacher's tracking comes with the lowered
-    grip PPO finds when nothing holds it level. The default weight stays 0 (the shipped
-    teacher's reward) until a level teacher meets its tracking.
+    (admittance, 2 degrees) begins in. The shipped teacher's tracking comes with the saturated
+    arm pose (and lowered grip) PPO finds when nothing holds it level. The default weight
+    stays 0 (the shipped teacher's reward) until a level teacher meets its tracking.
     """
 
     out: str
