@@ -319,3 +319,11 @@ def test_init_kl_weight_anchors_ppo_to_the_start_it_writes(tmp_path):
         accumulator.Reload()
         symmetry += [e.value for e in accumulator.Scalars("Loss/symmetry")]
     assert len(symmetry) == 3 and symmetry[0] == 0.0 and min(symmetry[1:]) > 0.0, symmetry
+
+
+def test_resuming_a_run_loads_its_checkpoint_without_a_new_warm_start(tmp_path):
+    fields = dict(out=str(tmp_path / "r"), iterations=1, envs=2, episode_seconds=1.0,
+                  steps_per_env=8, bc_steps=5, bc_epochs=1, save_interval=1)
+    assert train_teacher(TeacherConfig(**fields))["bc_loss"] is not None
+    resumed = train_teacher(TeacherConfig(**{**fields, "resume": True}))
+    assert resumed["bc_loss"] is None

@@ -134,14 +134,14 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
         if config.init_kl_weight:
             export_teacher(runner, out / START_FILE, env_configs[0],
                            f"the start of {command or config.out}")
-    if config.init_kl_weight:  # resumed runs keep their anchor
-        runner.alg.symmetry = TeacherKLLoss(
-            ExportedPolicy(out / START_FILE, vec_env.envs[0], kind="teacher"),
-            config.init_kl_weight)
     elif config.bc_steps > 0 and config.privileged:
         with torch_threads(config.threads):
             bc_loss = behaviour_clone(runner, vec_env, config.bc_steps, config.bc_epochs,
                                       config.seed)
+    if config.init_kl_weight:  # resumed runs keep their anchor
+        runner.alg.symmetry = TeacherKLLoss(
+            ExportedPolicy(out / START_FILE, vec_env.envs[0], kind="teacher"),
+            config.init_kl_weight)
     bc_seconds = time.perf_counter() - started
     learn_started = time.perf_counter()
     learn_with_critic_warmup(runner, config.iterations,
