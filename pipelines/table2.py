@@ -11,7 +11,9 @@ policy file is reused, delete it to retrain):
     bc_4          MSE on the teacher's action means, H = 4, no estimator (train-student)
     force_est_4   an H = 4 MLP estimator, then PPO on [o_trans, its estimate] (no KL), then
                   the estimator keeps training inside the PPO loop, supervised on the true
-                  wrench of the policy's own rollouts (as the baseline's sources do);
+                  wrench of the policy's own rollouts (as the baseline's sources do), then
+                  ``--estimator-dagger-rounds`` rounds that refit it on rollouts of the
+                  policy acting on its estimate (no more PPO);
                   ``--no-estimator-online`` freezes it and runs ``--estimator-refits``
                   rounds of refitting it on the policy's rollouts and more PPO instead
     paint_1/4/8   the student: closed-form KL to the teacher, estimator trained jointly with
@@ -135,7 +137,7 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
                                         embodiment=args.embodiment),
                           command=f"pipelines/table2.py force_est_4 --estimator-online "
                                   f"({args.rl_iterations} it)")
-        return f"student:{policy}", str(run / "estimator_online.onnx")
+        return _estimator_dagger(run, args, policy)
     if not policy.exists():
         train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(estimator),
                                     iterations=args.rl_iterations, seed=args.seed,
@@ -170,6 +172,59 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
             shutil.copyfile(policy, done)
         estimator = refit
     return f"student:{run / f'force_estimator_refit_{args.estimator_refits}.onnx'}", str(estimator)
+
+
+def _estimator_dagger(run: Path, args, policy: Path) -> tuple[str, str]:
+    """Force Est.-4 after its PPO run (in-loop estimator): ``--estimator-dagger-rounds`` rounds
+    that collect ``--refit-episodes`` episodes with the policy acting on its current estimate,
+    fit an H = 4 estimator on every round's rollouts and embed it in the PPO policy (no more
+    PPO), ``force_estimator_dagger_<k>.onnx``. Returns (policy, estimator file) of the last
+    round.
+
+    Why: a policy that acts on an estimate is shaped by the estimator it trained with, so any
+    other estimator moves its states; an estimator fitted once on the rollouts of one moves
+    them off its own data (the rounds converge, as DAgger's do). Measured on the Table II run
+    (16 episodes per mass, online force error): the in-loop estimator 2.8 / 2.9 / 4.0 N; fitted
+    on its policy's rollouts it errs 1.5 / 1.6 / 2.2 N while the in-loop one drives, but
+    3.3 / 4.1 / 4.8 N once it drives; a second round 2.1 / 2.2 / 2.4 N."""
+    from paint_data.collect.run import CollectConfig, collect
+    from paint_data.models.teacher import export_checkpoint
+    from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
+
+    current, estimator, datasets = policy, run / "estimator_online.onnx", []
+    for k in range(1, args.estimator_dagger_rounds + 1):
+        rollouts = run / "rollouts" / f"dagger_{k}"
+        datasets.append(str(rollouts))
+        fitted = run / f"estimator_dagger_{k}" / "estimator.onnx"
+        done = run / f"force_estimator_dagger_{k}.onnx"
+        if not done.exists():
+            collect(CollectConfig(out=str(rollouts), policy=f"student:{current}",
+                                  episodes=args.refit_episodes,
+                                  env=EnvConfig(embodiment=args.embodiment),
+                                  seed=args.seed * 1000 + 100 + k, workers=args.workers,
+                                  formats=("lerobot",),
+                                  resume=(rollouts / "meta" / "info.json").exists()))
+            train_estimator(EstimatorTrainConfig(dataset=list(datasets), history=4,
+                                                 out=str(fitted.parent), seed=args.seed,
+                                                 threads=args.threads),
+                            command=f"pipelines/table2.py force_est_4 estimator DAgger {k}")
+            export_checkpoint(run, path=done, estimator=fitted,
+                              produced_by=f"pipelines/table2.py force_est_4: the PPO policy "
+                                          f"with the estimator of DAgger round {k}")
+        current, estimator = done, fitted
+    return f"student:{current}", str(estimator)
+
+
+def _force_est_stages(run: Path) -> list[tuple[str, str, Path]]:
+    """Force Est.-4's stages: the PPO policy with its in-loop estimator, then each estimator
+    DAgger round's (name, policy, estimator file)."""
+    stages = [("in_loop", f"student:{run / 'force_estimator.onnx'}",
+               run / "estimator_online.onnx")]
+    rounds = sorted((int(p.stem.rsplit("_", 1)[1]), p)
+                    for p in run.glob("force_estimator_dagger_*.onnx"))
+    stages += [(f"dagger_{k}", f"student:{p}", run / f"estimator_dagger_{k}" / "estimator.onnx")
+               for k, p in rounds]
+    return [stage for stage in stages if stage[2].exists()]
 
 
 def _stage_files(run: Path) -> list[tuple[str, Path]]:
@@ -210,6 +265,13 @@ def method_result(method: str, args, log: Path | None = None) -> dict:
                 f"student:{path}", base, masses, args.episodes, args.seed).items()
                 if key in ("per_mass", "per_mass_se")}
             for stage, path in _stage_files(out / method)}
+    if method == "force_est_4" and len(stages := _force_est_stages(out / method)) > 1:
+        row["stages"] = {
+            stage: {key: value for key, value in evaluate(
+                stage_policy, base, masses, args.episodes, args.seed,
+                estimator=str(stage_estimator), estimator_mode="observe").items()
+                if key in ("per_mass", "per_mass_se")}
+            for stage, stage_policy, stage_estimator in stages}
     row["seconds"] = {"train": trained, "eval": time.perf_counter() - started - trained}
     return row
 
@@ -298,12 +360,15 @@ def checks(results: dict) -> str:
     staged = [m for m in results if results[m].get("stages")]
     if staged:
         lines += ["", "## DAgger rounds", "", "Linear / angular tracking error (m/s, rad/s) of "
-                  "each stage's student on the Table II seeds.", "",
+                  "each stage's student on the Table II seeds (Force Est.-4: each estimator "
+                  "round's, with its online force error).", "",
                   *_mass_header("method", "stage")]
         for method in staged:
             for stage, result in results[method]["stages"].items():
                 cells = [f"{result['per_mass'][mass]['lin_tracking_error']:.3f} / "
                          f"{result['per_mass'][mass]['ang_tracking_error']:.3f}"
+                         + (f" (est. {result['per_mass'][mass]['force_est_error']:.2f} N)"
+                            if method == "force_est_4" else "")
                          for mass in MASSES]
                 lines.append(f"| {PAPER_METHOD_NAMES.get(method, method)} | {stage} | "
                              + " | ".join(cells) + " |")
@@ -392,7 +457,12 @@ def main() -> None:
                         help="Force Est.-4: train its estimator inside the PPO loop on the "
                              "policy's own rollouts (default); --no-estimator-online "
                              "freezes it and runs --estimator-refits rounds instead")
-    parser.add_argument("--refit-episodes", type=int, default=256)
+    parser.add_argument("--estimator-dagger-rounds", type=int, default=2,
+                        help="Force Est.-4 with --estimator-online: rounds of collecting with "
+                             "the policy on its estimate and refitting the estimator on every "
+                             "round's rollouts, after PPO (0: the in-loop estimator as trained)")
+    parser.add_argument("--refit-episodes", type=int, default=256,
+                        help="episodes collected per refit or estimator DAgger round")
     parser.add_argument("--refit-iterations", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--jobs", type=int, default=available_cpus(),
@@ -405,6 +475,11 @@ def main() -> None:
     args = parser.parse_args()
     if args.jobs < 1 or (args.threads is not None and args.threads < 1):
         parser.error(f"--jobs and --threads must be >= 1, got {args.jobs}, {args.threads}")
+    for name in ("estimator_refits", "estimator_dagger_rounds"):
+        if getattr(args, name) < 0:
+            parser.error(f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}")
+    if args.refit_episodes < 1:
+        parser.error(f"--refit-episodes must be >= 1, got {args.refit_episodes}")
     args.threads = args.threads or max(1, available_cpus() // args.jobs)
     args.workers = max(1, min(2, available_cpus() // args.jobs))  # DAgger / refit collection
     args.methods = ([m for m in args.methods.split(",") if m] if args.methods is not None

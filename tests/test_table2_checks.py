@@ -4,6 +4,8 @@ results, so the verdicts it prints are known to follow from the numbers."""
 import importlib.util
 from pathlib import Path
 
+import pytest
+
 spec = importlib.util.spec_from_file_location(
     "table2", Path(__file__).parents[1] / "pipelines" / "table2.py")
 table2 = importlib.util.module_from_spec(spec)
@@ -92,3 +94,39 @@ def test_the_dataset_and_teacher_must_match_the_embodiment(tmp_path):
     assert "--dataset" in table2._embodiment_mismatch(args)
     args.dataset = str(tmp_path / "missing")
     assert "not a LeRobot dataset" in table2._embodiment_mismatch(args)
+
+
+def test_force_est_stages_are_the_in_loop_estimator_then_each_dagger_round(tmp_path):
+    for name in ("force_estimator", "estimator_online", "force_estimator_dagger_2",
+                 "force_estimator_dagger_1", "force_estimator_dagger_3"):
+        (tmp_path / f"{name}.onnx").write_bytes(b"")
+    for k in (1, 2):  # round 3's estimator is missing: an unfinished round is no stage
+        (tmp_path / f"estimator_dagger_{k}").mkdir()
+        (tmp_path / f"estimator_dagger_{k}" / "estimator.onnx").write_bytes(b"")
+    stages = table2._force_est_stages(tmp_path)
+    assert [s for s, _, _ in stages] == ["in_loop", "dagger_1", "dagger_2"]
+    assert stages[0][1] == f"student:{tmp_path / 'force_estimator.onnx'}"
+    assert stages[2][2] == tmp_path / "estimator_dagger_2" / "estimator.onnx"
+
+
+def test_force_est_dagger_stages_show_their_online_force_error():
+    results = {"paint_8": _result(0.1, 0.01),
+               "force_est_4": {**_result(0.2, 0.01), "stages": {"in_loop": _result(0.3, 0.01)}}}
+    row = next(line for line in table2.checks(results).splitlines()
+               if line.startswith("| Force Est.-4 | in_loop |"))
+    assert "0.300 / 0.300 (est. 0.30 N)" in row
+
+
+@pytest.mark.parametrize("flag", ["--estimator-dagger-rounds", "--estimator-refits",
+                                  "--refit-episodes"])
+def test_negative_round_counts_are_refused_with_exit_2(tmp_path, flag):
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, str(Path(table2.__file__)), "--dataset", str(tmp_path), "--teacher",
+         "artifacts/teacher/teacher.onnx", "--out", str(tmp_path / "out"), flag, "-1"],
+        capture_output=True, text=True, cwd=Path(__file__).parents[1])
+    assert done.returncode == 2
+    assert f"{flag} must be >=" in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "out").exists()

@@ -129,7 +129,10 @@ def test_force_estimator_baseline_trains_its_estimator_inside_the_ppo_loop(tmp_p
     import onnx
     from onnx import numpy_helper
 
-    from paint_data.formats.policy_file import read_spec
+    from paint_data.formats.policy_file import file_sha256, read_spec
+    from paint_data.models.teacher import export_checkpoint
+    from paint_data.policies import make_policy
+    from paint_data.sim.env import EnvConfig, TransportEnv
 
     config = TeacherConfig(out=str(tmp_path / "fe"), iterations=2, envs=8, episode_seconds=2.0,
                            steps_per_env=16, estimator=str(ESTIMATOR), estimator_online=True,
@@ -151,6 +154,21 @@ def test_force_estimator_baseline_trains_its_estimator_inside_the_ppo_loop(tmp_p
     before, after = weights(ESTIMATOR), weights(trained)
     assert set(before) == set(after)
     assert any(not np.array_equal(before[k], after[k]) for k in before)
+    assert read_spec(summary["teacher"]).metrics["estimator_sha256"] == file_sha256(trained)
+
+    # The same checkpoint with another estimator embedded (Table II's estimator DAgger).
+    refit = export_checkpoint(config.out, path=tmp_path / "refit.onnx", estimator=ESTIMATOR)
+    assert read_spec(refit).metrics["estimator_sha256"] == file_sha256(ESTIMATOR)
+    assert read_spec(refit).kind == "student"
+    env = TransportEnv(EnvConfig(num_envs=2, history=8, seed=3))
+    obs = env.reset()
+    actions = [make_policy(f"student:{path}", env).act(obs)
+               for path in (summary["teacher"], refit)]
+    assert not np.allclose(actions[0], actions[1])
+    with pytest.raises(ConfigError, match="not a paint-data estimator file"):
+        export_checkpoint(config.out, path=tmp_path / "bad.onnx",
+                          estimator=ESTIMATOR.parent.parent / "teacher" / "teacher.onnx")
+    assert not (tmp_path / "bad.onnx").exists()
 
 
 def test_estimator_online_needs_an_estimator(tmp_path):

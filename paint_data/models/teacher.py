@@ -27,8 +27,17 @@ import torch
 from rsl_rl.runners import OnPolicyRunner
 
 from paint_data.errors import ConfigError
-from paint_data.formats.estimator_file import load_estimator, torch_estimator
-from paint_data.formats.policy_file import PolicySpec, checked_spec, export_policy
+from paint_data.formats.estimator_file import (
+    checked_estimator_spec,
+    load_estimator,
+    torch_estimator,
+)
+from paint_data.formats.policy_file import (
+    PolicySpec,
+    checked_spec,
+    export_policy,
+    file_sha256,
+)
 from paint_data.models.actor_init import (
     actor_from_policy_file,
     learn_with_critic_warmup,
@@ -41,7 +50,7 @@ from paint_data.models.policy_kl import TeacherKLLoss
 from paint_data.models.teacher_config import TeacherConfig, rsl_train_cfg
 from paint_data.networks.policy_module import ExportedActor
 from paint_data.policies.exported import ExportedPolicy
-from paint_data.sim.embodiment import check_history_fits
+from paint_data.sim.embodiment import check_history_fits, get_embodiment
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.vec_env import RslVecEnv
 from paint_data.threads import on_torch_threads, set_torch_threads, torch_threads
@@ -55,9 +64,13 @@ def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by:
                    metrics: dict | None = None, privileged: bool = True,
                    estimator: str | None = None) -> Path:
     """Write the runner's actor as a teacher policy file (a ``student`` kind file, reading
-    o_trans only, when not ``privileged`` or when an ``estimator`` file replaces the wrench)."""
+    o_trans only, when not ``privileged`` or when an ``estimator`` file replaces the wrench;
+    its spec's metrics then name the embedded file, ``estimator`` and ``estimator_sha256``)."""
     kind = "teacher" if privileged and not estimator else "student"
-    spec = PolicySpec.for_env(env_config, kind, produced_by=produced_by, metrics=metrics or {})
+    metrics = dict(metrics or {})
+    if estimator:
+        metrics.update(estimator=str(estimator), estimator_sha256=file_sha256(estimator))
+    spec = PolicySpec.for_env(env_config, kind, produced_by=produced_by, metrics=metrics)
     module = ExportedActor(runner.alg.actor, torch_estimator(estimator) if estimator else None)
     return export_policy(module, path, spec)
 
@@ -194,8 +207,12 @@ def consolidate_estimator(runner, steps: int, gradient_steps: int) -> dict:
 
 
 def export_checkpoint(run_dir: str | Path, checkpoint: str | Path | None = None,
-                      path: str | Path | None = None, produced_by: str | None = None) -> Path:
-    """Export a checkpoint of the run in ``run_dir`` (default: the newest) as a policy file."""
+                      path: str | Path | None = None, produced_by: str | None = None,
+                      estimator: str | Path | None = None) -> Path:
+    """Export a checkpoint of the run in ``run_dir`` (default: the newest) as a policy file.
+
+    ``estimator``: an estimator file to embed instead of the run's own (a run that reads an
+    estimate; e.g. one refitted on the policy's rollouts after PPO)."""
     run_dir = Path(run_dir)
     config = TeacherConfig(**{**json.loads((run_dir / "teacher_config.json").read_text()),
                               "envs": 2, "resume": True})
@@ -204,6 +221,8 @@ def export_checkpoint(run_dir: str | Path, checkpoint: str | Path | None = None,
         if not found:
             raise ConfigError(f"no model_*.pt checkpoint in {run_dir}")
         checkpoint = found[-1]
+    if estimator:
+        checked_estimator_spec(estimator, config.history, get_embodiment(config.embodiment))
     torch.set_num_threads(1)
     envs = [TransportEnv(c) for c in config.env_configs()]
     runner = OnPolicyRunner(RslVecEnv(envs, load_run_estimator(config)), rsl_train_cfg(config),
@@ -213,4 +232,5 @@ def export_checkpoint(run_dir: str | Path, checkpoint: str | Path | None = None,
     target = Path(path) if path else run_dir / f"{stem}_{Path(checkpoint).stem}.onnx"
     return export_teacher(runner, target, envs[0].config,
                           produced_by or f"export_checkpoint({checkpoint})",
-                          privileged=config.privileged, estimator=run_estimator_file(config))
+                          privileged=config.privileged,
+                          estimator=str(estimator) if estimator else run_estimator_file(config))
