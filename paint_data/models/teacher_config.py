@@ -128,6 +128,10 @@ class TeacherConfig:
     a), then -1 / rad b)    500     0.165 / 0.164 / 0.164  0.235 / 0.221 / 0.200  6-7 deg, 3.1 %
     a), KL 0.1, tq 1 c)     1,500   0.089 / 0.093 / 0.100  0.138 / 0.139 / 0.148  4-5 deg, 1.6 %
     a), KL 0.03, tq 1 c)    1,500   0.106 / 0.106 / 0.111  0.124 / 0.124 / 0.134  4-5 deg, 1.6 %
+    KL 0.1 c), 0.03 d)      +2,000  0.084 / 0.086 / 0.096  0.102 / 0.098 / 0.105  3.5-4 deg, 1.6 %
+    then KL 0 d)            +1,000  0.080 / 0.082 / 0.089  0.099 / 0.093 / 0.091  2-2.5 deg, 1.6 %
+    then force weight 2 d)  +1,000  0.078 / 0.080 / 0.085  0.085 / 0.084 / 0.089  2-3 deg, 0
+    same, +800 d)           +800    0.065 / 0.068 / 0.079  0.069 / 0.067 / 0.077  2-2.6 deg, 0-1.6 %
     =====================  ======  =====================  =====================  =========
 
     a) ``init_teacher`` the shipped teacher with ``init_default_arm_joints`` (3, 4, 5): its
@@ -136,14 +140,19 @@ class TeacherConfig:
     to the start), step size 1e-4, torque-tracking weight 1 (README "Carrying level": lambda
     0.3 keeps the start as it is). Continuing the shipped teacher itself under the tilt term
     does not level it (3e-4: its tracking is lost in the first updates; 1e-5: the tilt term
-    does not move in 600 iterations).
+    does not move in 600 iterations). d) the anchor annealed: each row resumes the one above
+    (``resume``) with ``init_kl_weight`` lowered, the last with ``force_tracking_weight`` 2.
 
-    Every level teacher tracks worse than the tilted one (1.3x at best on either metric), and
-    a free band does not buy the tracking back: with the penalty off below 3.5 degrees the
+    The annealed run meets the shipped teacher's tracking: 800 iterations after the force
+    weight is doubled it is level (2-2.6 degrees), angular 0.7-0.8x, linear 0.97-1.07x, but
+    falls once in 64 episodes at 8 kg (a 39 N sideways push with yaw for the whole episode).
+    A free band does not buy the tracking back: with the penalty off below 3.5 degrees the
     policy still holds 1.9 degrees, the level posture the behaviour-cloning warm start
     (admittance, 2 degrees) begins in. The shipped teacher's tracking comes with the saturated
-    arm pose (and lowered grip) PPO finds when nothing holds it level. The default weight
-    stays 0 (the shipped teacher's reward) until a level teacher meets its tracking.
+    arm pose (and lowered grip) PPO finds when nothing holds it level; starting from that
+    policy with the wrist put level, then releasing the anchor slowly, keeps most of it. The
+    default weight stays 0 (the shipped teacher's reward) until a level teacher meets its
+    tracking.
     """
 
     out: str
