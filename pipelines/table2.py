@@ -111,13 +111,14 @@ def _train(method: str, run: Path, args) -> tuple[str, str | None]:
 
 
 def _force_estimator(run: Path, args) -> tuple[str, str]:
-    """Force Est.-4: an H = 4 estimator fitted on the teacher's data, PPO on its estimate,
-    then ``--estimator-refits`` rounds that collect with the policy, refit the estimator on
+    """Force Est.-4: an H = 4 estimator fitted on the teacher's data, PPO on its estimate.
+    With ``--estimator-online`` (the default) the estimator trains inside the PPO loop, then
+    :func:`_estimator_dagger` refits it. Otherwise it stays frozen during PPO, then
+    ``--estimator-refits`` rounds that collect with the policy, refit the estimator on
     the teacher's data plus every round's rollouts (the states this policy visits) and
     continue PPO for ``--refit-iterations`` on the refitted estimate. Returns (policy,
     estimator file) of the last round asked for; ``force_estimator_refit_<k>.onnx`` is the
     policy after round k (0: the first PPO run) and marks a finished round."""
-    from paint_data.collect.run import CollectConfig, collect
     from paint_data.models.teacher import train_teacher
     from paint_data.models.teacher_config import TeacherConfig
     from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
@@ -152,17 +153,9 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
         refit = run / f"estimator_refit_{k}" / "estimator.onnx"
         done = run / f"force_estimator_refit_{k}.onnx"
         if not done.exists():
-            collect(CollectConfig(out=str(rollouts),
-                                  policy=f"student:{run / f'force_estimator_refit_{k - 1}.onnx'}",
-                                  episodes=args.refit_episodes,
-                                  env=EnvConfig(embodiment=args.embodiment),
-                                  seed=args.seed * 1000 + k, workers=args.workers,
-                                  formats=("lerobot",),
-                                  resume=(rollouts / "meta" / "info.json").exists()))
-            train_estimator(EstimatorTrainConfig(dataset=list(datasets), history=4,
-                                                 out=str(refit.parent), seed=args.seed,
-                                                 threads=args.threads),
-                            command=f"pipelines/table2.py force_est_4 estimator refit {k}")
+            _collect_and_fit(args, f"student:{run / f'force_estimator_refit_{k - 1}.onnx'}",
+                             rollouts, datasets, refit, args.seed * 1000 + k,
+                             f"pipelines/table2.py force_est_4 estimator refit {k}")
             train_teacher(TeacherConfig(out=str(run), history=4, estimator=str(refit),
                                         iterations=args.refit_iterations, seed=args.seed,
                                         resume=True, threads=args.threads,
@@ -172,6 +165,22 @@ def _force_estimator(run: Path, args) -> tuple[str, str]:
             shutil.copyfile(policy, done)
         estimator = refit
     return f"student:{run / f'force_estimator_refit_{args.estimator_refits}.onnx'}", str(estimator)
+
+
+def _collect_and_fit(args, policy: str, rollouts: Path, datasets: list[str], fitted: Path,
+                     seed: int, command: str) -> None:
+    """Collect ``--refit-episodes`` episodes with ``policy`` into ``rollouts`` (resuming an
+    interrupted collection), then fit an H = 4 estimator on ``datasets`` into ``fitted``."""
+    from paint_data.collect.run import CollectConfig, collect
+    from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
+
+    collect(CollectConfig(out=str(rollouts), policy=policy, episodes=args.refit_episodes,
+                          env=EnvConfig(embodiment=args.embodiment), seed=seed,
+                          workers=args.workers, formats=("lerobot",),
+                          resume=(rollouts / "meta" / "info.json").exists()))
+    train_estimator(EstimatorTrainConfig(dataset=list(datasets), history=4,
+                                         out=str(fitted.parent), seed=args.seed,
+                                         threads=args.threads), command=command)
 
 
 def _estimator_dagger(run: Path, args, policy: Path) -> tuple[str, str]:
@@ -184,12 +193,10 @@ def _estimator_dagger(run: Path, args, policy: Path) -> tuple[str, str]:
     Why: a policy that acts on an estimate is shaped by the estimator it trained with, so any
     other estimator moves its states; an estimator fitted once on the rollouts of one moves
     them off its own data (the rounds converge, as DAgger's do). Measured on the Table II run
-    (16 episodes per mass, online force error): the in-loop estimator 2.8 / 2.9 / 4.0 N; fitted
-    on its policy's rollouts it errs 1.5 / 1.6 / 2.2 N while the in-loop one drives, but
-    3.3 / 4.1 / 4.8 N once it drives; a second round 2.1 / 2.2 / 2.4 N."""
-    from paint_data.collect.run import CollectConfig, collect
+    (online force error, 64 episodes per mass): the in-loop estimator 2.94 / 3.19 / 4.24 N,
+    round 1 3.21 / 3.58 / 4.18 N, round 2 1.78 / 1.78 / 2.07 N (README, "A fair Force
+    Est.-4")."""
     from paint_data.models.teacher import export_checkpoint
-    from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
 
     current, estimator, datasets = policy, run / "estimator_online.onnx", []
     for k in range(1, args.estimator_dagger_rounds + 1):
@@ -198,16 +205,9 @@ def _estimator_dagger(run: Path, args, policy: Path) -> tuple[str, str]:
         fitted = run / f"estimator_dagger_{k}" / "estimator.onnx"
         done = run / f"force_estimator_dagger_{k}.onnx"
         if not done.exists():
-            collect(CollectConfig(out=str(rollouts), policy=f"student:{current}",
-                                  episodes=args.refit_episodes,
-                                  env=EnvConfig(embodiment=args.embodiment),
-                                  seed=args.seed * 1000 + 100 + k, workers=args.workers,
-                                  formats=("lerobot",),
-                                  resume=(rollouts / "meta" / "info.json").exists()))
-            train_estimator(EstimatorTrainConfig(dataset=list(datasets), history=4,
-                                                 out=str(fitted.parent), seed=args.seed,
-                                                 threads=args.threads),
-                            command=f"pipelines/table2.py force_est_4 estimator DAgger {k}")
+            _collect_and_fit(args, f"student:{current}", rollouts, datasets, fitted,
+                             args.seed * 1000 + 100 + k,
+                             f"pipelines/table2.py force_est_4 estimator DAgger {k}")
             export_checkpoint(run, path=done, estimator=fitted,
                               produced_by=f"pipelines/table2.py force_est_4: the PPO policy "
                                           f"with the estimator of DAgger round {k}")
