@@ -220,19 +220,31 @@ def _force_est_stages(run: Path) -> list[tuple[str, str, Path]]:
     DAgger round's (name, policy, estimator file)."""
     stages = [("in_loop", f"student:{run / 'force_estimator.onnx'}",
                run / "estimator_online.onnx")]
-    rounds = sorted((int(p.stem.rsplit("_", 1)[1]), p)
-                    for p in run.glob("force_estimator_dagger_*.onnx"))
     stages += [(f"dagger_{k}", f"student:{p}", run / f"estimator_dagger_{k}" / "estimator.onnx")
-               for k, p in rounds]
+               for k, p in _numbered(run, "force_estimator_dagger")]
     return [stage for stage in stages if stage[2].exists()]
+
+
+def _stage_runs(method: str, run: Path) -> list[tuple[str, str, str | None]]:
+    """(stage, policy, estimator file or None) of every intermediate stage of ``method`` that
+    Table II evaluates too: a PAINT student's offline and DAgger students (no estimator),
+    Force Est.-4's estimator rounds (with their estimator observing), none for the rest."""
+    if method.startswith("paint_"):
+        return [(stage, f"student:{path}", None) for stage, path in _stage_files(run)]
+    if method == "force_est_4" and len(stages := _force_est_stages(run)) > 1:
+        return [(stage, policy, str(estimator)) for stage, policy, estimator in stages]
+    return []
+
+
+def _numbered(run: Path, prefix: str) -> list[tuple[int, Path]]:
+    """``run``'s files ``<prefix>_<k>.onnx`` as (k, path), by k."""
+    return sorted((int(p.stem.rsplit("_", 1)[1]), p) for p in run.glob(f"{prefix}_*.onnx"))
 
 
 def _stage_files(run: Path) -> list[tuple[str, Path]]:
     """The students a PAINT run saved on the way: offline KL, then each DAgger round."""
-    rounds = sorted((int(p.stem.rsplit("_", 1)[1]), p)
-                    for p in run.glob("student_dagger_*.onnx"))
     stages = [("offline", run / "student_offline.onnx")] + [
-        (f"dagger_{k}", p) for k, p in rounds]
+        (f"dagger_{k}", p) for k, p in _numbered(run, "student_dagger")]
     return [(name, path) for name, path in stages if path.exists()]
 
 
@@ -259,17 +271,13 @@ def method_result(method: str, args, log: Path | None = None) -> dict:
                       estimator=estimator, estimator_mode="observe")
     row = {"policy": policy, "estimator": estimator, "per_mass": result["per_mass"],
            "per_mass_se": result["per_mass_se"]}
-    if method.startswith("paint_"):
+    stages = _stage_runs(method, out / method)
+    if stages:  # the stage that is the row itself (Force Est.-4's last round) is not rerun
         row["stages"] = {
-            stage: {key: value for key, value in evaluate(
-                f"student:{path}", base, masses, args.episodes, args.seed).items()
-                if key in ("per_mass", "per_mass_se")}
-            for stage, path in _stage_files(out / method)}
-    if method == "force_est_4" and len(stages := _force_est_stages(out / method)) > 1:
-        row["stages"] = {
-            stage: {key: value for key, value in evaluate(
-                stage_policy, base, masses, args.episodes, args.seed,
-                estimator=str(stage_estimator), estimator_mode="observe").items()
+            stage: {key: value for key, value in (
+                result if (stage_policy, stage_estimator) == (policy, estimator) else
+                evaluate(stage_policy, base, masses, args.episodes, args.seed,
+                         estimator=stage_estimator, estimator_mode="observe")).items()
                 if key in ("per_mass", "per_mass_se")}
             for stage, stage_policy, stage_estimator in stages}
     row["seconds"] = {"train": trained, "eval": time.perf_counter() - started - trained}

@@ -130,3 +130,20 @@ def test_negative_round_counts_are_refused_with_exit_2(tmp_path, flag):
     assert done.returncode == 2
     assert f"{flag} must be >=" in done.stderr and "Traceback" not in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_stage_runs_evaluate_paint_students_bare_and_force_est_rounds_with_their_estimator(
+        tmp_path):
+    (tmp_path / "student_offline.onnx").write_bytes(b"")
+    assert table2._stage_runs("paint_8", tmp_path) == [
+        ("offline", f"student:{tmp_path / 'student_offline.onnx'}", None)]
+    (tmp_path / "force_estimator.onnx").write_bytes(b"")
+    (tmp_path / "estimator_online.onnx").write_bytes(b"")
+    assert table2._stage_runs("force_est_4", tmp_path) == []  # no round yet: the row itself
+    (tmp_path / "force_estimator_dagger_1.onnx").write_bytes(b"")
+    (tmp_path / "estimator_dagger_1").mkdir()
+    (tmp_path / "estimator_dagger_1" / "estimator.onnx").write_bytes(b"")
+    assert [(s, e) for s, _, e in table2._stage_runs("force_est_4", tmp_path)] == [
+        ("in_loop", str(tmp_path / "estimator_online.onnx")),
+        ("dagger_1", str(tmp_path / "estimator_dagger_1" / "estimator.onnx"))]
+    assert table2._stage_runs("bc_4", tmp_path) == []
