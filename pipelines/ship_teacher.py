@@ -79,6 +79,17 @@ def _tilt_sentence(result: dict, tilt_weight: float | None = None) -> str:
             "in exchange for its tracking.")
 
 
+def _environments(run_config: dict) -> str:
+    """The card's words for the training environments of the run's last stage."""
+    low, high = run_config.get("mass_range_kg") or (0.0, 10.0)
+    saturating = run_config.get("intent_saturation_probability") or 0.0
+    intents = "ramp-hold-ramp intents" + (
+        f" ({saturating:.0%} of them saturating: every axis in the outer 30 % of its range)"
+        if saturating else "")
+    return (f"{run_config.get('envs', 64)} (a quarter on 5 cm rough terrain), payload "
+            f"{low:g}-{high:g} kg, {intents}, observation noise")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--run", type=Path, help="train-teacher run directory")
@@ -163,9 +174,8 @@ Load it with `--policy teacher:{os.path.relpath(target, ROOT.parent)}`{
 Training: {summary['iterations']} PPO iteration{plural}, {summary['env_steps']:,} env steps,
 {summary['total_seconds'] / 60:.1f} min wall time on this 2-core machine
 ({summary['env_steps_per_s']:,.0f} env steps/s including PPO updates; behaviour-cloning warm
-start {summary['bc_seconds']:.0f} s). Environments: 64 (a quarter on 5 cm rough terrain),
-payload 0-10 kg, ramp-hold-ramp intents, observation noise; training reward weights in
-`paint_data/models/teacher_config.py` (`TeacherConfig`).
+start {summary['bc_seconds']:.0f} s). Environments: {_environments(run_config)}; training reward
+weights in `paint_data/models/teacher_config.py` (`TeacherConfig`).
 
 {args.note + chr(10) + chr(10) if args.note else ""}{figure}{section}"""
     (folder / "MODEL_CARD.md").write_text(card)

@@ -61,3 +61,21 @@ def test_random_steps_are_piecewise_constant_with_smooth_transitions():
 def test_unknown_profile_names_the_options():
     with pytest.raises(ConfigError, match="unknown profile 'sine'.*ramp-hold-ramp"):
         ProfileConfig(name="sine")
+
+
+def test_saturating_draws_fill_the_outer_range_and_leave_the_default_draw_alone():
+    uniform = _plans("ramp-hold-ramp", n=4000, zero_probability=0.0).targets[:, 0]
+    share = np.abs(uniform) / [40.0, 40.0, 10.0]
+    assert np.mean(np.all(share >= 0.7, axis=1)) < 0.05  # uniform: 0.3^3 = 2.7 %
+    np.testing.assert_array_equal(  # 0 draws exactly as before (no extra random numbers)
+        _plans("ramp-hold-ramp", n=50, saturation_probability=0.0).targets, _plans(
+            "ramp-hold-ramp", n=50).targets)
+    saturated = _plans("ramp-hold-ramp", n=4000, zero_probability=0.0,
+                       saturation_probability=0.5).targets[:, 0]
+    share = np.abs(saturated) / [40.0, 40.0, 10.0]
+    assert np.all(share <= 1.0)
+    assert 0.45 < np.mean(np.all(share >= 0.7, axis=1)) < 0.56
+    signs = np.sign(saturated[np.all(share >= 0.7, axis=1)])
+    assert np.all(np.abs(signs.mean(axis=0)) < 0.1)  # both directions of every axis
+    with pytest.raises(ConfigError, match="saturation_probability"):
+        ProfileConfig(saturation_probability=1.5)

@@ -133,6 +133,10 @@ def test_library_entry_points_refuse_bad_values_before_simulating(no_simulation,
         (lambda: TeacherConfig(out=str(file)), "is a file"),
         (lambda: TeacherConfig(out=str(tmp_path / "t"), episode_seconds=math.nan),
          "episode_seconds"),
+        (lambda: TeacherConfig(out=str(tmp_path / "t"), mass_range_kg=(5.0, 1.0)),
+         "mass_range_kg"),
+        (lambda: TeacherConfig(out=str(tmp_path / "t"), intent_force_max_n=-1.0),
+         "intent_force_max_n"),
     ]
     for call, needle in cases:
         with pytest.raises(ConfigError, match=needle):

@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 from paint_data.errors import ConfigError
 from paint_data.sim.embodiment import check_history_length, get_embodiment
 from paint_data.sim.env import EnvConfig
+from paint_data.sim.profiles import ProfileConfig
 from paint_data.sim.rewards import RewardConfig
 from paint_data.sim.terrain import TerrainConfig
 from paint_data.task import CONTROL_DT_S
@@ -17,6 +18,7 @@ from paint_data.validation import (
     MAX_WORKERS,
     check_count,
     check_duration,
+    check_mass_range,
     check_number,
     check_output_dir,
     check_seed,
@@ -36,6 +38,15 @@ class TeacherConfig:
         rough_share: share of the environments on rough terrain (5 cm).
         history: H of the o_trans observation.
         episode_seconds: episode length (s).
+        mass_range_kg: (low, high) payload mass drawn uniformly per training episode (kg).
+        intent_force_max_n: each training intent force axis is drawn from
+            U[-intent_force_max_n, intent_force_max_n] (N); evaluation draws from 40 N.
+        intent_torque_max_nm: the training intent yaw torque range likewise (N·m; evaluation
+            10 N·m). Widening both trains the evaluation's corner intents as interior ones.
+        intent_saturation_probability: share of training intents drawn saturating (every
+            axis in the outer 30 % of its range, :class:`ProfileConfig`
+            ``saturation_probability``): a curriculum on the full sideways pushes with yaw
+            that a uniform draw seldom gives. 0: uniform, as evaluation draws.
         seed: seed of the environments and of torch.
         resume: continue from the newest checkpoint in ``out``.
         bc_steps: admittance steps per environment for the behaviour-cloning warm start
@@ -161,6 +172,10 @@ class TeacherConfig:
     rough_share: float = 0.25
     history: int = 8
     episode_seconds: float = 20.0
+    mass_range_kg: tuple[float, float] = (0.0, 10.0)
+    intent_force_max_n: float = 40.0
+    intent_torque_max_nm: float = 10.0
+    intent_saturation_probability: float = 0.0
     seed: int = 0
     resume: bool = False
     bc_steps: int = 200
@@ -219,6 +234,11 @@ class TeacherConfig:
         check_number(self.rough_share, "rough_share", 0.0, 1.0)
         check_history_length(self.history, "--history")
         check_duration(self.episode_seconds, "episode_seconds")
+        self.mass_range_kg = check_mass_range(self.mass_range_kg, "mass_range_kg")
+        check_number(self.intent_force_max_n, "intent_force_max_n", 0.0)
+        check_number(self.intent_torque_max_nm, "intent_torque_max_nm", 0.0)
+        check_number(self.intent_saturation_probability, "intent_saturation_probability",
+                     0.0, 1.0)
         if self.estimator_online and not self.estimator:
             raise ConfigError("--estimator-online trains an estimator inside PPO and needs the "
                               "file that starts it: pass --estimator PATH")
@@ -246,7 +266,8 @@ class TeacherConfig:
 
     def env_configs(self) -> list[EnvConfig]:
         """The run's environments: the flat ones, then the rough ones (seed + 1); payloads of
-        0-10 kg and the training reward weights. The termination penalty is per termination,
+        ``mass_range_kg``, intents within the ``intent_*_max`` limits and the training
+        reward weights. The termination penalty is per termination,
         so it is divided by the control period (reward weights are per second, times dt)."""
         rough = int(round(self.envs * self.rough_share))
         flat = self.envs - rough
@@ -258,7 +279,11 @@ class TeacherConfig:
                                payload_tilt=self.payload_tilt_weight,
                                tilt_free_deg=self.tilt_free_deg)
         base = EnvConfig(history=self.history, episode_seconds=self.episode_seconds,
-                         seed=self.seed, mass_range_kg=(0.0, 10.0), rewards=rewards,
+                         seed=self.seed, mass_range_kg=self.mass_range_kg, rewards=rewards,
+                         profile=ProfileConfig(force_max_n=self.intent_force_max_n,
+                                               torque_max_nm=self.intent_torque_max_nm,
+                                               saturation_probability=(
+                                                   self.intent_saturation_probability)),
                          nthread=self.threads, embodiment=self.embodiment)
         configs = []
         if flat:

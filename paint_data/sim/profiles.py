@@ -38,6 +38,10 @@ class ProfileConfig:
         force_max_n: each force axis is drawn from U[-force_max_n, force_max_n] (N).
         torque_max_nm: the yaw torque is drawn from U[-torque_max_nm, torque_max_nm] (N·m).
         zero_probability: chance that an episode's wrench is zero throughout.
+        saturation_probability: chance that a ``ramp-hold-ramp`` / ``random-steps`` draw
+            puts every axis in the outer 30 % of its range (random signs): the saturating
+            intents (e.g. a full sideways push with yaw) a uniform draw seldom gives, for a
+            training curriculum. 0 (the default) draws exactly as before.
         ramp_fraction: ramp-up and ramp-down share of the episode for ``ramp-hold-ramp``.
         step_ramp_s: ramp time of each step for ``sequential-steps`` / ``random-steps`` (s).
         segment_min_s: shortest constant segment of ``random-steps`` (s).
@@ -48,6 +52,7 @@ class ProfileConfig:
     force_max_n: float = 40.0
     torque_max_nm: float = 10.0
     zero_probability: float = 0.02
+    saturation_probability: float = 0.0
     ramp_fraction: float = 0.1
     step_ramp_s: float = 0.5
     segment_min_s: float = 2.0
@@ -58,8 +63,9 @@ class ProfileConfig:
             raise ConfigError(f"unknown profile {self.name!r}; choose one of {', '.join(PROFILES)}")
         if self.force_max_n < 0 or self.torque_max_nm < 0:
             raise ConfigError("profile force_max_n and torque_max_nm must be >= 0")
-        if not 0.0 <= self.zero_probability <= 1.0:
-            raise ConfigError(f"zero_probability must be in [0, 1], got {self.zero_probability}")
+        for name in ("zero_probability", "saturation_probability"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ConfigError(f"{name} must be in [0, 1], got {getattr(self, name)}")
         if not 0.0 < self.ramp_fraction <= 0.5:
             raise ConfigError(f"ramp_fraction must be in (0, 0.5], got {self.ramp_fraction}")
         if not 0.0 < self.segment_min_s <= self.segment_max_s:
@@ -93,9 +99,16 @@ def ramp_scale(t: np.ndarray, duration: np.ndarray, ramp_fraction: float = 0.1) 
     return np.clip(s, 0.0, 1.0)
 
 
+SATURATED_FRACTION = 0.7  # a saturating draw's smallest share of each axis's limit
+
+
 def _uniform_wrench(rng: np.random.Generator, config: ProfileConfig, shape) -> np.ndarray:
     limits = np.array([config.force_max_n, config.force_max_n, config.torque_max_nm])
-    return rng.uniform(-1.0, 1.0, tuple(shape) + (3,)) * limits
+    shape = tuple(shape) + (3,)
+    if config.saturation_probability > 0.0 and rng.uniform() < config.saturation_probability:
+        magnitude = rng.uniform(SATURATED_FRACTION, 1.0, shape)
+        return magnitude * rng.choice([-1.0, 1.0], shape) * limits
+    return rng.uniform(-1.0, 1.0, shape) * limits
 
 
 def sample_plans(config: ProfileConfig, duration_s: float,

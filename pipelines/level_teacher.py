@@ -1,0 +1,100 @@
+"""The level teacher (issue 13): the shipped teacher's policy, its wrist put level, then PPO
+with the payload-tilt term, an anchor to that start released step by step, the tracking
+terms raised, then a curriculum on heavy payloads and saturating intents.
+
+    python pipelines/level_teacher.py --out runs/level_teacher
+
+Each stage is one ``train-teacher`` run in ``<out>/<stage>``, resuming the checkpoint the
+stage above ends on (or the one named) under the stage's reward; a stage whose directory
+already holds its policy file is kept (delete it to retrain). The last stage's
+``teacher.onnx`` is the level teacher (``pipelines/ship_teacher.py --run <out>/<last>``).
+Every stage runs on ``--envs`` environments on one thread (the run is bit-identical at any
+thread count); about 1 s per iteration on this 2-core machine, 7,700 iterations in all
+(7,500 on the path to the result: ``heavy`` resumes ``force_2_more`` at iteration 6,300).
+
+Why each stage (measured, 64 episodes per mass on the Table II seeds: README, "Carrying
+level"): the start alone (the shipped teacher's saturated elbow-roll and wrist targets at
+the default pose) tilts 4-5 degrees but tracks 1.5x worse; PPO from it without an anchor
+loses the tracking in its first updates; with the anchor (KL to the start, lambda 0.1) it
+keeps the tilt at 4-5 degrees and recovers; releasing the anchor (0.03, then 0) and doubling
+the force-tracking weight brings tracking to the shipped teacher's at 2-3 degrees of tilt;
+that policy still tips over in one episode in 64 at 8 kg (a 38 N sideways push with yaw for
+the whole hold), which payloads up to 12 kg and a quarter of saturating intents (every axis
+in the outer 30 % of its range) remove.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+
+from paint_data.models.teacher import START_FILE, train_teacher
+from paint_data.models.teacher_config import TeacherConfig
+
+LEVEL = {"init_default_arm_joints": (3, 4, 5), "payload_tilt_weight": -1.0,
+         "learning_rate": 1e-4, "torque_tracking_weight": 1.0}
+# (name, iterations, reward and curriculum fields on top of LEVEL, checkpoint of the stage
+# above to resume: None = its last)
+STAGES = (
+    ("anchored", 1500, {"init_kl_weight": 0.1}, None),
+    ("anchor_003", 2000, {"init_kl_weight": 0.03}, None),
+    ("anchor_0", 1000, {}, None),
+    ("force_2", 1000, {"force_tracking_weight": 2.0}, None),
+    ("force_2_more", 1000, {"force_tracking_weight": 2.0}, None),
+    ("heavy", 600, {"force_tracking_weight": 2.0, "mass_range_kg": (2.0, 12.0)}, 6300),
+    ("saturating", 600, {"force_tracking_weight": 2.0, "mass_range_kg": (2.0, 12.0),
+                         "intent_saturation_probability": 0.25}, None),
+)
+
+
+def _last_checkpoint(run: Path) -> Path:
+    return max(run.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+
+
+def run_stages(stages, out: Path, init_teacher: str, command: str = "", **common) -> Path:
+    """Train ``stages`` (``STAGES``' form) one after another under ``out``, each resuming the
+    stage above; ``common``: TeacherConfig fields of every stage (envs, seed, ...). A stage
+    whose policy file exists is kept. Returns the last stage's directory."""
+    above = None
+    for name, iterations, fields, checkpoint in stages:
+        run = out / name
+        config = TeacherConfig(out=str(run), iterations=iterations, init_teacher=init_teacher,
+                               resume=above is not None, **{**LEVEL, **common, **fields})
+        if not (run / config.policy_file).exists():
+            if above is not None:  # a fresh start from the stage above's checkpoint
+                shutil.rmtree(run, ignore_errors=True)
+                run.mkdir(parents=True)
+                start = above / f"model_{checkpoint}.pt" if checkpoint else \
+                    _last_checkpoint(above)
+                shutil.copyfile(start, run / start.name)
+                if (above / START_FILE).exists():  # the KL anchor of the stages below
+                    shutil.copyfile(above / START_FILE, run / START_FILE)
+            summary = train_teacher(config, command=f"{command} (stage {name})")
+            print(json.dumps({"stage": name, "minutes": round(summary["total_seconds"] / 60,
+                                                               1)}))
+        above = run
+    return above
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("runs/level_teacher"))
+    parser.add_argument("--init-teacher", default="artifacts/teacher/v1/teacher.onnx",
+                        help="the teacher the first stage starts from (the one shipped "
+                             "before this, tilting 16-18 degrees)")
+    parser.add_argument("--envs", type=int, default=64)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    if not Path(args.init_teacher).is_file():
+        sys.exit(f"error: --init-teacher {args.init_teacher} is not a file")
+    last = run_stages(STAGES, args.out, args.init_teacher,
+                      f"python pipelines/level_teacher.py --out {args.out}",
+                      envs=args.envs, seed=args.seed)
+    print(f"level teacher: {last / 'teacher.onnx'}")
+
+
+if __name__ == "__main__":
+    main()
