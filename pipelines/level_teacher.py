@@ -9,8 +9,9 @@ stage above ends on (or the one named) under the stage's reward; a stage whose d
 already holds its policy file is kept (delete it to retrain). The last stage's
 ``teacher.onnx`` is the level teacher (``pipelines/ship_teacher.py --run <out>/<last>``).
 Every stage runs on ``--envs`` environments on one thread (the run is bit-identical at any
-thread count); about 1 s per iteration on this 2-core machine, 7,700 iterations in all
-(7,500 on the path to the result: ``heavy`` resumes ``force_2_more`` at iteration 6,300).
+thread count); about 1 s per iteration on this 2-core machine, 8,700 iterations in all
+(8,100 on the path to the result: ``heavy`` resumes ``force_2_more`` at iteration 6,300 and
+``tilt_2`` resumes ``saturating_025`` at 7,700).
 
 Why each stage (measured, 64 episodes per mass on the Table II seeds: README, "Carrying
 level"): the start alone (the shipped teacher's saturated elbow-roll and wrist targets at
@@ -19,8 +20,11 @@ loses the tracking in its first updates; with the anchor (KL to the start, lambd
 keeps the tilt at 4-5 degrees and recovers; releasing the anchor (0.03, then 0) and doubling
 the force-tracking weight brings tracking to the shipped teacher's at 2-3 degrees of tilt;
 that policy still tips over in one episode in 64 at 8 kg (a 38 N sideways push with yaw for
-the whole hold), which payloads up to 12 kg and a quarter of saturating intents (every axis
-in the outer 30 % of its range) remove.
+the whole hold: the robot spins up to 2 rad/s against a 0.3 rad/s command), which payloads
+up to 12 kg and saturating intents (every axis in the outer 30 % of its range; half of them,
+then a quarter) remove; under them the tilt creeps back to 5-6 degrees, which the tilt
+weight -2 takes to 3.6 degrees, at linear tracking 1.09-1.17x the shipped teacher's
+(angular 0.78-0.83x).
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ from paint_data.models.teacher_config import TeacherConfig
 
 LEVEL = {"init_default_arm_joints": (3, 4, 5), "payload_tilt_weight": -1.0,
          "learning_rate": 1e-4, "torque_tracking_weight": 1.0}
+CURRICULUM = {"force_tracking_weight": 2.0, "mass_range_kg": (2.0, 12.0)}
 # (name, iterations, reward and curriculum fields on top of LEVEL, checkpoint of the stage
 # above to resume: None = its last)
 STAGES = (
@@ -44,9 +49,11 @@ STAGES = (
     ("anchor_0", 1000, {}, None),
     ("force_2", 1000, {"force_tracking_weight": 2.0}, None),
     ("force_2_more", 1000, {"force_tracking_weight": 2.0}, None),
-    ("heavy", 600, {"force_tracking_weight": 2.0, "mass_range_kg": (2.0, 12.0)}, 6300),
-    ("saturating", 600, {"force_tracking_weight": 2.0, "mass_range_kg": (2.0, 12.0),
-                         "intent_saturation_probability": 0.25}, None),
+    ("heavy", 600, CURRICULUM, 6300),
+    ("saturating_05", 600, {**CURRICULUM, "intent_saturation_probability": 0.5}, None),
+    ("saturating_025", 600, {**CURRICULUM, "intent_saturation_probability": 0.25}, None),
+    ("tilt_2", 400, {**CURRICULUM, "intent_saturation_probability": 0.25,
+                     "payload_tilt_weight": -2.0}, 7700),
 )
 
 

@@ -5,8 +5,9 @@
 
 Copies ``<table2>/<method>/student.onnx`` to ``artifacts/<embodiment>/student/`` and the
 jointly trained estimator (``estimator.onnx``, Eq. 8) to ``artifacts/<embodiment>/estimator/``
-(``artifacts/student/`` and ``artifacts/estimator/`` for the arm are shipped by hand-written
-recipes and are not touched unless ``--embodiment arm --force``), and writes a card for each:
+(``artifacts/student/`` and ``artifacts/estimator/`` for the arm only with ``--embodiment arm
+--force``: the first arm files had their own recipes, archived in ``artifacts/*/v1/``), and
+writes a card for each:
 what the file reads and outputs, the commands that reproduce it, and its closed-loop Table II
 row beside the run's other methods.
 """
@@ -137,7 +138,7 @@ error is reported while the student acts on its own estimate inside the graph:
 {table}
 
 Admittance and the teacher read the true wrench (reference rows). The README's
-"Cross-embodiment" section discusses the table.
+"{'Cross-embodiment' if legs else 'Student and baselines'}" section discusses the table.
 """
     (folders["student"] / "MODEL_CARD.md").write_text(student_card)
     h_est = est_spec.history

@@ -20,7 +20,7 @@ def test_every_stage_is_a_valid_run_and_the_last_trains_the_curriculum(tmp_path)
     for name, iterations, fields, _ in level.STAGES:
         config = TeacherConfig(out=str(tmp_path / name), iterations=iterations,
                                init_teacher=str(TEACHER), **{**level.LEVEL, **fields})
-        assert config.payload_tilt_weight == -1.0 and config.init_default_arm_joints == (3, 4, 5)
+        assert config.payload_tilt_weight < 0 and config.init_default_arm_joints == (3, 4, 5)
     assert level.STAGES[0][2]["init_kl_weight"] > 0  # the anchor starts the chain
     assert level.STAGES[-1][2]["intent_saturation_probability"] == 0.25
 

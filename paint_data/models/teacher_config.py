@@ -54,11 +54,11 @@ class TeacherConfig:
         init_teacher: a teacher policy file (same embodiment and H) whose actor — observation
             normaliser (then frozen), MLP and action std — starts this run exactly, in place of
             the behaviour-cloning warm start: to continue a trained teacher under another
-            reward (e.g. the shipped teacher with the payload-tilt term).
+            reward (e.g. the first teacher with the payload-tilt term).
         init_default_arm_joints: with ``init_teacher``: arm joints (0-5: shoulder yaw and
             pitch, elbow pitch and roll, wrist pitch and roll) whose targets the start puts at
             the default pose (the actor's last-layer rows for them zeroed). E.g. (3, 4, 5)
-            takes the shipped teacher's saturated elbow-roll and wrist targets back to the
+            takes the first teacher's saturated elbow-roll and wrist targets back to the
             level default: 4-5 degrees of payload tilt instead of 16-18.
         init_kl_weight: with ``init_teacher``: lambda of the KL from the PPO actor to the run's
             start (after ``init_default_arm_joints``; written as ``start.onnx``) added to
@@ -118,13 +118,13 @@ class TeacherConfig:
     per step over 1,500 iterations). Training on 1.0 / 0.5 / 5 keeps the same terms and
     signs with tracking as the main signal; evaluation always reports the paper's metrics.
     Posture and payload height keep their Table I weights by default. Measured trade-off: the
-    shipped teacher (these defaults) tilts the payload by 16-18 degrees; weighting posture
+    first teacher (these defaults, v1) tilts the payload by 16-18 degrees; weighting posture
     -0.5 and payload height -20 brought the tilt to 3-4 degrees but raised the 8 kg fall rate
     to 0.12-0.19 (runs of 3,000 iterations, 16 evaluation episodes per mass).
 
     The payload-tilt term (not in Table I; weight per rad of tilt) holds the payload level
     without constraining the arm's posture. Measured (64 episodes per mass on the Table II
-    seeds, 2 / 4 / 8 kg; the shipped teacher: linear 0.067 / 0.068 / 0.074 m/s, angular
+    seeds, 2 / 4 / 8 kg; the first teacher, v1: linear 0.067 / 0.068 / 0.074 m/s, angular
     0.092 / 0.092 / 0.099 rad/s, tilt 16-18 degrees, no falls):
 
     =====================  ======  =====================  =====================  =========
@@ -143,27 +143,39 @@ class TeacherConfig:
     then KL 0 d)            +1,000  0.080 / 0.082 / 0.089  0.099 / 0.093 / 0.091  2-2.5 deg, 1.6 %
     then force weight 2 d)  +1,000  0.078 / 0.080 / 0.085  0.085 / 0.084 / 0.089  2-3 deg, 0
     same, +800 d)           +800    0.065 / 0.068 / 0.079  0.069 / 0.067 / 0.077  2-2.6 deg, 0-1.6 %
+    then 2-12 kg e)         +600    0.069 / 0.069 / 0.075  0.068 / 0.066 / 0.073  2-3 deg, 0-1.6 %
+    then 1/2 saturating e)  +600    0.078 / 0.078 / 0.079  0.082 / 0.080 / 0.084  4-4.5 deg, 0
+    then 1/4 saturating e)  +200    0.069 / 0.070 / 0.074  0.090 / 0.089 / 0.094  5.2-5.3 deg, 0
+    then tilt -2 / rad e)   +400    0.078 / 0.078 / 0.080  0.076 / 0.073 / 0.078  3.6-3.7 deg, 0
     =====================  ======  =====================  =====================  =========
 
-    a) ``init_teacher`` the shipped teacher with ``init_default_arm_joints`` (3, 4, 5): its
+    a) ``init_teacher`` the first teacher with ``init_default_arm_joints`` (3, 4, 5): its
     saturated elbow-roll and wrist targets at the default pose. b) step size 3e-5, after
     100 critic-only iterations. c) tilt -1 / rad, ``init_kl_weight`` 0.1 or 0.03 (anchored
     to the start), step size 1e-4, torque-tracking weight 1 (README "Carrying level": lambda
-    0.3 keeps the start as it is). Continuing the shipped teacher itself under the tilt term
+    0.3 keeps the start as it is). Continuing the first teacher itself under the tilt term
     does not level it (3e-4: its tracking is lost in the first updates; 1e-5: the tilt term
     does not move in 600 iterations). d) the anchor annealed: each row resumes the one above
     (``resume``) with ``init_kl_weight`` lowered, the last with ``force_tracking_weight`` 2.
 
-    The annealed run meets the shipped teacher's tracking: 800 iterations after the force
-    weight is doubled it is level (2-2.6 degrees), angular 0.7-0.8x, linear 0.97-1.07x, but
-    falls once in 64 episodes at 8 kg (a 39 N sideways push with yaw for the whole episode).
-    A free band does not buy the tracking back: with the penalty off below 3.5 degrees the
-    policy still holds 1.9 degrees, the level posture the behaviour-cloning warm start
-    (admittance, 2 degrees) begins in. The shipped teacher's tracking comes with the saturated
-    arm pose (and lowered grip) PPO finds when nothing holds it level; starting from that
-    policy with the wrist put level, then releasing the anchor slowly, keeps most of it. The
-    default weight stays 0 (the shipped teacher's reward) until a level teacher meets its
-    tracking.
+    e) the curriculum stages, all from checkpoint 6,300 of the row above them and each
+    resuming the one above (``mass_range_kg`` (2, 12), then ``intent_saturation_probability``
+    0.5, then 0.25 to checkpoint 7,700, then ``payload_tilt_weight`` -2); the last row is the
+    teacher shipped in ``artifacts/teacher/`` (the first, tilting teacher in
+    ``artifacts/teacher/v1/``). ``pipelines/level_teacher.py`` runs the whole chain.
+
+    The annealed run (d) meets the first teacher's tracking, 800 iterations after the force
+    weight is doubled, at 2-2.6 degrees of tilt, but falls once in 64 episodes at 8 kg (a 38 N
+    sideways push with yaw for the whole episode spins it). Saturating intents (every axis in
+    the outer 30 % of its range; a uniform draw gives 2.7 % of them) remove that fall; under
+    them the tilt creeps back to 5-8 degrees and every way tried to push it under 5 degrees
+    again costs linear tracking (tilt -2 or -3 / rad, -3 or -10 / rad beyond 4 degrees:
+    0.077-0.085 m/s). The shipped teacher is the most level fall-free stage: linear
+    1.09-1.17x the first teacher's, angular 0.78-0.83x. A free band does not buy the tracking
+    back either from a level start: with the penalty off below 3.5 degrees the policy still
+    holds 1.9 degrees, the level posture the behaviour-cloning warm start (admittance, 2
+    degrees) begins in. The default weight stays 0: the level teacher is a chain of stages
+    from the first teacher, not one reward.
     """
 
     out: str
