@@ -106,12 +106,15 @@ def test_files_embed_the_embodiment_contract_and_old_files_load_as_arm(files, tm
 
     assert read_spec(files["teacher"]).contract == ARM.contract()
     artifacts = Path(__file__).resolve().parents[1] / "artifacts"
-    old_policy, old_estimator = (read_spec(artifacts / "teacher" / "teacher.onnx"),
-                                 read_estimator_spec(artifacts / "estimator" / "estimator.onnx"))
+    old_policy, old_estimator = (read_spec(artifacts / "teacher" / "v1" / "teacher.onnx"),
+                                 read_estimator_spec(artifacts / "estimator" / "v1" /
+                                                     "estimator.onnx"))
     assert old_policy.contract is None and old_policy.embodiment is ARM  # written before
     assert old_estimator.embodiment is ARM
     assert old_policy.mismatches(EnvConfig()) == []
-    check_estimator(artifacts / "estimator" / "estimator.onnx", "drive", EnvConfig())
+    check_estimator(artifacts / "estimator" / "v1" / "estimator.onnx", "drive", EnvConfig())
+    for shipped in (artifacts / "teacher" / "teacher.onnx", artifacts / "student" / "student.onnx"):
+        assert read_spec(shipped).contract == ARM.contract()  # the files shipped now carry it
 
     config = files["config"]
     other = {**ARM.contract(), "embodiment": "legs"}
