@@ -1,4 +1,4 @@
-"""The level teacher (issue 13): the shipped teacher's policy, its wrist put level, then PPO
+"""The level teacher (issue 13): the first teacher's policy, its wrist put level, then PPO
 with the payload-tilt term, an anchor to that start released step by step, the tracking
 terms raised, then a curriculum on heavy payloads and saturating intents.
 
@@ -14,16 +14,16 @@ thread count); about 1 s per iteration on this 2-core machine, 8,700 iterations 
 ``tilt_2`` resumes ``saturating_025`` at 7,700).
 
 Why each stage (measured, 64 episodes per mass on the Table II seeds: README, "Carrying
-level"): the start alone (the shipped teacher's saturated elbow-roll and wrist targets at
+level"): the start alone (the first teacher's saturated elbow-roll and wrist targets at
 the default pose) tilts 4-5 degrees but tracks 1.5x worse; PPO from it without an anchor
 loses the tracking in its first updates; with the anchor (KL to the start, lambda 0.1) it
 keeps the tilt at 4-5 degrees and recovers; releasing the anchor (0.03, then 0) and doubling
-the force-tracking weight brings tracking to the shipped teacher's at 2-3 degrees of tilt;
+the force-tracking weight brings tracking to the first teacher's at 2-3 degrees of tilt;
 that policy still tips over in one episode in 64 at 8 kg (a 38 N sideways push with yaw for
 the whole hold: the robot spins up to 2 rad/s against a 0.3 rad/s command), which payloads
 up to 12 kg and saturating intents (every axis in the outer 30 % of its range; half of them,
 then a quarter) remove; under them the tilt creeps back to 5-6 degrees, which the tilt
-weight -2 takes to 3.6 degrees, at linear tracking 1.09-1.17x the shipped teacher's
+weight -2 takes to 3.6 degrees, at linear tracking 1.09-1.17x the first teacher's
 (angular 0.78-0.83x).
 """
 
@@ -32,10 +32,9 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
-import sys
 from pathlib import Path
 
-from paint_data.models.teacher import START_FILE, train_teacher
+from paint_data.models.teacher import START_FILE, checkpoints, train_teacher
 from paint_data.models.teacher_config import TeacherConfig
 
 LEVEL = {"init_default_arm_joints": (3, 4, 5), "payload_tilt_weight": -1.0,
@@ -57,10 +56,6 @@ STAGES = (
 )
 
 
-def _last_checkpoint(run: Path) -> Path:
-    return max(run.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-
-
 def run_stages(stages, out: Path, init_teacher: str, command: str = "", **common) -> Path:
     """Train ``stages`` (``STAGES``' form) one after another under ``out``, each resuming the
     stage above; ``common``: TeacherConfig fields of every stage (envs, seed, ...). A stage
@@ -75,7 +70,7 @@ def run_stages(stages, out: Path, init_teacher: str, command: str = "", **common
                 shutil.rmtree(run, ignore_errors=True)
                 run.mkdir(parents=True)
                 start = above / f"model_{checkpoint}.pt" if checkpoint else \
-                    _last_checkpoint(above)
+                    checkpoints(above)[-1]
                 shutil.copyfile(start, run / start.name)
                 if (above / START_FILE).exists():  # the KL anchor of the stages below
                     shutil.copyfile(above / START_FILE, run / START_FILE)
@@ -96,7 +91,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     if not Path(args.init_teacher).is_file():
-        sys.exit(f"error: --init-teacher {args.init_teacher} is not a file")
+        parser.error(f"--init-teacher {args.init_teacher} is not a file")
     last = run_stages(STAGES, args.out, args.init_teacher,
                       f"python pipelines/level_teacher.py --out {args.out}",
                       envs=args.envs, seed=args.seed)

@@ -86,7 +86,8 @@ def _environments(run_config: dict) -> str:
     intents = "ramp-hold-ramp intents" + (
         f" ({saturating:.0%} of them saturating: every axis in the outer 30 % of its range)"
         if saturating else "")
-    return (f"{run_config.get('envs', 64)} (a quarter on 5 cm rough terrain), payload "
+    rough = run_config.get("rough_share", 0.25)
+    return (f"{run_config.get('envs', 64)} ({rough:.0%} on 5 cm rough terrain), payload "
             f"{low:g}-{high:g} kg, {intents}, observation noise")
 
 

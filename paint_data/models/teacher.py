@@ -56,7 +56,7 @@ from paint_data.sim.vec_env import RslVecEnv
 from paint_data.threads import on_torch_threads, set_torch_threads, torch_threads
 
 __all__ = ["train_teacher", "build_runner", "export_teacher", "export_checkpoint",
-           "load_run_estimator", "run_estimator_file", "consolidate_estimator",
+           "checkpoints", "load_run_estimator", "run_estimator_file", "consolidate_estimator",
            "ONLINE_ESTIMATOR_FILE"]
 
 
@@ -119,15 +119,20 @@ def _check_init_teacher(path: str, env_config: EnvConfig) -> None:
                           f"H = {env_config.history}: pass --history {spec.history}")
 
 
+def checkpoints(run_dir: str | Path) -> list[Path]:
+    """The run's rsl_rl checkpoints ``model_<iteration>.pt``, oldest first (by iteration)."""
+    return sorted(Path(run_dir).glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+
+
 def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> dict:
     """Train (or resume) a teacher; returns a summary with timings and file paths."""
     torch.manual_seed(config.seed)
     out = Path(config.out)
     out.mkdir(parents=True, exist_ok=True)
-    checkpoints = sorted(out.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-    if config.resume and not checkpoints:
+    saved = checkpoints(out)
+    if config.resume and not saved:
         raise ConfigError(f"nothing to resume: no model_*.pt in {out}")
-    if not config.resume and checkpoints:
+    if not config.resume and saved:
         raise ConfigError(f"{out} already holds a training run: pass --resume or another --out")
     env_configs = config.env_configs()
     if config.init_teacher and not config.resume:
@@ -138,7 +143,7 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     vec_env = runner.env
     bc_loss = None
     if config.resume:
-        runner.load(str(checkpoints[-1]))
+        runner.load(str(saved[-1]))
         if config.init_teacher:  # the normaliser's frozen state is not in the checkpoint
             runner.alg.actor.obs_normalizer.until = 0
     elif config.init_teacher:
@@ -217,7 +222,7 @@ def export_checkpoint(run_dir: str | Path, checkpoint: str | Path | None = None,
     config = TeacherConfig(**{**json.loads((run_dir / "teacher_config.json").read_text()),
                               "envs": 2, "resume": True})
     if checkpoint is None:
-        found = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+        found = checkpoints(run_dir)
         if not found:
             raise ConfigError(f"no model_*.pt checkpoint in {run_dir}")
         checkpoint = found[-1]
