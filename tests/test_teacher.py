@@ -95,15 +95,18 @@ def test_train_teacher_cli_reads_a_yaml_config(tmp_path):
 def test_training_mass_range_and_intent_limits_reach_every_environment(tmp_path):
     config = TeacherConfig(out=str(tmp_path / "run"), envs=8, mass_range_kg=[2.0, 12.0],
                            intent_force_max_n=48.0, intent_torque_max_nm=12.0,
-                           intent_saturation_probability=0.25)
+                           intent_saturation_probability=0.25, force_tracking_sigma=0.05,
+                           torque_tracking_sigma=0.1)
     configs = config.env_configs()
     assert [c.num_envs for c in configs] == [6, 2]  # flat, then rough
     for env in configs:
         assert env.mass_range_kg == (2.0, 12.0)
         assert (env.profile.force_max_n, env.profile.torque_max_nm) == (48.0, 12.0)
         assert env.profile.saturation_probability == 0.25
+        assert (env.rewards.sigma_force, env.rewards.sigma_torque) == (0.05, 0.1)
     default = TeacherConfig(out=str(tmp_path / "run")).env_configs()[0]
     assert default.mass_range_kg == (0.0, 10.0) and default.profile.force_max_n == 40.0
+    assert (default.rewards.sigma_force, default.rewards.sigma_torque) == (0.25, 0.25)  # paper
 
 
 ESTIMATOR = Path(__file__).resolve().parent.parent / "artifacts" / "estimator" / "estimator.onnx"

@@ -137,6 +137,8 @@ def test_library_entry_points_refuse_bad_values_before_simulating(no_simulation,
          "mass_range_kg"),
         (lambda: TeacherConfig(out=str(tmp_path / "t"), intent_force_max_n=-1.0),
          "intent_force_max_n"),
+        (lambda: TeacherConfig(out=str(tmp_path / "t"), force_tracking_sigma=0.0),
+         "force_tracking_sigma"),
     ]
     for call, needle in cases:
         with pytest.raises(ConfigError, match=needle):

@@ -76,6 +76,12 @@ class TeacherConfig:
         save_interval: iterations between checkpoints.
         force_tracking_weight: training weight of the force-tracking term (Table I: 2e-2).
         torque_tracking_weight: training weight of the torque-tracking term (Table I: 1e-2).
+        force_tracking_sigma: sigma_force of the force-tracking kernel ((m/s)^2; the paper:
+            0.25). Narrower pays more for the last centimetres per second: at 0.25 a
+            0.08 m/s error still earns 97 % of the term, and its gradient there is 5x smaller
+            than at 0.05.
+        torque_tracking_sigma: sigma_torque of the torque-tracking kernel ((rad/s)^2; the
+            paper: 0.25).
         termination_penalty: training penalty per termination (Table I: 50).
         arm_posture_weight: training weight of the arm posture penalty (Table I: -3e-3).
         payload_height_weight: training weight of the payload height penalty (Table I: -3e-3).
@@ -203,6 +209,8 @@ class TeacherConfig:
     save_interval: int = 100
     force_tracking_weight: float = 1.0
     torque_tracking_weight: float = 0.5
+    force_tracking_sigma: float = 0.25
+    torque_tracking_sigma: float = 0.25
     termination_penalty: float = 5.0
     arm_posture_weight: float = -3.0e-3
     payload_height_weight: float = -3.0e-3
@@ -268,6 +276,8 @@ class TeacherConfig:
             raise ConfigError("init_default_arm_joints sets arm targets: the "
                               f"{self.embodiment} embodiment has none")
         check_number(self.init_kl_weight, "init_kl_weight", 0.0)
+        for name in ("force_tracking_sigma", "torque_tracking_sigma"):
+            check_number(getattr(self, name), name, 0.0, above=True)
         for name in ("init_default_arm_joints", "init_kl_weight"):
             if getattr(self, name) and not self.init_teacher:
                 raise ConfigError(f"{name} acts on the start of --init-teacher: "
@@ -285,6 +295,8 @@ class TeacherConfig:
         flat = self.envs - rough
         rewards = RewardConfig(force_tracking=self.force_tracking_weight,
                                torque_tracking=self.torque_tracking_weight,
+                               sigma_force=self.force_tracking_sigma,
+                               sigma_torque=self.torque_tracking_sigma,
                                termination=-self.termination_penalty / CONTROL_DT_S,
                                arm_posture=self.arm_posture_weight,
                                payload_height=self.payload_height_weight,
