@@ -1,16 +1,18 @@
 """The level teacher (issue 13): the first teacher's policy, its wrist put level, then PPO
 with the payload-tilt term, an anchor to that start released step by step, the tracking
-terms raised, then a curriculum on heavy payloads and saturating intents.
+terms raised, a curriculum on heavy payloads and saturating intents, and last narrower
+tracking kernels.
 
-    python pipelines/level_teacher.py --out runs/level_teacher
+    python pipelines/level_teacher.py --out runs/level_teacher        # artifacts/teacher/
+    python pipelines/level_teacher.py --out runs/level_teacher --last-stage tilt_2   # v2
 
 Each stage is one ``train-teacher`` run in ``<out>/<stage>``, resuming the checkpoint the
 stage above ends on (or the one named) under the stage's reward; a stage whose directory
 already holds its policy file is kept (delete it to retrain). The last stage's
 ``teacher.onnx`` is the level teacher (``pipelines/ship_teacher.py --run <out>/<last>``).
 Every stage runs on ``--envs`` environments on one thread (the run is bit-identical at any
-thread count); about 1 s per iteration on this 2-core machine, 8,700 iterations in all
-(8,100 on the path to the result: ``heavy`` resumes ``force_2_more`` at iteration 6,300 and
+thread count); about 1 s per iteration on this 2-core machine, 10,500 iterations in all
+(9,900 on the path to the result: ``heavy`` resumes ``force_2_more`` at iteration 6,300 and
 ``tilt_2`` resumes ``saturating_025`` at 7,700).
 
 Why each stage (measured, 64 episodes per mass on the Table II seeds: README, "Carrying
@@ -24,7 +26,13 @@ the whole hold: the robot spins up to 2 rad/s against a 0.3 rad/s command), whic
 up to 12 kg and saturating intents (every axis in the outer 30 % of its range; half of them,
 then a quarter) remove; under them the tilt creeps back to 5-6 degrees, which the tilt
 weight -2 takes to 3.6 degrees, at linear tracking 1.09-1.17x the first teacher's
-(angular 0.78-0.83x).
+(``tilt_2``). At the paper's kernel width (sigma 0.25) a 0.08 m/s error still earns 97 % of
+the tracking term, so PPO has little left to climb: narrowing the force kernel to 0.05
+(``sharp_force``) takes linear tracking to the first teacher's but doubles the angular error
+(its kernel still 0.25); narrowing both (``sharp_both``, tilt -3) brings angular back at
+4.7-5.4 degrees of tilt; a tilt weight of -10 beyond a free 4 degrees and torque tracking
+1.5 (``tilt_band``, the shipped teacher) holds 2.6-3.1 degrees at linear tracking
+0.069-0.072 m/s (0.95-1.07x the first teacher's) and angular 0.094-0.100 (1.01-1.03x).
 """
 
 from __future__ import annotations
@@ -40,6 +48,9 @@ from paint_data.models.teacher_config import TeacherConfig
 LEVEL = {"init_default_arm_joints": (3, 4, 5), "payload_tilt_weight": -1.0,
          "learning_rate": 1e-4, "torque_tracking_weight": 1.0}
 CURRICULUM = {"force_tracking_weight": 2.0, "mass_range_kg": (2.0, 12.0)}
+# the tracking kernels narrowed from the paper's 0.25 (m/s)^2 and (rad/s)^2
+SHARP = {**CURRICULUM, "intent_saturation_probability": 0.25, "force_tracking_sigma": 0.05,
+         "torque_tracking_sigma": 0.05}
 # (name, iterations, reward and curriculum fields on top of LEVEL, checkpoint of the stage
 # above to resume: None = its last)
 STAGES = (
@@ -53,6 +64,11 @@ STAGES = (
     ("saturating_025", 600, {**CURRICULUM, "intent_saturation_probability": 0.25}, None),
     ("tilt_2", 400, {**CURRICULUM, "intent_saturation_probability": 0.25,
                      "payload_tilt_weight": -2.0}, 7700),
+    ("sharp_force", 800, {**SHARP, "payload_tilt_weight": -2.0,
+                          "torque_tracking_sigma": 0.25}, None),
+    ("sharp_both", 600, {**SHARP, "payload_tilt_weight": -3.0}, None),
+    ("tilt_band", 400, {**SHARP, "payload_tilt_weight": -10.0, "tilt_free_deg": 4.0,
+                        "torque_tracking_weight": 1.5}, None),
 )
 
 
@@ -89,10 +105,15 @@ def main() -> None:
                              "before this, tilting 16-18 degrees)")
     parser.add_argument("--envs", type=int, default=64)
     parser.add_argument("--seed", type=int, default=0)
+    names = [stage[0] for stage in STAGES]
+    parser.add_argument("--last-stage", choices=names, default=names[-1],
+                        help="stop after this stage (tilt_2: the second shipped teacher, "
+                             "artifacts/teacher/v2/)")
     args = parser.parse_args()
     if not Path(args.init_teacher).is_file():
         parser.error(f"--init-teacher {args.init_teacher} is not a file")
-    last = run_stages(STAGES, args.out, args.init_teacher,
+    stages = STAGES[:names.index(args.last_stage) + 1]
+    last = run_stages(stages, args.out, args.init_teacher,
                       f"python pipelines/level_teacher.py --out {args.out}",
                       envs=args.envs, seed=args.seed)
     print(f"level teacher: {last / 'teacher.onnx'}")

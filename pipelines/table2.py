@@ -456,7 +456,9 @@ def main() -> None:
                         help="the robot of every method (the dataset and teacher must match)")
     parser.add_argument("--episodes", type=int, default=64, help="evaluation episodes per mass")
     parser.add_argument("--rl-iterations", type=int, default=2000)
-    parser.add_argument("--dagger-rounds", type=int, default=2)
+    parser.add_argument("--dagger-rounds", type=int, default=3,
+                        help="DAgger rounds of the PAINT rows (the README: a third round "
+                             "brings the level PAINT-8 below Force Est.-4 in linear tracking)")
     parser.add_argument("--estimator-refits", type=int, default=1,
                         help="Force Est.-4 with --no-estimator-online: rounds of collecting "
                              "with the policy, refitting, more PPO")

@@ -23,6 +23,9 @@ def test_every_stage_is_a_valid_run_and_the_last_trains_the_curriculum(tmp_path)
         assert config.payload_tilt_weight < 0 and config.init_default_arm_joints == (3, 4, 5)
     assert level.STAGES[0][2]["init_kl_weight"] > 0  # the anchor starts the chain
     assert level.STAGES[-1][2]["intent_saturation_probability"] == 0.25
+    last = TeacherConfig(out=str(tmp_path / "last"), init_teacher=str(TEACHER),
+                         **{**level.LEVEL, **level.STAGES[-1][2]})
+    assert last.force_tracking_sigma < 0.25 and last.torque_tracking_sigma < 0.25  # narrowed
 
 
 @pytest.mark.slow

@@ -113,8 +113,11 @@ def test_files_embed_the_embodiment_contract_and_old_files_load_as_arm(files, tm
     assert old_estimator.embodiment is ARM
     assert old_policy.mismatches(EnvConfig()) == []
     check_estimator(artifacts / "estimator" / "v1" / "estimator.onnx", "drive", EnvConfig())
-    for shipped in (artifacts / "teacher" / "teacher.onnx", artifacts / "student" / "student.onnx"):
-        assert read_spec(shipped).contract == ARM.contract()  # the files shipped now carry it
+    for shipped in ("teacher/teacher.onnx", "student/student.onnx", "teacher/v2/teacher.onnx",
+                    "student/v2/student.onnx"):  # the files shipped now, and the archived v2
+        assert read_spec(artifacts / shipped).contract == ARM.contract()
+        assert read_spec(artifacts / shipped).mismatches(EnvConfig()) == []
+    check_estimator(artifacts / "estimator" / "v2" / "estimator.onnx", "drive", EnvConfig())
 
     config = files["config"]
     other = {**ARM.contract(), "embodiment": "legs"}

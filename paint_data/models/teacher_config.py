@@ -153,6 +153,9 @@ class TeacherConfig:
     then 1/2 saturating e)  +600    0.078 / 0.078 / 0.079  0.082 / 0.080 / 0.084  4-4.5 deg, 0
     then 1/4 saturating e)  +200    0.069 / 0.070 / 0.074  0.090 / 0.089 / 0.094  5.2-5.3 deg, 0
     then tilt -2 / rad e)   +400    0.078 / 0.078 / 0.080  0.076 / 0.073 / 0.078  3.6-3.7 deg, 0
+    then sigma_f 0.05 f)    +800    0.068 / 0.065 / 0.065  0.183 / 0.187 / 0.195  4.6-4.7 deg, 0
+    then both 0.05, -3 f)   +600    0.070 / 0.068 / 0.069  0.100 / 0.101 / 0.109  4.7-5.4 deg, 0
+    then -10 beyond 4 f)    +400    0.072 / 0.069 / 0.070  0.094 / 0.095 / 0.100  2.6-3.1 deg, 0
     =====================  ======  =====================  =====================  =========
 
     a) ``init_teacher`` the first teacher with ``init_default_arm_joints`` (3, 4, 5): its
@@ -166,8 +169,12 @@ class TeacherConfig:
 
     e) the curriculum stages, all from checkpoint 6,300 of the row above them and each
     resuming the one above (``mass_range_kg`` (2, 12), then ``intent_saturation_probability``
-    0.5, then 0.25 to checkpoint 7,700, then ``payload_tilt_weight`` -2); the last row is the
-    teacher shipped in ``artifacts/teacher/`` (the first, tilting teacher in
+    0.5, then 0.25 to checkpoint 7,700, then ``payload_tilt_weight`` -2: the second shipped
+    teacher, ``artifacts/teacher/v2/``). f) the tracking kernels narrowed, each row resuming
+    the one above: ``force_tracking_sigma`` 0.05 (the paper's 0.25 pays 97 % of the term at
+    a 0.08 m/s error), then ``torque_tracking_sigma`` 0.05 too with tilt -3 / rad, then tilt
+    -10 / rad beyond ``tilt_free_deg`` 4 with ``torque_tracking_weight`` 1.5; the last row is
+    the teacher shipped in ``artifacts/teacher/`` (the first, tilting teacher in
     ``artifacts/teacher/v1/``). ``pipelines/level_teacher.py`` runs the whole chain.
 
     The annealed run (d) meets the first teacher's tracking, 800 iterations after the force
@@ -175,9 +182,11 @@ class TeacherConfig:
     sideways push with yaw for the whole episode spins it). Saturating intents (every axis in
     the outer 30 % of its range; a uniform draw gives 2.7 % of them) remove that fall; under
     them the tilt creeps back to 5-8 degrees and every way tried to push it under 5 degrees
-    again costs linear tracking (tilt -2 or -3 / rad, -3 or -10 / rad beyond 4 degrees:
-    0.077-0.085 m/s). The shipped teacher is the most level fall-free stage: linear
-    1.09-1.17x the first teacher's, angular 0.78-0.83x. A free band does not buy the tracking
+    again costs linear tracking at the paper's kernel width (tilt -2 or -3 / rad, -3 or -10 /
+    rad beyond 4 degrees: 0.077-0.085 m/s; v2, the tilt -2 row: 1.09-1.17x the first
+    teacher's). Narrowing the kernels (f) buys it back: the shipped teacher tracks linear
+    velocity at 0.95-1.07x the first teacher's and angular at 1.01-1.03x, at 2.6-3.1 degrees
+    and no falls. A free band does not buy the tracking
     back either from a level start: with the penalty off below 3.5 degrees the policy still
     holds 1.9 degrees, the level posture the behaviour-cloning warm start (admittance, 2
     degrees) begins in. The default weight stays 0: the level teacher is a chain of stages
