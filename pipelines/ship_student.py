@@ -90,7 +90,7 @@ def main() -> None:
     table2_command = (f"python pipelines/table2.py --dataset {config['dataset']} --teacher "
                       f"{config['teacher']} --embodiment {args.embodiment} --out {args.table2}")
     ship = (f"python pipelines/ship_student.py --table2 {args.table2} --method {args.method} "
-            f"--embodiment {args.embodiment}")
+            f"--embodiment {args.embodiment}{' --force' if args.embodiment == 'arm' else ''}")
     h = spec.history
     shipped_student = os.path.relpath(folders["student"] / "student.onnx", ROOT)
     shipped_estimator = os.path.relpath(folders["estimator"] / "estimator.onnx", ROOT)
