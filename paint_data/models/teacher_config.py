@@ -78,7 +78,7 @@ class TeacherConfig:
         torque_tracking_weight: training weight of the torque-tracking term (Table I: 1e-2).
         force_tracking_sigma: sigma_force of the force-tracking kernel ((m/s)^2; the paper:
             0.25). Narrower pays more for the last centimetres per second: at 0.25 a
-            0.08 m/s error still earns 97 % of the term, and its gradient there is 5x smaller
+            0.08 m/s error still earns 97 % of the term, and its gradient there is 4.5x smaller
             than at 0.05.
         torque_tracking_sigma: sigma_torque of the torque-tracking kernel ((rad/s)^2; the
             paper: 0.25).
