@@ -48,9 +48,10 @@ from paint_data.models.teacher_config import TeacherConfig
 LEVEL = {"init_default_arm_joints": (3, 4, 5), "payload_tilt_weight": -1.0,
          "learning_rate": 1e-4, "torque_tracking_weight": 1.0}
 CURRICULUM = {"force_tracking_weight": 2.0, "mass_range_kg": (2.0, 12.0)}
-# the tracking kernels narrowed from the paper's 0.25 (m/s)^2 and (rad/s)^2
-SHARP = {**CURRICULUM, "intent_saturation_probability": 0.25, "force_tracking_sigma": 0.05,
-         "torque_tracking_sigma": 0.05}
+SATURATING = {**CURRICULUM, "intent_saturation_probability": 0.25}
+# the tracking kernels narrowed from the paper's 0.25 (m/s)^2 and (rad/s)^2: force, then both
+SHARP_FORCE = {**SATURATING, "force_tracking_sigma": 0.05}
+SHARP = {**SHARP_FORCE, "torque_tracking_sigma": 0.05}
 # (name, iterations, reward and curriculum fields on top of LEVEL, checkpoint of the stage
 # above to resume: None = its last)
 STAGES = (
@@ -61,11 +62,9 @@ STAGES = (
     ("force_2_more", 1000, {"force_tracking_weight": 2.0}, None),
     ("heavy", 600, CURRICULUM, 6300),
     ("saturating_05", 600, {**CURRICULUM, "intent_saturation_probability": 0.5}, None),
-    ("saturating_025", 600, {**CURRICULUM, "intent_saturation_probability": 0.25}, None),
-    ("tilt_2", 400, {**CURRICULUM, "intent_saturation_probability": 0.25,
-                     "payload_tilt_weight": -2.0}, 7700),
-    ("sharp_force", 800, {**SHARP, "payload_tilt_weight": -2.0,
-                          "torque_tracking_sigma": 0.25}, None),
+    ("saturating_025", 600, SATURATING, None),
+    ("tilt_2", 400, {**SATURATING, "payload_tilt_weight": -2.0}, 7700),
+    ("sharp_force", 800, {**SHARP_FORCE, "payload_tilt_weight": -2.0}, None),
     ("sharp_both", 600, {**SHARP, "payload_tilt_weight": -3.0}, None),
     ("tilt_band", 400, {**SHARP, "payload_tilt_weight": -10.0, "tilt_free_deg": 4.0,
                         "torque_tracking_weight": 1.5}, None),

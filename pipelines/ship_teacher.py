@@ -25,10 +25,12 @@ import argparse
 import json
 import os
 import shutil
+from dataclasses import MISSING, fields
 from pathlib import Path
 
 from paint_data.eval.evaluate import evaluate, markdown_table
 from paint_data.formats.policy_file import file_sha256, read_spec
+from paint_data.models.teacher_config import TeacherConfig
 from paint_data.sim.env import EnvConfig
 from paint_data.task import EVAL_MASSES_KG
 
@@ -79,16 +81,22 @@ def _tilt_sentence(result: dict, tilt_weight: float | None = None) -> str:
             "in exchange for its tracking.")
 
 
-def _environments(run_config: dict) -> str:
+def _run_settings(run_config: dict) -> dict:
+    """A run's saved ``teacher_config.json`` with ``TeacherConfig``'s defaults for the fields
+    it predates."""
+    defaults = {f.name: f.default for f in fields(TeacherConfig) if f.default is not MISSING}
+    return {**defaults, **run_config}
+
+
+def _environments(settings: dict) -> str:
     """The card's words for the training environments of the run's last stage."""
-    low, high = run_config.get("mass_range_kg") or (0.0, 10.0)
-    saturating = run_config.get("intent_saturation_probability") or 0.0
+    low, high = settings["mass_range_kg"]
+    saturating = settings["intent_saturation_probability"]
     intents = "ramp-hold-ramp intents" + (
         f" ({saturating:.0%} of them saturating: every axis in the outer 30 % of its range)"
         if saturating else "")
-    rough = run_config.get("rough_share", 0.25)
-    return (f"{run_config.get('envs', 64)} ({rough:.0%} on 5 cm rough terrain), payload "
-            f"{low:g}-{high:g} kg, {intents}, observation noise")
+    return (f"{settings['envs']} ({settings['rough_share']:.0%} on 5 cm rough terrain), "
+            f"payload {low:g}-{high:g} kg, {intents}, observation noise")
 
 
 def main() -> None:
@@ -141,9 +149,9 @@ def main() -> None:
     target = folder / "teacher.onnx"
     shutil.copyfile(summary["teacher"], target)
     spec = read_spec(target)
-    run_config = json.loads((args.run / "teacher_config.json").read_text())
+    settings = _run_settings(json.loads((args.run / "teacher_config.json").read_text()))
     section, _ = evaluation_section(args.episodes, args.embodiment,
-                                    run_config.get("payload_tilt_weight", 0.0))
+                                    settings["payload_tilt_weight"])
     curve = args.run / "learning_curve.png"
     figure = ""
     if curve.exists():
@@ -175,7 +183,7 @@ Load it with `--policy teacher:{os.path.relpath(target, ROOT.parent)}`{
 Training: {summary['iterations']} PPO iteration{plural}, {summary['env_steps']:,} env steps,
 {summary['total_seconds'] / 60:.1f} min wall time on this 2-core machine
 ({summary['env_steps_per_s']:,.0f} env steps/s including PPO updates; behaviour-cloning warm
-start {summary['bc_seconds']:.0f} s). Environments: {_environments(run_config)}; training reward
+start {summary['bc_seconds']:.0f} s). Environments: {_environments(settings)}; training reward
 weights in `paint_data/models/teacher_config.py` (`TeacherConfig`).
 
 {args.note + chr(10) + chr(10) if args.note else ""}{figure}{section}"""

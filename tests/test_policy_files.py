@@ -115,8 +115,8 @@ def test_files_embed_the_embodiment_contract_and_old_files_load_as_arm(files, tm
     check_estimator(artifacts / "estimator" / "v1" / "estimator.onnx", "drive", EnvConfig())
     for shipped in ("teacher/teacher.onnx", "student/student.onnx", "teacher/v2/teacher.onnx",
                     "student/v2/student.onnx"):  # the files shipped now, and the archived v2
-        assert read_spec(artifacts / shipped).contract == ARM.contract()
-        assert read_spec(artifacts / shipped).mismatches(EnvConfig()) == []
+        spec = read_spec(artifacts / shipped)
+        assert spec.contract == ARM.contract() and spec.mismatches(EnvConfig()) == []
     check_estimator(artifacts / "estimator" / "v2" / "estimator.onnx", "drive", EnvConfig())
 
     config = files["config"]
