@@ -216,6 +216,7 @@ def test_the_smoke_results_are_data_the_pages_are_generated_from(smoke, tmp_path
     pages = render_pages(out / "results")
     assert f"{ours['paint_8']['per_mass']['4']['lin_tracking_error']:.3f}" in pages["table2.md"]
     assert set(pages) == {"index.md", "table2.md", "teams.md", "partners.md", "estimators.md"}
+    assert "## Teams of 6 and 8" in pages["teams.md"]
     assert run_in_process("results-pages", "--results", str(out / "results"), "--out",
                           str(tmp_path / "pages")).returncode == 0
     assert (tmp_path / "pages" / "teams.md").read_text() == pages["teams.md"]

@@ -20,7 +20,7 @@ def _env(robots=2, preset="long", n=2, seconds=1.0, mass=8.0, **kw):
                                   payload=PayloadConfig(preset=preset, mass_kg=mass), **kw))
 
 
-@pytest.mark.parametrize("preset", ["short", "long", "desk", "sofa", "barrel"])
+@pytest.mark.parametrize("preset", ["short", "long", "desk", "sofa", "barrel", "beam", "table"])
 def test_every_layout_starts_in_grasp_with_bases_apart(assets, preset):
     """At the initial state every gripper site sits on its grasp site (no weld violation) and
     no two bases are closer than 0.9 m, for every team size the preset holds."""

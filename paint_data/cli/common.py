@@ -42,8 +42,9 @@ console = Console(stderr=True)
 # declared with its kind (paint_data.cli.options), which checks it while the line is parsed.
 Terrain = Annotated[str, option(TERRAIN, "Ground: flat, rough or steps.")]
 Payload = Annotated[str, option(PAYLOAD, "Payload preset: short (0.8 m box), long (1.6 m box), "
-                                         "desk (1.6 x 1.0 m plate), sofa (2.0 x 0.9 x 0.4 m) "
-                                         "or barrel (0.7 m cylinder).")]
+                                         "desk (1.6 x 1.0 m plate), sofa (2.0 x 0.9 x 0.4 m), "
+                                         "barrel (0.7 m cylinder), or for teams of 6 and 8 "
+                                         "beam (3.0 x 0.3 m) or table (2.4 x 1.2 m).")]
 Partner = Annotated[str | None, option(
     PARTNER, "Who leads at the handle: scripted (the intent profile; the default) or a leader "
              "whose wrench emerges from walking a hidden path through an impedance: "
@@ -52,7 +53,7 @@ Embodiment = Annotated[str | None, option(
     EMBODIMENT, "Robot embodiment: arm (the payload in the 6-DoF arm's gripper; the default) or "
                 "legs (on a mount on the base, arm stowed; o_trans from the leg joints, base "
                 "commands only).", "--embodiment")]
-Robots = Annotated[int, option(ROBOTS, "R, robots carrying the payload (1-4), at the payload "
+Robots = Annotated[int, option(ROBOTS, "R, robots carrying the payload (1-8), at the payload "
                                        "preset's grasp points; each runs its own copy of the "
                                        "policy on its own observation.")]
 Mass = Annotated[float | None, option(MASS, "Fixed payload mass (kg).")]

@@ -182,7 +182,7 @@ ENVS_OR_ZERO = count_kind("environments or zero", 0, MAX_ENVS)
 WORKERS = count_kind("workers", 1, MAX_WORKERS)
 ENVS_LIST = Kind("environments list", "N,N", _int_list(1, MAX_ENVS))
 HISTORY = Kind("history", "H", _history)
-ROBOTS = count_kind("robots", 1, 4)
+ROBOTS = count_kind("robots", 1, 8)  # paint_data.sim.scene.MAX_ROBOTS (not imported: a fast CLI)
 
 
 def _robot_view(value: Any, label: str) -> str:

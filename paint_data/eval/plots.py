@@ -15,6 +15,10 @@ from paint_data.task import FORCE_GAIN_N_PER_M_S, TORQUE_GAIN_NM_PER_RAD_S  # no
 
 __all__ = ["plot_episode", "plot_loss_curve", "history_axis"]
 
+# one colour per robot of a team (the leader is tab:blue)
+ROBOT_COLORS = ("tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink",
+                "tab:olive", "tab:cyan")
+
 
 def plot_episode(traj: Trajectory, path: str | Path, episode: int = 0, title: str = "",
                  force_gain: float = FORCE_GAIN_N_PER_M_S,
@@ -143,21 +147,23 @@ def _payload_outline(ax, payload, center=(0.0, 0.0), yaw=0.0):
 
 
 def plot_layouts(path: str | Path, reach_m: float = 1.0) -> Path:
-    """Top view of every payload preset's grasp layout for 1-4 robots: payload, grasp points,
-    robot footprints (facing their heading; bases ``reach_m`` behind the grasp) and the
-    leader's handle."""
+    """Top view of every payload preset's grasp layout for every team size a preset holds
+    (1-8 robots): payload, grasp points, robot footprints (facing their heading; bases
+    ``reach_m`` behind the grasp) and the leader's handle."""
     from paint_data.sim.scene import GRASP_LAYOUTS, PayloadConfig, grasp_mounts
 
     presets = list(GRASP_LAYOUTS)
-    fig, axes = plt.subplots(len(presets), 4, figsize=(12, 3.0 * len(presets)))
-    colors = ["tab:red", "tab:green", "tab:purple", "tab:orange"]
+    sizes = sorted(set().union(*GRASP_LAYOUTS.values()))
+    fig, axes = plt.subplots(len(presets), len(sizes), figsize=(3.0 * len(sizes),
+                                                                 3.0 * len(presets)))
+    colors = ROBOT_COLORS
     for row, preset in enumerate(presets):
         payload = PayloadConfig(preset=preset)
-        for col, robots in enumerate(range(1, 5)):
+        for col, robots in enumerate(sizes):
             ax = axes[row, col]
             ax.set_aspect("equal")
-            ax.set_xlim(-2.6, 2.0)
-            ax.set_ylim(-2.0, 2.0)
+            ax.set_xlim(-3.2, 2.2)
+            ax.set_ylim(-2.4, 2.4)
             ax.set_xticks([])
             ax.set_yticks([])
             if robots not in GRASP_LAYOUTS[preset]:
@@ -188,12 +194,12 @@ def plot_team_paths(robots: list[Trajectory], path: str | Path, episode: int = 0
     received planar force over time."""
     alive = robots[0].alive[:, episode]
     fig, (ax, ax_force) = plt.subplots(1, 2, figsize=(12, 5))
-    colors = ["tab:red", "tab:green", "tab:purple", "tab:orange"]
+    colors = ROBOT_COLORS
     for k, traj in enumerate(robots):
         xy = traj.base_xy[alive, episode]
-        ax.plot(xy[:, 0], xy[:, 1], color=colors[k % 4], label=f"robot {k} base")
-        ax.plot(*xy[0], "o", color=colors[k % 4])
-        ax.plot(*xy[-1], "x", color=colors[k % 4])
+        ax.plot(xy[:, 0], xy[:, 1], color=colors[k % len(colors)], label=f"robot {k} base")
+        ax.plot(*xy[0], "o", color=colors[k % len(colors)])
+        ax.plot(*xy[-1], "x", color=colors[k % len(colors)])
     payload = robots[0].payload_xy[alive, episode]
     leader = robots[0].partner_xy[alive, episode]
     ax.plot(payload[:, 0], payload[:, 1], color="#8c5a33", lw=2.5, label="payload")
@@ -210,7 +216,7 @@ def plot_team_paths(robots: list[Trajectory], path: str | Path, episode: int = 0
                       label="|leader push| (N)")
     for k, traj in enumerate(robots):
         ax_force.plot(time_s, np.linalg.norm(traj.wrench[alive, episode, :2], axis=-1),
-                      color=colors[k % 4], alpha=0.8, label=f"|robot {k} received| (N)")
+                      color=colors[k % len(colors)], alpha=0.8, label=f"|robot {k} received| (N)")
     ax_force.set_ylabel("planar force (N)")
     return _save_with_time_axis(fig, ax_force, path, title)
 

@@ -14,6 +14,7 @@ import csv
 import json
 import math
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 from paint_data.errors import ConfigError
@@ -106,6 +107,9 @@ SUMMARISERS: dict[str, Callable[[Path], dict]] = {
     "scalability": lambda f: {"rows": _rows(
         _json(f / "scalability.json")["rows"],
         ("method", "sweep", "robots", "payload", "mass", "terrain"), TEAM_METRICS)},
+    "large_teams": lambda f: {"rows": _rows(
+        _json(f / "large_teams.json")["rows"], ("method", "robots", "payload", "mass"),
+        TEAM_METRICS)},
     "partners": lambda f: {"rows": _rows(_json(f / "matrix.json"),
                                          ("method", "partner", "mass", "terrain"),
                                          PARTNER_METRICS),
@@ -151,6 +155,12 @@ def write_stage_results(stage: str, folder: str | Path, results: str | Path,
 
 
 # ------------------------------------------------------------------ pages
+def _mean_of(rows: list[dict], name: str, digits: int) -> str:
+    """The mean of ``name`` over the rows that have it, printed; — when none has."""
+    values = [r[name] for r in rows if r.get(name) is not None]
+    return _f(sum(values) / len(values), digits) if values else "—"
+
+
 def _f(value, digits: int = 3) -> str:
     return "—" if value is None else f"{value:.{digits}f}"
 
@@ -263,6 +273,26 @@ def _teams_page(results: dict) -> list[str]:
                         _f(cell[p]["intent_alignment"]) if p in cell else "—"
                         for p in payloads) + " |")
             lines.append("")
+    if "large_teams" in results:
+        data = results["large_teams"]
+        rows = data["results"]["rows"]
+        masses = sorted({r["mass"] for r in rows})
+        lines += ["## Teams of 6 and 8: intent alignment (success rate), flat", "",
+                  _source(data), "",
+                  "| method | payload | robots | " + " | ".join(f"{m:g} kg" for m in masses)
+                  + " | tilt (°) | spacing CoV | internal force share |",
+                  "|---" * (len(masses) + 6) + "|"]
+        for key in dict.fromkeys((r["method"], r["payload"], r["robots"]) for r in rows):
+            cells = [r for r in rows if (r["method"], r["payload"], r["robots"]) == key]
+            by_mass = {r["mass"]: r for r in cells}
+            mean = partial(_mean_of, cells)
+            lines.append("| {} | {} | {} | ".format(*key) + " | ".join(
+                f"{_f(by_mass[m]['intent_alignment'])} ({_f(by_mass[m]['success_rate'], 2)})"
+                if m in by_mass else "—" for m in masses)
+                + f" | {mean('payload_tilt_deg', 1)} | {mean('spacing_cov', 3)} | "
+                f"{mean('internal_force_share', 2)} |")
+        lines += ["", "Tilt, spacing CoV and internal force share: the mean over the masses.",
+                  ""]
     if "mixed_team" in results:
         data = results["mixed_team"]
         lines += ["## Mixed arm + legs team, long box", "", _source(data), "",

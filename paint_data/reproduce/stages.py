@@ -46,6 +46,7 @@ class Profile:
         team_episodes: episodes per scalability, partner and mixed-team cell.
         team_seconds: their episode length (s).
         team_masses: scalability masses (kg), comma separated.
+        large_team_masses: masses of the teams of 6 and 8 (kg), comma separated.
         partner_train_episodes: episodes per partner of the per-partner estimator datasets.
         level_teacher_envs: environments of the level-teacher chain (``teacher="chain"``).
         collect_workers: worker processes of every stage that can use several (collections,
@@ -68,6 +69,7 @@ class Profile:
     team_episodes: int
     team_seconds: float
     team_masses: str
+    large_team_masses: str
     partner_train_episodes: int
     level_teacher_envs: int
     collect_workers: int = 2
@@ -79,13 +81,13 @@ PROFILES = {
                     dagger_episodes=128, student_epochs=40, refit_episodes=256,
                     estimator_epochs=60, histories="1,2,4,8,16", team_episodes=16,
                     team_seconds=20.0, team_masses="12,16,20,24,28",
-                    partner_train_episodes=64, level_teacher_envs=64),
+                    large_team_masses="40,50,60", partner_train_episodes=64, level_teacher_envs=64),
     "smoke": Profile(dataset_episodes=6, dataset_seconds=4.0, test_episodes=2,
                      eval_episodes=1, eval_seconds=3.0, rl_iterations=2, dagger_rounds=1,
                      dagger_episodes=2, student_epochs=2, refit_episodes=4,
                      estimator_epochs=2, histories="1,4", team_episodes=1, team_seconds=3.0,
-                     team_masses="20", partner_train_episodes=1, level_teacher_envs=4,
-                     collect_workers=1),
+                     team_masses="20", large_team_masses="40", partner_train_episodes=1,
+                     level_teacher_envs=4, collect_workers=1),
 }
 
 
@@ -171,6 +173,12 @@ def paper_stages(profile: str = "smoke", teacher: str = "shipped") -> list[Stage
             "--workers", str(p.collect_workers), "--out", "{out}"),
             inputs=("pipelines/scalability.py",),
             about="one robot vs teams of 2-4, every mass and geometry, zero-shot"),
+        Stage("large_teams", (
+            "{python}", "pipelines/large_teams.py", "--student", student, "--estimator",
+            estimator, "--teacher", teacher_file, *team, "--masses", p.large_team_masses,
+            "--workers", str(p.collect_workers), "--out", "{out}"),
+            inputs=("pipelines/large_teams.py", "pipelines/scalability.py"),
+            about="teams of 6 and 8 on the beam and the table, 40-60 kg, zero-shot"),
         Stage("partners", (
             "{python}", "pipelines/partners.py", "--student", student, "--estimator",
             estimator, "--teacher", teacher_file, *team, "--estimators",

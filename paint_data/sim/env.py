@@ -5,7 +5,7 @@ One process steps N copies of the scene with ``mujoco.batch.Batch`` on ``nthread
 50 Hz: each :meth:`TransportEnv.step` applies the HL action, runs the LL once and advances
 physics by 2 x 10 ms.
 
-Teams (``EnvConfig.robots`` = R, 1-4): one payload, R robots at the preset's grasp points
+Teams (``EnvConfig.robots`` = R, 1-8): one payload, R robots at the preset's grasp points
 (:func:`~paint_data.sim.scene.grasp_mounts`), each with its own LL, o_trans history and HL
 action. Observations and actions are *robot rows*: row ``i * R + k`` is robot k of
 environment i, so a policy acting on rows runs R decentralised copies (each row is computed

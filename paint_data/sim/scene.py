@@ -1,4 +1,4 @@
-"""The cooperative-transport scene, built with ``mujoco.MjSpec``: 1-4 Spots, a payload, terrain.
+"""The cooperative-transport scene, built with ``mujoco.MjSpec``: 1-8 Spots, a payload, terrain.
 
 Each robot is the judo-rai ``spot_primitive`` model (mesh geoms stripped, collision geoms made
 visible) attached under the prefix ``r{k}/``. The payload is a free body (a box, or an upright
@@ -72,11 +72,13 @@ PAYLOAD_PRESETS = {
     "desk": ("box", 1.6, 1.0, 0.04),
     "sofa": ("box", 2.0, 0.9, 0.4),
     "barrel": ("cylinder", 0.7, 0.7, 0.45),
+    "beam": ("box", 3.0, 0.3, 0.08),
+    "table": ("box", 2.4, 1.2, 0.04),
 }
 MIN_PAYLOAD_MASS_KG = 0.3  # lighter boxes are simulated at this mass (numerical stability)
 GRIP_SITE_POS = (0.19, 0.0, -0.02)  # m, between the jaws, in the arm_link_wr1 frame
 MOUNT_CLEARANCE_M = 0.02  # gap between the robot's highest point and a base-mounted payload
-MAX_ROBOTS = 4
+MAX_ROBOTS = 8
 
 
 @dataclass
@@ -85,8 +87,9 @@ class PayloadConfig:
 
     Attributes:
         preset: ``short`` (0.8 m box), ``long`` (1.6 m box), ``desk`` (1.6 x 1.0 m plate),
-            ``sofa`` (2.0 x 0.9 x 0.4 m box) or ``barrel`` (upright cylinder, 0.7 m across,
-            0.45 m tall); sets the shape and every size not given.
+            ``sofa`` (2.0 x 0.9 x 0.4 m box), ``barrel`` (upright cylinder, 0.7 m across,
+            0.45 m tall), or for teams of 6 and 8 ``beam`` (3.0 x 0.3 m, 8 cm thick) or
+            ``table`` (2.4 x 1.2 m plate); sets the shape and every size not given.
         length_m: extent along the payload's x axis (m; a barrel's diameter); None takes the
             preset's (a value equal to the preset's is kept as None). :attr:`size_m` resolves
             the three sizes.
@@ -182,6 +185,19 @@ GRASP_LAYOUTS: dict[str, dict[int, list[tuple[float, float, float]]]] = {
                2: [(135, 0, 0), (225, 0, 0)],
                3: [(120, 0, 0), (180, 0, 0), (240, 0, 0)],
                4: [(90, 0, 0), (150, 0, 0), (210, 0, 0), (270, 0, 0)]},
+    # Payloads for teams beyond the paper's four (decPLM runs 2-10 robots): bases 1.0 m apart
+    # along a side of the beam (0.93 m for eight), the table's -x corners as the desk's.
+    "beam": {1: [(-1, 0, 0)],
+             2: [(-0.5, -1, 90), (-0.5, 1, -90)],
+             3: [(-1, 0, 0), (0.0, -1, 90), (0.0, 1, -90)],
+             4: [(-0.6, -1, 90), (-0.6, 1, -90), (0.6, -1, 90), (0.6, 1, -90)],
+             6: [(x, side, -90 * side) for x in (-2 / 3, 0.0, 2 / 3) for side in (-1, 1)],
+             8: [(x, side, -90 * side) for x in (-0.93, -0.31, 0.31, 0.93) for side in (-1, 1)]},
+    "table": {1: [(-1, 0, 0)],
+              4: [(-1, -1, 30), (-1, 1, -30), (0.375, -1, 90), (0.375, 1, -90)],
+              6: [(x, side, -90 * side) for x in (-5 / 6, 0.0, 5 / 6) for side in (-1, 1)],
+              8: [(-1, -1, 30), (-1, 1, -30)]
+                 + [(x, side, -90 * side) for x in (-5 / 6, 0.0, 5 / 6) for side in (-1, 1)]},
 }
 
 
@@ -473,7 +489,7 @@ def build_scene(
     Args:
         payload: the box; defaults to the ``short`` preset at 4 kg.
         terrain: the ground; defaults to ``flat``.
-        mounts: one per robot (1-4); defaults to one robot at the preset's single-robot grasp
+        mounts: one per robot (1-8); defaults to one robot at the preset's single-robot grasp
             point (the -x end, facing +x; :func:`grasp_mounts`).
         assets: the verified judo-rai files; fetched on first use when None.
         payload_yaw: initial payload heading in the world (rad).
