@@ -133,6 +133,17 @@ def check_mass_range(value: Any, name: str, shown: str | None = None) -> tuple[f
     return float(low), float(high)
 
 
+def check_options(checks, error) -> None:
+    """Run each ``(option, check)`` of ``checks`` (``check()`` raises ConfigError on a bad
+    value); the first failure goes to ``error("OPTION: message")`` (e.g. an argparse
+    parser's ``error``, which prints one line and exits 2)."""
+    for option, check in checks:
+        try:
+            check()
+        except ConfigError as failure:
+            error(f"{option}: {failure}")
+
+
 def parse_numbers(text: Any, name: str, kind: type = float) -> list:
     """The comma-separated numbers of ``text`` (ints when ``kind`` is int; NaN and infinities
     refused), or ConfigError naming ``name`` and the text."""

@@ -24,6 +24,7 @@ import csv
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from pathlib import Path
 
 from scalability import run_job
@@ -32,7 +33,13 @@ from paint_data.errors import ConfigError
 from paint_data.sim.env_config import EnvConfig
 from paint_data.sim.scene import GRASP_LAYOUTS, check_grasp_time_constant
 from paint_data.threads import available_cpus
-from paint_data.validation import parse_masses, parse_numbers
+from paint_data.validation import (
+    check_count,
+    check_input_file,
+    check_options,
+    parse_masses,
+    parse_numbers,
+)
 
 PAYLOADS = ("beam", "table")
 METHODS = ("paint_8", "teacher", "teacher_leader", "damped_arm")
@@ -94,17 +101,11 @@ def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
     checks = (("--episodes", lambda: EnvConfig(num_envs=args.episodes)),
               ("--seconds", lambda: EnvConfig(episode_seconds=args.seconds)),
               ("--grasp-time-constant", lambda: check_grasp_time_constant(
-                  args.grasp_time_constant)))
-    for option, check in checks:
-        try:
-            check()
-        except ConfigError as error:
-            parser.error(f"{option}: {error}")
-    if args.workers < 1:
-        parser.error(f"--workers: must be at least 1, got {args.workers}")
-    for name in ("student", "estimator", "teacher"):
-        if not Path(getattr(args, name)).exists():
-            parser.error(f"--{name}: {getattr(args, name)} does not exist")
+                  args.grasp_time_constant)),
+              ("--workers", lambda: check_count(args.workers, "workers")),
+              *((f"--{name}", partial(check_input_file, getattr(args, name), "policy file"))
+                for name in ("student", "estimator", "teacher")))
+    check_options(checks, parser.error)
     return args
 
 

@@ -18,13 +18,14 @@ from __future__ import annotations
 
 import argparse
 import csv
+from functools import partial
 from pathlib import Path
 
 from paint_data.errors import ConfigError
 from paint_data.eval.evaluate import evaluate
 from paint_data.sim.env_config import EnvConfig
 from paint_data.sim.leaders import LEADERS, LeaderConfig, leader_stiffness_range
-from paint_data.validation import check_mass, parse_numbers
+from paint_data.validation import check_input_file, check_mass, check_options, parse_numbers
 
 METRICS = ("lin_tracking_error", "intent_alignment", "base_alignment", "leader_force_mean_n",
            "leader_force_p95_n", "path_deviation_m", "fall_rate", "payload_tilt_deg",
@@ -145,15 +146,10 @@ def main() -> None:
                                     for scale in args.scales]),
               ("--mass", lambda: check_mass(args.mass, "payload mass")),
               ("--episodes", lambda: EnvConfig(num_envs=args.episodes)),
-              ("--seconds", lambda: EnvConfig(episode_seconds=args.seconds)))
-    for option, check in checks:
-        try:
-            check()
-        except ConfigError as error:
-            parser.error(f"{option}: {error}")
-    for name in ("student", "estimator", "teacher"):
-        if not Path(getattr(args, name)).exists():
-            parser.error(f"--{name}: {getattr(args, name)} does not exist")
+              ("--seconds", lambda: EnvConfig(episode_seconds=args.seconds)),
+              *((f"--{name}", partial(check_input_file, getattr(args, name), "policy file"))
+                for name in ("student", "estimator", "teacher")))
+    check_options(checks, parser.error)
     rows = run(args)
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "partner_stiffness.csv", "w", newline="") as stream:

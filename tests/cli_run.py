@@ -3,8 +3,10 @@
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 EXE = [sys.executable, "-c", "from paint_data.cli import main; main()"]
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def run(*args, env=None, cwd=None, timeout=300):
@@ -56,3 +58,13 @@ def run_in_process(*args, timeout=30):
         signal.signal(signal.SIGALRM, previous)
         sys.argv = argv
     return subprocess.CompletedProcess(list(args), code, out.getvalue(), err.getvalue())
+
+
+def pipeline_refuses(script: str, option: str, value: str, out: Path) -> None:
+    """``python pipelines/<script> OPTION VALUE --out OUT`` exits 2 with one last line naming
+    the option, no traceback, and writes nothing at ``out``."""
+    done = subprocess.run([sys.executable, f"pipelines/{script}", option, value, "--out",
+                           str(out)], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr and not out.exists()
+    assert option in done.stderr.splitlines()[-1]

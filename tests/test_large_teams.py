@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_run import pipeline_refuses
 
 ROOT = Path(__file__).resolve().parents[1]
 PIPELINE = [sys.executable, "pipelines/large_teams.py"]
@@ -38,8 +39,4 @@ def test_one_row_per_method_payload_team_and_mass(tmp_path):
                                           ("--seconds", "-1"), ("--grasp-time-constant", "5"),
                                           ("--workers", "0"), ("--student", "no/such.onnx")])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, option, value):
-    done = subprocess.run(PIPELINE + [option, value, "--out", str(tmp_path / "out")],
-                          cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert done.returncode == 2, done.stderr
-    assert "Traceback" not in done.stderr and not (tmp_path / "out").exists()
-    assert option in done.stderr.splitlines()[-1]
+    pipeline_refuses("large_teams.py", option, value, tmp_path / "out")

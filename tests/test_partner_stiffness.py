@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_run import pipeline_refuses
 
 from paint_data.errors import ConfigError
 from paint_data.sim.leaders import leader_stiffness_range
@@ -47,11 +48,7 @@ def test_one_row_per_scale_and_method_on_the_same_seeds(tmp_path):
                                           ("--mass", "-2"), ("--episodes", "0"),
                                           ("--seconds", "-1"), ("--student", "no/such.onnx")])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, option, value):
-    done = subprocess.run(PIPELINE + [option, value, "--out", str(tmp_path / "out")],
-                          cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert done.returncode == 2, done.stderr
-    assert "Traceback" not in done.stderr and not (tmp_path / "out").exists()
-    assert option in done.stderr.splitlines()[-1]
+    pipeline_refuses("partner_stiffness.py", option, value, tmp_path / "out")
 
 
 def test_a_stiffness_range_draws_each_episodes_factor_within_it():

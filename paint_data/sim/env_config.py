@@ -95,7 +95,8 @@ class EnvConfig:
         embodiment: the robots' observation / action contract: ``arm`` (the payload in the
             gripper) or ``legs`` (the payload on a base mount, the arm stowed, o_trans from the
             leg joints, base commands only); see :mod:`paint_data.sim.embodiment`.
-        robots: R, robots on the payload (1-8; 6 and 8 on the beam and table presets), at the payload preset's grasp points.
+        robots: R, robots on the payload (1-8; 6 and 8 on the beam and table presets), at
+            the payload preset's grasp points.
         team_wrench: what a team robot's privileged ``wrench`` shows: ``received`` (the
             wrench through its own grasp, what its estimator must infer) or ``leader`` (an
             oracle: the leader's intent expressed at its own grasp, heading frame: the force
