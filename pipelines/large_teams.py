@@ -70,7 +70,7 @@ def markdown(rows: list[dict], args) -> str:
              f"{args.seed}, the same for every cell), flat ground, grasp weld time constant "
              f"{args.grasp_time_constant:g} s; ± one standard error over episodes. Intent "
              "alignment is the paper's cos(F_leader, v_ee) averaged over robots; success: the "
-             "payload held and no robot fallen at the end.", "",
+             "share of episodes that ran to their end (no fall, drop or instability).", "",
              "| method | payload | robots | mass (kg) | " + " | ".join(SHOWN) + " |",
              "|---" * (4 + len(SHOWN)) + "|"]
     for row in rows:
