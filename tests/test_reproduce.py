@@ -276,3 +276,22 @@ def test_a_rerun_kills_what_a_killed_runs_command_left_running(tmp_path):
         from paint_data.reproduce.graph import kill_stage_processes
 
         kill_stage_processes((out / "g").resolve())
+
+
+def test_sigterm_stops_the_commands_and_their_workers_too(tmp_path):
+    """``kill`` (SIGTERM) on the runner leaves no process of the stage behind (the workers of a
+    command outlive a runner that dies without cleaning up)."""
+    driver = (
+        "import sys; from paint_data.reproduce.graph import Stage, run_graph; "
+        "stage = Stage('g', ('bash', '-c', 'sleep 300 & sleep 300 & wait')); "
+        "run_graph([stage], sys.argv[1], '.')")
+    out = tmp_path / "run"
+    process = subprocess.Popen([PY, "-c", driver, str(out)], cwd=ROOT)
+    deadline = time.time() + 30
+    while time.time() < deadline and len(stage_processes((out / "g").resolve())) < 3:
+        time.sleep(0.05)
+    assert len(stage_processes((out / "g").resolve())) == 3
+    process.terminate()
+    assert process.wait(timeout=30) == 128 + signal.SIGTERM
+    assert stage_processes((out / "g").resolve()) == []
+    assert (out / "g" / ".pending.json").exists()  # resumable, not marked done

@@ -19,9 +19,9 @@ included) has only ``.pending.json``: rerunning continues in the same directory 
 key (the commands reuse what they finished: a trained method, a collected episode) and
 starts afresh under any other key. Commands run in child processes that the kernel kills
 when the runner dies (Linux ``PR_SET_PDEATHSIG``); their own workers, which would outlive
-them, carry the stage's directory in their environment (``PAINT_REPRODUCE_STAGE``), and the
-next run kills whatever of them is left before it touches that directory, so no writer of a
-killed run remains.
+them, carry the stage's directory in their environment (``PAINT_REPRODUCE_STAGE``). A runner
+stopped by Ctrl-C or SIGTERM kills them itself; after a SIGKILL the next run kills whatever
+of them is left before it touches that directory, so no writer of a killed run remains.
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ import signal
 import string
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -151,6 +152,10 @@ def _die_with_parent() -> None:  # runs in the child between fork and exec
         pass
 
 
+def _raise_on_sigterm(signum, frame):  # noqa: ARG001 - a signal handler's signature
+    raise SystemExit(128 + signum)
+
+
 STAGE_ENV = "PAINT_REPRODUCE_STAGE"  # every process of a stage's command carries its directory
 
 
@@ -237,6 +242,9 @@ def run_graph(stages: list[Stage], out: str | Path, root: str | Path, jobs: int 
     runs: dict[str, StageRun] = {}
     running: dict[str, tuple[subprocess.Popen, float, str]] = {}
     failed: list[str] = []
+    # `kill` (SIGTERM) stops the commands and their workers as Ctrl-C does, not the runner alone
+    previous = (signal.signal(signal.SIGTERM, _raise_on_sigterm)
+                if threading.current_thread() is threading.main_thread() else None)
     try:
         while len(runs) < len(todo):
             for stage in todo:
@@ -303,12 +311,15 @@ def run_graph(stages: list[Stage], out: str | Path, root: str | Path, jobs: int 
                     failed.append(name)
                 if on_event:
                     on_event("end", runs[name])
-    except BaseException:  # Ctrl-C and the like: stop the commands, keep the finished
+    except BaseException:  # Ctrl-C, SIGTERM and the like: stop the commands, keep the finished
         for name, (process, _, _) in running.items():
             process.kill()
             process.wait()
             kill_stage_processes(dirs[name])
         raise
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     if failed:
         tail = (dirs[failed[0]] / LOG).read_text().strip().splitlines()[-1:] or [""]
         raise ConfigError(f"stage {failed[0]!r} failed ({tail[0][:200]}); its output: "
