@@ -88,8 +88,9 @@ def render(
 def layouts(
     out: Annotated[Path, option(OUTPUT_FILE, "Figure file (.png).")] = Path("layouts.png"),
 ) -> None:
-    """Draw every payload preset's grasp layout for teams of 1-4 robots (top view: payload,
-    grasp points, robot footprints facing their heading, the leader's handle)."""
+    """Draw every payload preset's grasp layout for every team size it holds (1-8 robots;
+    top view: payload, grasp points, robot footprints facing their heading, the leader's
+    handle)."""
     from paint_data.eval.plots import plot_layouts
 
     Console().print(f"written: {plot_layouts(out)}")
