@@ -21,6 +21,7 @@ import string
 from hypothesis import strategies as st
 
 from paint_data.cli import options as k
+from paint_data.sim.scene import MAX_ROBOTS
 from paint_data.task import CONTROL_DT_S
 from paint_data.validation import (
     MAX_COUNT,
@@ -101,7 +102,7 @@ BAD = {
     k.ENVS_OR_ZERO: _whole(0, MAX_ENVS),
     k.WORKERS: _whole(1, MAX_WORKERS),
     k.HISTORY: _whole(1, MAX_HISTORY),
-    k.ROBOTS: _whole(1, 4),
+    k.ROBOTS: _whole(1, MAX_ROBOTS),
     k.ROBOT_VIEW: [("negative", st.just("-1")), ("too many", st.sampled_from(["4", "9"])),
                    ("fraction", st.just("1.5")), ("empty", EMPTY), ("text", LETTERS.filter(
                        lambda t: t != "all"))],

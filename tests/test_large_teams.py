@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from cli_run import pipeline_refuses
+from cli_run import pipeline_refuses, run_in_process
 
 ROOT = Path(__file__).resolve().parents[1]
 PIPELINE = [sys.executable, "pipelines/large_teams.py"]
@@ -31,6 +31,9 @@ def test_one_row_per_method_payload_team_and_mass(tmp_path):
     assert json.loads((tmp_path / "large_teams.json").read_text())["episodes"] == 1
     table = (tmp_path / "large_teams.md").read_text()
     assert "| damped_arm | beam | 8 | 40 |" in table and "Teams of 6, 8 robots" in table
+    report = run_in_process("report", str(tmp_path), "--out", str(tmp_path / "report.html"))
+    assert report.returncode == 0, report.stderr  # the reproduction's report reads it too
+    assert "Teams of 6 and 8" in (tmp_path / "report.html").read_text()
 
 
 @pytest.mark.parametrize("option,value", [("--robots", "5"), ("--robots", "six"),

@@ -48,8 +48,8 @@ def test_two_robots_share_one_payload(assets):
     for k in range(2):
         grip, grasp, _ = _grip_and_grasp(scene, k)
         np.testing.assert_allclose(grip, grasp, atol=1e-9)
-    with pytest.raises(ConfigError, match="1 to 4 robots"):
-        build_scene(payload, mounts=mounts * 3, assets=assets)
+    with pytest.raises(ConfigError, match="1 to 8 robots"):
+        build_scene(payload, mounts=mounts * 5, assets=assets)
 
 
 @pytest.mark.parametrize("kind", ["rough", "steps"])

@@ -12,7 +12,8 @@ the file opens from disk without a server. Recognised run directories (by the fi
     table       table2.json (``pipelines/table2.py``) or ablation.json (estimator ablation)
     partners    matrix.md (``pipelines/partners.py``), effort.png, trace_*.png, estimators.md
     teams       scalability.md (``pipelines/scalability.py``), mass.png, geometry.png;
-                mixed_team.md (``pipelines/mixed_team.py``)
+                mixed_team.md (``pipelines/mixed_team.py``); large_teams.md
+                (``pipelines/large_teams.py``)
     embodiments embodiments.md (``pipelines/embodiment_estimators.py``), embodiments*.png
 
 Evaluations are gathered into one Table II style table (methods side by side, masses as
@@ -218,7 +219,8 @@ def _run_sections(run: Path) -> tuple[list[str], tuple[Path, dict] | None]:
     for name, title in (("table2", "Table II reproduction"),
                         ("ablation", "Estimator history ablation"),
                         ("embodiments", "Estimator: legs beside arm"),
-                        ("mixed_team", "Mixed arm + legs team")):
+                        ("mixed_team", "Mixed arm + legs team"),
+                        ("large_teams", "Teams of 6 and 8")):
         if (run / f"{name}.md").exists():
             body = markdown_tables_to_html((run / f"{name}.md").read_text())
             for png in sorted(run.glob(f"{name}*.png")):
@@ -252,7 +254,8 @@ def build_report(runs: list[str | Path], out: str | Path, title: str = "paint-da
         if not found:
             raise ConfigError(f"{run} holds no run paint-data can report (no metrics.json, "
                               "train_summary.json, saliency.json, table2.md, ablation.md, "
-                              "embodiments.md, mixed_team.md, matrix.md or scalability.md)")
+                              "embodiments.md, mixed_team.md, large_teams.md, matrix.md or "
+                              "scalability.md)")
         sections += found
         if evaluation is not None:
             evals.append(evaluation)
