@@ -1,5 +1,5 @@
-# Issue 30, third probe (c): team_teacher.yaml anchored weakly to its start (the shipped teacher) by a
-# shipped teacher), to keep Table II's tracking while the teams are learned.
+# Issue 30, third probe (c): team_teacher_kl.yaml with a weaker KL anchor (0.005) to its
+# start (the shipped teacher), to keep Table II's tracking while the teams are learned.
 learning_rate: 1.0e-4
 torque_tracking_weight: 1.5
 force_tracking_weight: 2.0
