@@ -245,25 +245,34 @@ def test_list_prints_every_stage_with_its_key_and_command_and_writes_nothing(tmp
     assert not (tmp_path / "r").exists()
 
 
+# a runner of one stage whose command (bash) leaves two workers (sleeps) of its own
+SLEEPING_STAGE = (
+    "import sys; from paint_data.reproduce.graph import Stage, run_graph; "
+    "stage = Stage('g', ('bash', '-c', 'sleep 300 & sleep 300 & wait')); "
+    "run_graph([stage], sys.argv[1], '.')")
+
+
+def _start_sleeping_stage(out: Path) -> subprocess.Popen:
+    """The runner of :data:`SLEEPING_STAGE` into ``out``, once its three processes live."""
+    process = subprocess.Popen([PY, "-c", SLEEPING_STAGE, str(out)], cwd=ROOT)
+    deadline = time.time() + 30
+    while time.time() < deadline and len(stage_processes((out / "g").resolve())) < 3:
+        time.sleep(0.05)
+    return process
+
+
 def test_a_rerun_kills_what_a_killed_runs_command_left_running(tmp_path):
     """A command's own children outlive a SIGKILLed runner (only the command itself dies with
     it); the next run finds them by the stage directory in their environment and kills them
     before it touches that directory."""
-    driver = (
-        "import sys; from paint_data.reproduce.graph import Stage, run_graph; "
-        "stage = Stage('g', ('bash', '-c', 'sleep 300 & sleep 300 & wait')); "
-        "run_graph([stage], sys.argv[1], '.')")
     out = tmp_path / "run"
-    process = subprocess.Popen([PY, "-c", driver, str(out)], cwd=ROOT)
-    deadline = time.time() + 30
-    while time.time() < deadline and len(stage_processes((out / "g").resolve())) < 3:
-        time.sleep(0.05)
+    process = _start_sleeping_stage(out)
     os.kill(process.pid, signal.SIGKILL)
     process.wait()
     time.sleep(0.5)
     left = stage_processes((out / "g").resolve())
     assert len(left) == 2, left  # the two sleeps; bash died with the runner
-    rerun = subprocess.Popen([PY, "-c", driver, str(out)], cwd=ROOT)
+    rerun = subprocess.Popen([PY, "-c", SLEEPING_STAGE, str(out)], cwd=ROOT)
     try:
         deadline = time.time() + 30
         while time.time() < deadline and set(left) & set(stage_processes((out / "g").resolve())):
@@ -281,15 +290,8 @@ def test_a_rerun_kills_what_a_killed_runs_command_left_running(tmp_path):
 def test_sigterm_stops_the_commands_and_their_workers_too(tmp_path):
     """``kill`` (SIGTERM) on the runner leaves no process of the stage behind (the workers of a
     command outlive a runner that dies without cleaning up)."""
-    driver = (
-        "import sys; from paint_data.reproduce.graph import Stage, run_graph; "
-        "stage = Stage('g', ('bash', '-c', 'sleep 300 & sleep 300 & wait')); "
-        "run_graph([stage], sys.argv[1], '.')")
     out = tmp_path / "run"
-    process = subprocess.Popen([PY, "-c", driver, str(out)], cwd=ROOT)
-    deadline = time.time() + 30
-    while time.time() < deadline and len(stage_processes((out / "g").resolve())) < 3:
-        time.sleep(0.05)
+    process = _start_sleeping_stage(out)
     assert len(stage_processes((out / "g").resolve())) == 3
     process.terminate()
     assert process.wait(timeout=30) == 128 + signal.SIGTERM
