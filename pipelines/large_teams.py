@@ -45,6 +45,7 @@ PAYLOADS = ("beam", "table")
 METHODS = ("paint_8", "teacher", "teacher_leader", "damped_arm")
 SHOWN = ("intent_alignment", "success_rate", "payload_tilt_deg", "spacing_cov",
          "internal_force_share", "fall_rate", "lin_tracking_error", "force_est_error")
+DIGITS = {"payload_tilt_deg": 1, "internal_force_share": 2}  # printed digits; 3 otherwise
 
 
 def jobs(args) -> list[dict]:
@@ -59,7 +60,7 @@ def _cell(row: dict, name: str) -> str:
     value, se = row[name], row[f"{name}_se"]
     if value != value:
         return "—"
-    digits = 1 if name == "payload_tilt_deg" else 3 if name != "internal_force_share" else 2
+    digits = DIGITS.get(name, 3)
     return f"{value:.{digits}f}" + (f" ± {se:.{digits}f}" if se == se else "")
 
 

@@ -160,6 +160,12 @@ class RobotMount:
     yaw: float = 0.0
 
 
+def _along_both_sides(*xs: float) -> list[tuple[float, float, float]]:
+    """Grasp rows at each of ``xs`` (half lengths) on the y = -1 and y = +1 sides, each robot
+    facing into the payload; in ``GRASP_LAYOUTS``' units."""
+    return [(x, side, -90 * side) for x in xs for side in (-1, 1)]
+
+
 # Grasp points per preset and team size, in units of the payload's half length / half width
 # (x, y) and the robot's heading relative to the payload's x axis (deg). Box presets: "end" is
 # the -x end, sides are y = -1 (the robot faces +y) and y = +1 (faces -y). Barrel: polar angle
@@ -191,13 +197,12 @@ GRASP_LAYOUTS: dict[str, dict[int, list[tuple[float, float, float]]]] = {
              2: [(-0.5, -1, 90), (-0.5, 1, -90)],
              3: [(-1, 0, 0), (0.0, -1, 90), (0.0, 1, -90)],
              4: [(-0.6, -1, 90), (-0.6, 1, -90), (0.6, -1, 90), (0.6, 1, -90)],
-             6: [(x, side, -90 * side) for x in (-2 / 3, 0.0, 2 / 3) for side in (-1, 1)],
-             8: [(x, side, -90 * side) for x in (-0.93, -0.31, 0.31, 0.93) for side in (-1, 1)]},
+             6: _along_both_sides(-2 / 3, 0.0, 2 / 3),
+             8: _along_both_sides(-0.93, -0.31, 0.31, 0.93)},
     "table": {1: [(-1, 0, 0)],
               4: [(-1, -1, 30), (-1, 1, -30), (0.375, -1, 90), (0.375, 1, -90)],
-              6: [(x, side, -90 * side) for x in (-5 / 6, 0.0, 5 / 6) for side in (-1, 1)],
-              8: [(-1, -1, 30), (-1, 1, -30)]
-                 + [(x, side, -90 * side) for x in (-5 / 6, 0.0, 5 / 6) for side in (-1, 1)]},
+              6: _along_both_sides(-5 / 6, 0.0, 5 / 6),
+              8: [(-1, -1, 30), (-1, 1, -30), *_along_both_sides(-5 / 6, 0.0, 5 / 6)]},
 }
 
 
