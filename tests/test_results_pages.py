@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from paint_data.reproduce.figures import figure_lines
+from paint_data.reproduce.graph import stage_keys
 from paint_data.reproduce.results import (
     HEADLINE_BEGIN,
     HEADLINE_END,
@@ -12,7 +13,7 @@ from paint_data.reproduce.results import (
     read_results,
     render_pages,
 )
-from paint_data.reproduce.stages import STAGE_NAMES
+from paint_data.reproduce.stages import STAGE_NAMES, paper_stages
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "results"
@@ -26,6 +27,16 @@ def test_the_committed_results_are_full_profile_stage_results():
         assert data["stage"] == path.stem and path.stem in STAGE_NAMES
         assert data["profile"] == "full", f"{path.name}: only full-profile results are published"
         assert data["key"] and data["results"]
+
+
+def test_each_committed_result_comes_from_the_graph_as_it_stands():
+    # A stage's key hashes its command, its pipeline script and the keys it reads: a result
+    # under another key was measured by a command or script that is no longer the graph's.
+    keys = stage_keys(paper_stages("full"), ROOT)
+    stale = {p.stem: json.loads(p.read_text())["key"] for p in sorted(RESULTS.glob("*.json"))}
+    stale = {stage: key for stage, key in stale.items() if key != keys[stage]}
+    assert not stale, (f"results/ under keys the full graph no longer has: {stale}; rerun "
+                       f"those stages (paint-data reproduce --profile full --only ...)")
 
 
 def test_the_results_pages_are_what_the_committed_results_generate():

@@ -326,6 +326,13 @@ def _partners_page(results: dict) -> list[str]:
     if estimators:
         names = list(next(iter(estimators.values())))
         lines += ["", "## The estimator per partner", "",
+                  "`scripted-only (shipped)` is the estimator `pipelines/partners.py "
+                  "--estimator` was given, trained on the scripted partner alone (in the "
+                  "reproduction, the `table2` stage's PAINT-8 estimator, not the shipped "
+                  "file); `mixed` is trained on teacher data of every partner and "
+                  "random steps, `mixed + DAgger` after one DAgger round. Offline: MAE on "
+                  "held-out teacher data (N, N·m); online: with the teacher acting on the "
+                  "estimate at 4 kg.", "",
                   "| estimator | partner | " + " | ".join(names) + " |",
                   "|---" * (len(names) + 2) + "|"]
         for label, values in estimators.items():
