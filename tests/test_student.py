@@ -60,6 +60,34 @@ def test_kl_student_with_joint_estimator_learns_and_dagger_adds_a_labelled_round
     assert (tmp_path / "s" / "curve.png").stat().st_size > 1000
 
 
+def test_dagger_partner_share_collects_part_of_each_round_with_emergent_leaders(
+        teacher_data, tmp_path):
+    config = StudentConfig(dataset=str(teacher_data), out=str(tmp_path / "s"), epochs=2,
+                           round_epochs=1, batch_size=256, dagger_rounds=1, dagger_episodes=4,
+                           dagger_partner_share=0.5, workers=1, teacher=str(TEACHER),
+                           eval_episodes=0, env=SHORT, threads=1)
+    # 2 of 4 episodes led, split evenly over the three leaders: 1, 1 and none.
+    assert [(name, n) for name, n, _ in config.dagger_collections()] == [
+        ("", 2), ("impedance-leader", 1), ("human-walker", 1)]
+    result = train_student(config, command="test")
+    rounds = tmp_path / "s" / "dagger"
+    assert sorted(p.name for p in rounds.iterdir()) == [
+        "round_1", "round_1_human-walker", "round_1_impedance-leader"]
+    for name, episodes, led in (("round_1", 2, False), ("round_1_impedance-leader", 1, True),
+                                ("round_1_human-walker", 1, True)):
+        info = json.loads((rounds / name / "meta" / "info.json").read_text())
+        assert info["total_episodes"] == episodes
+        assert "teacher.action_mean" in info["features"]
+        assert ("observation.leader.reference" in info["features"]) == led, name
+    assert len(result["phases"][1]["datasets"]) == 4  # the offline data and three collections
+    plain = StudentConfig(dataset=str(teacher_data), dagger_episodes=4)
+    assert [(name, n) for name, n, _ in plain.dagger_collections()] == [("", 4)]
+    with pytest.raises(PaintDataError, match="dagger_partner_kinds"):
+        StudentConfig(dataset=str(teacher_data), dagger_partner_kinds=("scripted",))
+    with pytest.raises(PaintDataError, match="dagger_partner_share"):
+        StudentConfig(dataset=str(teacher_data), dagger_partner_share=1.5)
+
+
 def test_bc_baseline_without_estimator(teacher_data, tmp_path):
     config = StudentConfig(dataset=str(teacher_data), out=str(tmp_path / "bc"), epochs=10,
                            objective="mse", use_estimator=False, eval_episodes=0, env=SHORT,

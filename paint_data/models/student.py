@@ -143,15 +143,17 @@ def train_student(config: StudentConfig, command: str | None = None,
     phases[-1]["closed_loop"] = evaluate_student(path, config)
     for round_index in range(1, config.dagger_rounds + 1):
         started = time.perf_counter()
-        round_dir = out / "dagger" / f"round_{round_index}"
-        collect(CollectConfig(out=str(round_dir), policy=f"student:{path}",
-                              episodes=config.dagger_episodes, env=config.env_config,
-                              seed=config.seed * 1000 + round_index, workers=config.workers,
-                              threads=None if config.threads is None else
-                              max(1, config.threads // config.workers),
-                              formats=("lerobot",), label_teacher=config.teacher,
-                              resume=(round_dir / "meta" / "info.json").exists()))
-        roots.append(str(round_dir))
+        for k, (name, episodes, env) in enumerate(config.dagger_collections()):
+            round_dir = out / "dagger" / "_".join(filter(None, [f"round_{round_index}", name]))
+            collect(CollectConfig(out=str(round_dir), policy=f"student:{path}",
+                                  episodes=episodes, env=env,
+                                  seed=config.seed * 1000 + round_index + 100 * k,
+                                  workers=config.workers,
+                                  threads=None if config.threads is None else
+                                  max(1, config.threads // config.workers),
+                                  formats=("lerobot",), label_teacher=config.teacher,
+                                  resume=(round_dir / "meta" / "info.json").exists()))
+            roots.append(str(round_dir))
         frames = DistillationData(roots, config.history)
         curve += fit_student(model, frames, config, config.round_epochs, trains_estimator, rng,
                              progress, f"dagger_{round_index}")

@@ -10,6 +10,7 @@ from paint_data.formats.policy_file import checked_spec
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length
 from paint_data.sim.env_config import EnvConfig
+from paint_data.sim.leaders import LeaderConfig, emergent_leader_kinds, split_evenly
 from paint_data.task import EVAL_MASSES_KG
 from paint_data.validation import (
     MAX_ENVS,
@@ -17,6 +18,7 @@ from paint_data.validation import (
     check_count,
     check_dataset_dir,
     check_mass,
+    check_number,
 )
 
 __all__ = ["StudentConfig", "OBJECTIVES"]
@@ -48,6 +50,14 @@ class StudentConfig(RunConfig):
         patience: epochs without a better validation loss before stopping.
         dagger_rounds: DAgger rounds after the offline phase.
         dagger_episodes: episodes collected per round.
+        dagger_partner_share: share of each round's episodes collected with emergent leaders
+            at the handle instead of ``env``'s partner, split evenly over
+            ``dagger_partner_kinds`` (each led collection: ``env`` with its leader's kind
+            replaced), so the student learns the teacher's answer to partners that react to
+            its motion. 0 (the default): every round in ``env``, as every shipped student.
+        dagger_partner_kinds: the emergent leaders of that share (``sim.leaders.LEADERS``).
+        dagger_partner_stiffness_scale_range: (low, high) factor on the leaders' impedance,
+            drawn log-uniformly per episode, as ``TeacherConfig.partner_stiffness_scale_range``.
         workers: collection worker processes.
         eval_episodes: closed-loop evaluation episodes per mass after each phase (0: none).
         eval_masses: masses (kg) of those evaluations.
@@ -75,6 +85,9 @@ class StudentConfig(RunConfig):
     patience: int = 6
     dagger_rounds: int = 0
     dagger_episodes: int = 128
+    dagger_partner_share: float = 0.0
+    dagger_partner_kinds: tuple[str, ...] = ("impedance-leader", "human-walker", "robot-leader")
+    dagger_partner_stiffness_scale_range: tuple[float, float] = (1.0, 16.0)
     workers: int = 2
     eval_episodes: int = 8
     eval_masses: tuple[float, ...] = EVAL_MASSES_KG
@@ -90,6 +103,13 @@ class StudentConfig(RunConfig):
             check_dataset_dir(path, "--dataset")
         check_count(self.dagger_rounds, "--dagger-rounds", 0)
         check_count(self.dagger_episodes, "--dagger-episodes")
+        check_number(self.dagger_partner_share, "dagger_partner_share", 0.0, 1.0)
+        self.dagger_partner_kinds = emergent_leader_kinds(self.dagger_partner_kinds,
+                                                          "dagger_partner_kinds")
+        self.dagger_partner_stiffness_scale_range = LeaderConfig(  # its check, its (low, high)
+            kind=self.dagger_partner_kinds[0],
+            stiffness_scale_range=self.dagger_partner_stiffness_scale_range
+        ).stiffness_scale_range
         check_count(self.epochs, "--epochs")
         check_count(self.round_epochs, "round_epochs")
         check_count(self.eval_episodes, "--eval-episodes", 0, MAX_ENVS)
@@ -113,3 +133,18 @@ class StudentConfig(RunConfig):
         H frames (policy files read the last H frames they need) and runs on ``threads``."""
         return replace(self.env, history=max(self.history, self.env.history),
                        nthread=self.threads or self.env.nthread)
+
+    def dagger_collections(self) -> list[tuple[str, int, EnvConfig]]:
+        """Each DAgger round's collections as (name, episodes, environment): ``env``'s own
+        partner first (name ``""``), then one per leader of ``dagger_partner_share`` (named
+        by its kind); the episodes split as the teacher splits its environments, and a
+        collection of no episodes left out."""
+        led = int(round(self.dagger_episodes * self.dagger_partner_share))
+        base = self.env_config
+        collections = [("", self.dagger_episodes - led, base)]
+        for kind, count in zip(self.dagger_partner_kinds,
+                               split_evenly(led, len(self.dagger_partner_kinds))):
+            leader = replace(base.leader, kind=kind,
+                             stiffness_scale_range=self.dagger_partner_stiffness_scale_range)
+            collections.append((kind, count, replace(base, leader=leader)))
+        return [c for c in collections if c[1] > 0]

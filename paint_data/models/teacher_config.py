@@ -9,7 +9,7 @@ from paint_data.errors import ConfigError
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length, get_embodiment
 from paint_data.sim.env_config import EnvConfig
-from paint_data.sim.leaders import LEADERS, LeaderConfig
+from paint_data.sim.leaders import LeaderConfig, emergent_leader_kinds, split_evenly
 from paint_data.task import CONTROL_DT_S
 from paint_data.validation import (
     MAX_COUNT,
@@ -315,10 +315,7 @@ class TeacherConfig(RunConfig):
         if self.rough_share + self.partner_share > 1.0:
             raise ConfigError(f"rough_share + partner_share must be at most 1, got "
                               f"{self.rough_share:g} + {self.partner_share:g}")
-        self.partner_kinds = tuple(self.partner_kinds)
-        if not self.partner_kinds or any(k not in LEADERS[1:] for k in self.partner_kinds):
-            raise ConfigError(f"partner_kinds must name emergent leaders ({', '.join(LEADERS[1:])})"
-                              f", got {list(self.partner_kinds)}")
+        self.partner_kinds = emergent_leader_kinds(self.partner_kinds, "partner_kinds")
         self.partner_stiffness_scale_range = LeaderConfig(  # its check, its (low, high)
             kind=self.partner_kinds[0],
             stiffness_scale_range=self.partner_stiffness_scale_range).stiffness_scale_range
@@ -386,8 +383,7 @@ class TeacherConfig(RunConfig):
         if rough:
             terrain = replace(base.terrain, kind="rough", rough_amplitude_m=ROUGH_AMPLITUDE_M)
             configs.append(replace(base, num_envs=rough, seed=self.seed + 1, terrain=terrain))
-        shares = [led // len(self.partner_kinds) + (k < led % len(self.partner_kinds))
-                  for k in range(len(self.partner_kinds))]
+        shares = split_evenly(led, len(self.partner_kinds))
         for k, (kind, count) in enumerate(zip(self.partner_kinds, shares)):
             if count:
                 leader = replace(base.leader, kind=kind,

@@ -52,11 +52,26 @@ import numpy as np
 from paint_data.errors import ConfigError
 
 __all__ = ["LEADERS", "LeaderConfig", "LeaderPlan", "sample_leader_plans", "assign_leader_plan",
-           "reference_at", "leader_stiffness_range",
+           "reference_at", "leader_stiffness_range", "emergent_leader_kinds", "split_evenly",
            "leader_wrench"]
 
 LEADERS = ("scripted", "impedance-leader", "human-walker", "robot-leader")
 MAX_SEGMENTS = 16
+
+
+def emergent_leader_kinds(kinds, name: str) -> tuple[str, ...]:
+    """``kinds`` as a tuple of emergent leaders (:data:`LEADERS` but ``scripted``); a
+    ConfigError naming the field ``name`` when it is empty or names anything else."""
+    kinds = tuple(kinds)
+    if not kinds or any(k not in LEADERS[1:] for k in kinds):
+        raise ConfigError(f"{name} must name emergent leaders ({', '.join(LEADERS[1:])}), "
+                          f"got {list(kinds)}")
+    return kinds
+
+
+def split_evenly(count: int, parts: int) -> list[int]:
+    """``count`` as ``parts`` whole numbers that differ by at most one, the larger first."""
+    return [count // parts + (k < count % parts) for k in range(parts)]
 
 
 @dataclass
