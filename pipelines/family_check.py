@@ -1,0 +1,327 @@
+"""Issue 30's verdict on one family of files (teacher, student, estimator): every "Must show"
+bar measured, each with its number and whether it holds.
+
+    python pipelines/family_check.py --teacher T.onnx --student S.onnx --estimator E.onnx \
+        --out runs/family_check
+
+Runs, on the same seeds for every file, one step after another (a step whose output exists is
+reused, so a killed check resumes):
+
+    table2      ``paint-data eval`` of the teacher and of the student (its estimator observing)
+                on the Table II seeds, ``--table2-episodes`` per mass
+    teams       ``pipelines/scalability.py --methods paint_8 --sweeps mass,geometry``
+    pair        two students on the long box at 8 kg (``paint-data eval --robots 2``)
+    partners    ``pipelines/partners.py --methods paint_8,teacher`` (every partner)
+    large_teams ``pipelines/large_teams.py --methods paint_8`` (6 and 8 robots)
+
+then writes ``verdict.md`` and ``verdict.json``: one row per bar (:func:`verdict`). The bars
+are the issue's, with today's shipped files' Table II as the reference
+(:data:`SHIPPED_TEACHER_LIN`, :data:`SHIPPED_STUDENT_LIN`). Whether PAINT-8 is best among the
+baselines needs them trained: ``pipelines/table2.py``, not this check.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from functools import partial
+from pathlib import Path
+
+from paint_data.errors import ConfigError
+from paint_data.provenance import file_sha256
+from paint_data.threads import available_cpus
+from paint_data.validation import (
+    check_count,
+    check_duration,
+    check_input_file,
+    check_options,
+    parse_masses,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+STEPS = ("table2", "teams", "pair", "partners", "large_teams")
+EMERGENT = ("impedance-leader", "human-walker", "robot-leader")
+TABLE2_MASSES = ("2", "4", "8")
+SHIPPED_TEACHER_LIN = (0.072, 0.069, 0.070)  # m/s at 2 / 4 / 8 kg, issue 30
+SHIPPED_STUDENT_LIN = (0.090, 0.088, 0.096)
+PAPER_PAIR = {"spacing_cov": (0.09, 0.12), "payload_tilt_deg": (5.1, 7.6)}
+
+
+def commands(args) -> dict[str, list[list[str]]]:
+    """Each step's commands, in order; each writes under ``args.out / step``."""
+    out, py = args.out, sys.executable
+    cli = [py, "-m", "paint_data.cli"]
+    student = ["--policy", f"student:{args.student}", "--estimator", args.estimator,
+               "--estimator-mode", "observe"]
+    common = ["--episodes", str(args.episodes), "--seconds", str(args.seconds),
+              "--workers", str(args.workers)]
+    files = ["--student", args.student, "--estimator", args.estimator,
+             "--teacher", args.teacher]
+    seconds = ["--episode-seconds", str(args.seconds)]
+    return {
+        "table2": [
+            [*cli, "eval", "--policy", f"teacher:{args.teacher}", "--episodes",
+             str(args.table2_episodes), *seconds, "--out", str(out / "table2" / "teacher")],
+            [*cli, "eval", *student, "--episodes", str(args.table2_episodes), *seconds,
+             "--out", str(out / "table2" / "student")]],
+        "teams": [[py, str(ROOT / "pipelines" / "scalability.py"), *files, *common,
+                   "--methods", "paint_8", "--sweeps", "mass,geometry", "--masses",
+                   ",".join(f"{m:g}" for m in args.masses), "--out", str(out / "teams")]],
+        "pair": [[*cli, "eval", *student, "--robots", "2", "--payload", "long", "--masses", "8",
+                  "--episodes", str(args.episodes), *seconds, "--out", str(out / "pair")]],
+        "partners": [[py, str(ROOT / "pipelines" / "partners.py"), *files, *common,
+                      "--methods", "paint_8,teacher", "--out", str(out / "partners")]],
+        "large_teams": [[py, str(ROOT / "pipelines" / "large_teams.py"), *files, *common,
+                         "--methods", "paint_8", "--masses", "40,50,60",
+                         "--out", str(out / "large_teams")]],
+    }
+
+
+OUTPUTS = {"table2": ("table2/teacher/metrics.json", "table2/student/metrics.json"),
+           "teams": ("teams/scalability.json",), "pair": ("pair/metrics.json",),
+           "partners": ("partners/matrix.json",), "large_teams": ("large_teams/large_teams.json",)}
+
+
+def read_outputs(out: Path) -> dict:
+    """The steps' outputs that exist in ``out``, by step (missing steps left out)."""
+    found = {}
+    for step, paths in OUTPUTS.items():
+        if all((out / p).exists() for p in paths):
+            found[step] = [json.loads((out / p).read_text()) for p in paths]
+    return found
+
+
+def _bar(name: str, measured, bar: str, holds: bool | None) -> dict:
+    return {"bar": name, "measured": measured, "required": bar, "holds": holds}
+
+
+def _mean(rows: list[dict], metric: str) -> float:
+    values = [r[metric] for r in rows if r.get(metric) is not None and r[metric] == r[metric]]
+    return sum(values) / len(values) if values else float("nan")
+
+
+def _table2_bars(teacher: dict, student: dict) -> list[dict]:
+    t, s = teacher["per_mass"], student["per_mass"]
+    masses = [m for m in TABLE2_MASSES if m in t and m in s]
+    t_lin = [t[m]["lin_tracking_error"] for m in masses]
+    s_lin = [s[m]["lin_tracking_error"] for m in masses]
+    t_ref = [SHIPPED_TEACHER_LIN[TABLE2_MASSES.index(m)] for m in masses]
+    s_ref = [SHIPPED_STUDENT_LIN[TABLE2_MASSES.index(m)] for m in masses]
+    tilt = [t[m]["payload_tilt_deg"] for m in masses]
+    falls = [max(t[m]["fall_rate"], s[m]["fall_rate"]) for m in masses]
+    f = "{:.3f}".format
+    return [
+        _bar("Table II: teacher linear tracking ≤ 1.1× today's shipped teacher",
+             " / ".join(map(f, t_lin)), " / ".join(f(1.1 * r) for r in t_ref),
+             all(v <= 1.1 * r for v, r in zip(t_lin, t_ref))),
+        _bar("Table II: student linear tracking ≤ 1.1× today's shipped student",
+             " / ".join(map(f, s_lin)), " / ".join(f(1.1 * r) for r in s_ref),
+             all(v <= 1.1 * r for v, r in zip(s_lin, s_ref))),
+        _bar("Table II: teacher tilt ≤ 5°", " / ".join(f"{v:.1f}" for v in tilt), "≤ 5.0",
+             all(v <= 5.0 for v in tilt)),
+        _bar("Table II: no falls (teacher and student)", " / ".join(map(f, falls)), "0",
+             all(v == 0 for v in falls)),
+    ]
+
+
+def _team_bars(data: dict) -> list[dict]:
+    rows = [r for r in data["rows"] if r["method"] == "paint_8"]
+    mass = [r for r in rows if r["sweep"] == "mass"]
+    bars = []
+
+    def cells(robots, most_kg=None):
+        return sorted((r for r in mass if r["robots"] in robots and (
+            most_kg is None or r["mass"] <= most_kg)), key=lambda r: (r["robots"], r["mass"]))
+
+    def show(chosen, metric):
+        return ", ".join(f"R{r['robots']} {r['mass']:g} kg {r[metric]:.2f}" for r in chosen)
+
+    big = cells((3, 4))
+    bars.append(_bar("teams of 3-4, long box, 12-28 kg: alignment ≥ 0.70",
+                     show(big, "intent_alignment"), "≥ 0.70",
+                     bool(big) and all(r["intent_alignment"] >= 0.70 for r in big)))
+    bars.append(_bar("teams of 3-4, long box, 12-28 kg: success ≥ 0.95",
+                     show(big, "success_rate"), "≥ 0.95",
+                     bool(big) and all(r["success_rate"] >= 0.95 for r in big)))
+    pairs = cells((2,), 20.0)
+    bars.append(_bar("teams of 2 up to 20 kg: alignment ≥ 0.65", show(pairs, "intent_alignment"),
+                     "≥ 0.65", bool(pairs) and all(r["intent_alignment"] >= 0.65
+                                                   for r in pairs)))
+    one = cells((1,))
+    degrades = (len(one) > 1 and one[-1]["intent_alignment"] < one[0]["intent_alignment"])
+    bars.append(_bar("one robot degrades with mass (the paper: 0.63 → 0.25)",
+                     show(one, "intent_alignment"), "lightest > heaviest",
+                     degrades if len(one) > 1 else None))
+    shapes = sorted((r for r in rows if r["sweep"] == "geometry" and r["robots"] in (3, 4)),
+                    key=lambda r: (r["payload"], r["robots"]))
+    bars.append(_bar("every geometry, 3-4 robots: alignment ≥ 0.65",
+                     ", ".join(f"{r['payload']} R{r['robots']} {r['intent_alignment']:.2f}"
+                               for r in shapes), "≥ 0.65",
+                     bool(shapes) and all(r["intent_alignment"] >= 0.65 for r in shapes)))
+    teams = [r for r in mass if r["robots"] > 1]
+    bars.append(_bar("internal force share, teams (reported)",
+                     ", ".join(f"R{k} {_mean([r for r in teams if r['robots'] == k], 'internal_force_share'):.2f}"  # noqa: E501
+                               for k in sorted({r["robots"] for r in teams})), "—", None))
+    return bars
+
+
+def _pair_bars(data: dict) -> list[dict]:
+    cell = next(iter(data["per_mass"].values()))
+    return [_bar(f"two robots, long box, 8 kg: {name} (reported; the paper {low:g}-{high:g})",
+                 f"{cell.get(name, float('nan')):.3f}", f"{low:g}-{high:g} (real robots)", None)
+            for name, (low, high) in PAPER_PAIR.items()]
+
+
+def _partner_bars(rows: list[dict]) -> list[dict]:
+    def mean(method, partner, metric):
+        return _mean([r for r in rows if r["method"] == method and r["partner"] == partner],
+                     metric)
+
+    scripted_error = mean("paint_8", "scripted", "force_est_error")
+    bars = []
+    for partner in EMERGENT:
+        error = mean("paint_8", partner, "force_est_error")
+        bars.append(_bar(f"{partner}: student's online force error ≤ 1.3× with scripted",
+                         f"{error:.2f} N ({error / scripted_error:.2f}×)",
+                         f"≤ {1.3 * scripted_error:.2f} N", error <= 1.3 * scripted_error))
+        for metric, factor, unit in (("lin_tracking_error", 1.3, "m/s"),
+                                     ("leader_force_mean_n", 1.1, "N")):
+            mine, teacher = mean("paint_8", partner, metric), mean("teacher", partner, metric)
+            bars.append(_bar(f"{partner}: student {metric} ≤ {factor}× the teacher's",
+                             f"{mine:.3f} {unit} ({mine / teacher:.2f}×)",
+                             f"≤ {factor * teacher:.3f} {unit}", mine <= factor * teacher))
+    return bars
+
+
+def _large_team_bars(data: dict) -> list[dict]:
+    bars = []
+    for payload, robots in sorted({(r["payload"], r["robots"]) for r in data["rows"]}):
+        cells = sorted((r for r in data["rows"] if (r["payload"], r["robots"]) == (
+            payload, robots)), key=lambda r: r["mass"])
+
+        def joined(metric, digits=2, chosen=cells):
+            return " / ".join(f"{r[metric]:.{digits}f}" for r in chosen)
+
+        bars.append(_bar(
+            f"{payload}, {robots} robots, {joined('mass', 0)} kg (reported)",
+            f"alignment {joined('intent_alignment')}, success {joined('success_rate')}, tilt "
+            f"{joined('payload_tilt_deg', 1)}°, spacing CoV {joined('spacing_cov', 3)}", "—",
+            None))
+    return bars
+
+
+def verdict(outputs: dict) -> list[dict]:
+    """Issue 30's bars for the steps in ``outputs`` (:func:`read_outputs`): each row's
+    ``holds`` is True / False, or None for a number the issue asks to report beside."""
+    bars = []
+    if "table2" in outputs:
+        bars += _table2_bars(*outputs["table2"])
+    if "teams" in outputs:
+        bars += _team_bars(outputs["teams"][0])
+    if "pair" in outputs:
+        bars += _pair_bars(outputs["pair"][0])
+    if "partners" in outputs:
+        bars += _partner_bars(outputs["partners"][0])
+    if "large_teams" in outputs:
+        bars += _large_team_bars(outputs["large_teams"][0])
+    return bars
+
+
+def markdown(bars: list[dict], args) -> str:
+    mark = {True: "yes", False: "**no**", None: "—"}
+    lines = ["# Issue 30: the family's verdict", "",
+             f"Teacher `{args.teacher}`, student `{args.student}`, estimator `{args.estimator}`"
+             f"; {args.episodes} episodes per team / partner cell, {args.table2_episodes} per "
+             f"Table II mass, {args.seconds:g} s, the same seeds for every file. "
+             f"{sum(b['holds'] is True for b in bars)} of "
+             f"{sum(b['holds'] is not None for b in bars)} bars hold.", "",
+             "| bar | measured | required | holds |", "|---|---|---|---|"]
+    lines += [f"| {b['bar']} | {b['measured']} | {b['required']} | {mark[b['holds']]} |"
+              for b in bars]
+    return "\n".join(lines) + "\n"
+
+
+def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
+    """The options, or one line naming the bad value and exit 2."""
+    args = parser.parse_args()
+    try:
+        args.masses = parse_masses(args.masses, "--masses")
+    except ConfigError as error:
+        parser.error(str(error))
+    steps = [s for s in args.steps.split(",") if s]
+    unknown = [s for s in steps if s not in STEPS] or ([] if steps else [""])
+    if unknown:
+        parser.error(f"--steps: unknown {unknown[0]!r}; choose from {', '.join(STEPS)}")
+    args.steps = steps
+    checks = (("--episodes", partial(check_count, args.episodes, "episodes")),
+              ("--table2-episodes", partial(check_count, args.table2_episodes, "episodes")),
+              ("--workers", partial(check_count, args.workers, "workers")),
+              ("--seconds", partial(check_duration, args.seconds, "seconds")),
+              *((f"--{name}", partial(check_input_file, getattr(args, name), "file"))
+                for name in ("student", "estimator", "teacher")))
+    check_options(checks, parser.error)
+    return args
+
+
+def _claim(args) -> None:
+    """Record in ``args.out`` what its outputs measure (the files' hashes, the budgets); exit 2
+    when it already holds a check of other files or budgets, whose outputs would be reused."""
+    record = {name: {"path": getattr(args, name), "sha256": file_sha256(getattr(args, name))}
+              for name in ("teacher", "student", "estimator")}
+    record.update(episodes=args.episodes, table2_episodes=args.table2_episodes,
+                  seconds=args.seconds, masses=args.masses)
+    path = args.out / "check.json"
+    if path.exists():
+        earlier = json.loads(path.read_text())
+        changed = [k for k in record if earlier.get(k) != record[k]
+                   and not (k in ("teacher", "student", "estimator")
+                            and earlier.get(k, {}).get("sha256") == record[k]["sha256"])]
+        if changed:
+            sys.stderr.write(f"error: {args.out} holds a check with another {changed[0]} "
+                             f"({earlier.get(changed[0])}); choose another --out\n")
+            sys.exit(2)
+    path.write_text(json.dumps(record, indent=2))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--teacher", default="artifacts/teacher/teacher.onnx")
+    parser.add_argument("--student", default="artifacts/student/student.onnx")
+    parser.add_argument("--estimator", default="artifacts/estimator/estimator.onnx")
+    parser.add_argument("--steps", default=",".join(STEPS),
+                        help="comma-separated, from " + ", ".join(STEPS))
+    parser.add_argument("--episodes", type=int, default=16,
+                        help="episodes per team and partner cell")
+    parser.add_argument("--table2-episodes", type=int, default=64,
+                        help="episodes per Table II mass")
+    parser.add_argument("--seconds", type=float, default=20.0, help="episode length (s)")
+    parser.add_argument("--masses", default="12,16,20,24,28",
+                        help="the team sweep's payload masses (kg)")
+    parser.add_argument("--workers", type=int, default=available_cpus(),
+                        help="cells evaluated side by side (one core each)")
+    parser.add_argument("--out", type=Path, default=Path("runs/family_check"))
+    args = _parse(parser)
+    args.out.mkdir(parents=True, exist_ok=True)
+    _claim(args)
+    started = time.perf_counter()
+    done = read_outputs(args.out)
+    for step, step_commands in commands(args).items():
+        if step not in args.steps or step in done:
+            continue
+        print(f"{step} ...", flush=True)
+        for command in step_commands:
+            result = subprocess.run(command, cwd=ROOT)
+            if result.returncode:
+                sys.exit(f"{step} failed (exit {result.returncode}): {' '.join(command)}")
+    bars = verdict({k: v for k, v in read_outputs(args.out).items() if k in args.steps})
+    (args.out / "verdict.json").write_text(json.dumps(bars, indent=2))
+    (args.out / "verdict.md").write_text(markdown(bars, args))
+    print(markdown(bars, args))
+    print(f"written: {args.out}/verdict.md, .json ({time.perf_counter() - started:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
