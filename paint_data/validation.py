@@ -40,7 +40,8 @@ from paint_data.task import CONTROL_DT_S
 
 __all__ = ["MAX_COUNT", "MAX_ENVS", "MAX_WORKERS", "MAX_HISTORY", "MAX_SEED", "MAX_EPISODE_S",
            "MAX_MASS_KG", "check_count", "check_seed", "check_number", "check_duration",
-           "check_mass", "check_mass_range", "parse_numbers", "parse_masses", "check_output_dir",
+           "check_mass", "check_mass_range", "parse_numbers", "parse_masses", "parse_choices",
+           "check_output_dir",
            "check_output_file", "check_input_dir", "check_input_file", "check_dataset_dir",
            "check_repo_id"]
 
@@ -154,6 +155,16 @@ def parse_numbers(text: Any, name: str, kind: type = float) -> list:
     if not values or not all(math.isfinite(v) for v in values):
         raise ConfigError(f"{name} must be {'whole numbers' if kind is int else 'finite numbers'}"
                           f" separated by commas, got {text!r}")
+    return values
+
+
+def parse_choices(text: Any, name: str, allowed: tuple[str, ...]) -> list[str]:
+    """The comma-separated names of ``text`` (empty items skipped), each one of ``allowed``;
+    ConfigError naming ``name`` and the first unknown one (or ``''`` when none is given)."""
+    values = [v for v in str(text).split(",") if v]
+    unknown = [v for v in values if v not in allowed] or ([] if values else [""])
+    if unknown:
+        raise ConfigError(f"{name}: unknown {unknown[0]!r}; choose from {', '.join(allowed)}")
     return values
 
 

@@ -38,6 +38,7 @@ from paint_data.validation import (
     check_duration,
     check_input_file,
     check_options,
+    parse_choices,
     parse_masses,
 )
 
@@ -106,20 +107,18 @@ def _mean(rows: list[dict], metric: str) -> float:
 def _table2_bars(teacher: dict, student: dict) -> list[dict]:
     t, s = teacher["per_mass"], student["per_mass"]
     masses = [m for m in TABLE2_MASSES if m in t and m in s]
-    t_lin = [t[m]["lin_tracking_error"] for m in masses]
-    s_lin = [s[m]["lin_tracking_error"] for m in masses]
-    t_ref = [SHIPPED_TEACHER_LIN[TABLE2_MASSES.index(m)] for m in masses]
-    s_ref = [SHIPPED_STUDENT_LIN[TABLE2_MASSES.index(m)] for m in masses]
+    f = "{:.3f}".format
+    bars = []
+    for who, per_mass, shipped in (("teacher", t, SHIPPED_TEACHER_LIN),
+                                   ("student", s, SHIPPED_STUDENT_LIN)):
+        lin = [per_mass[m]["lin_tracking_error"] for m in masses]
+        bar = [1.1 * shipped[TABLE2_MASSES.index(m)] for m in masses]
+        bars.append(_bar(f"Table II: {who} linear tracking ≤ 1.1× today's shipped {who}",
+                         " / ".join(map(f, lin)), " / ".join(map(f, bar)),
+                         all(v <= b for v, b in zip(lin, bar))))
     tilt = [t[m]["payload_tilt_deg"] for m in masses]
     falls = [max(t[m]["fall_rate"], s[m]["fall_rate"]) for m in masses]
-    f = "{:.3f}".format
-    return [
-        _bar("Table II: teacher linear tracking ≤ 1.1× today's shipped teacher",
-             " / ".join(map(f, t_lin)), " / ".join(f(1.1 * r) for r in t_ref),
-             all(v <= 1.1 * r for v, r in zip(t_lin, t_ref))),
-        _bar("Table II: student linear tracking ≤ 1.1× today's shipped student",
-             " / ".join(map(f, s_lin)), " / ".join(f(1.1 * r) for r in s_ref),
-             all(v <= 1.1 * r for v, r in zip(s_lin, s_ref))),
+    return bars + [
         _bar("Table II: teacher tilt ≤ 5°", " / ".join(f"{v:.1f}" for v in tilt), "≤ 5.0",
              all(v <= 5.0 for v in tilt)),
         _bar("Table II: no falls (teacher and student)", " / ".join(map(f, falls)), "0",
@@ -127,45 +126,45 @@ def _table2_bars(teacher: dict, student: dict) -> list[dict]:
     ]
 
 
+def _at_least(name: str, cells: list[dict], metric: str, floor: float, label) -> dict:
+    """The bar "``metric`` ≥ ``floor`` in every cell" (False when there is no cell); each
+    cell shown as ``label(cell)`` and its value."""
+    return _bar(name, ", ".join(f"{label(r)} {r[metric]:.2f}" for r in cells), f"≥ {floor:.2f}",
+                bool(cells) and all(r[metric] >= floor for r in cells))
+
+
 def _team_bars(data: dict) -> list[dict]:
     rows = [r for r in data["rows"] if r["method"] == "paint_8"]
-    mass = [r for r in rows if r["sweep"] == "mass"]
-    bars = []
-
-    def cells(robots, most_kg=None):
-        return sorted((r for r in mass if r["robots"] in robots and (
-            most_kg is None or r["mass"] <= most_kg)), key=lambda r: (r["robots"], r["mass"]))
-
-    def show(chosen, metric):
-        return ", ".join(f"R{r['robots']} {r['mass']:g} kg {r[metric]:.2f}" for r in chosen)
-
-    big = cells((3, 4))
-    bars.append(_bar("teams of 3-4, long box, 12-28 kg: alignment ≥ 0.70",
-                     show(big, "intent_alignment"), "≥ 0.70",
-                     bool(big) and all(r["intent_alignment"] >= 0.70 for r in big)))
-    bars.append(_bar("teams of 3-4, long box, 12-28 kg: success ≥ 0.95",
-                     show(big, "success_rate"), "≥ 0.95",
-                     bool(big) and all(r["success_rate"] >= 0.95 for r in big)))
-    pairs = cells((2,), 20.0)
-    bars.append(_bar("teams of 2 up to 20 kg: alignment ≥ 0.65", show(pairs, "intent_alignment"),
-                     "≥ 0.65", bool(pairs) and all(r["intent_alignment"] >= 0.65
-                                                   for r in pairs)))
-    one = cells((1,))
-    degrades = (len(one) > 1 and one[-1]["intent_alignment"] < one[0]["intent_alignment"])
-    bars.append(_bar("one robot degrades with mass (the paper: 0.63 → 0.25)",
-                     show(one, "intent_alignment"), "lightest > heaviest",
-                     degrades if len(one) > 1 else None))
+    mass = sorted((r for r in rows if r["sweep"] == "mass"),
+                  key=lambda r: (r["robots"], r["mass"]))
     shapes = sorted((r for r in rows if r["sweep"] == "geometry" and r["robots"] in (3, 4)),
                     key=lambda r: (r["payload"], r["robots"]))
-    bars.append(_bar("every geometry, 3-4 robots: alignment ≥ 0.65",
-                     ", ".join(f"{r['payload']} R{r['robots']} {r['intent_alignment']:.2f}"
-                               for r in shapes), "≥ 0.65",
-                     bool(shapes) and all(r["intent_alignment"] >= 0.65 for r in shapes)))
-    teams = [r for r in mass if r["robots"] > 1]
-    bars.append(_bar("internal force share, teams (reported)",
-                     ", ".join(f"R{k} {_mean([r for r in teams if r['robots'] == k], 'internal_force_share'):.2f}"  # noqa: E501
-                               for k in sorted({r["robots"] for r in teams})), "—", None))
-    return bars
+    big = [r for r in mass if r["robots"] in (3, 4)]
+    pairs = [r for r in mass if r["robots"] == 2 and r["mass"] <= 20.0]
+    one = [r for r in mass if r["robots"] == 1]
+
+    def in_mass(r):
+        return f"R{r['robots']} {r['mass']:g} kg"
+
+    share = {k: _mean([r for r in mass if r["robots"] == k], "internal_force_share")
+             for k in sorted({r["robots"] for r in mass if r["robots"] > 1})}
+    return [
+        _at_least("teams of 3-4, long box, 12-28 kg: alignment ≥ 0.70", big,
+                  "intent_alignment", 0.70, in_mass),
+        _at_least("teams of 3-4, long box, 12-28 kg: success ≥ 0.95", big, "success_rate",
+                  0.95, in_mass),
+        _at_least("teams of 2 up to 20 kg: alignment ≥ 0.65", pairs, "intent_alignment", 0.65,
+                  in_mass),
+        _bar("one robot degrades with mass (the paper: 0.63 → 0.25)",
+             ", ".join(f"{in_mass(r)} {r['intent_alignment']:.2f}" for r in one),
+             "lightest > heaviest",
+             one[-1]["intent_alignment"] < one[0]["intent_alignment"] if len(one) > 1
+             else None),
+        _at_least("every geometry, 3-4 robots: alignment ≥ 0.65", shapes, "intent_alignment",
+                  0.65, lambda r: f"{r['payload']} R{r['robots']}"),
+        _bar("internal force share, teams (reported)",
+             ", ".join(f"R{k} {v:.2f}" for k, v in share.items()), "—", None),
+    ]
 
 
 def _pair_bars(data: dict) -> list[dict]:
@@ -251,11 +250,10 @@ def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
         args.masses = parse_masses(args.masses, "--masses")
     except ConfigError as error:
         parser.error(str(error))
-    steps = [s for s in args.steps.split(",") if s]
-    unknown = [s for s in steps if s not in STEPS] or ([] if steps else [""])
-    if unknown:
-        parser.error(f"--steps: unknown {unknown[0]!r}; choose from {', '.join(STEPS)}")
-    args.steps = steps
+    try:
+        args.steps = parse_choices(args.steps, "--steps", STEPS)
+    except ConfigError as error:
+        parser.error(str(error))
     checks = (("--episodes", partial(check_count, args.episodes, "episodes")),
               ("--table2-episodes", partial(check_count, args.table2_episodes, "episodes")),
               ("--workers", partial(check_count, args.workers, "workers")),
@@ -269,19 +267,19 @@ def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
 def _claim(args) -> None:
     """Record in ``args.out`` what its outputs measure (the files' hashes, the budgets); exit 2
     when it already holds a check of other files or budgets, whose outputs would be reused."""
-    record = {name: {"path": getattr(args, name), "sha256": file_sha256(getattr(args, name))}
-              for name in ("teacher", "student", "estimator")}
+    files = ("teacher", "student", "estimator")
+    record = {name: file_sha256(getattr(args, name)) for name in files}
     record.update(episodes=args.episodes, table2_episodes=args.table2_episodes,
-                  seconds=args.seconds, masses=args.masses)
+                  seconds=args.seconds, masses=args.masses,
+                  paths={name: getattr(args, name) for name in files})
     path = args.out / "check.json"
     if path.exists():
         earlier = json.loads(path.read_text())
-        changed = [k for k in record if earlier.get(k) != record[k]
-                   and not (k in ("teacher", "student", "estimator")
-                            and earlier.get(k, {}).get("sha256") == record[k]["sha256"])]
+        changed = [k for k in record if k != "paths" and earlier.get(k) != record[k]]
         if changed:
+            was = earlier.get("paths", {}).get(changed[0], earlier.get(changed[0]))
             sys.stderr.write(f"error: {args.out} holds a check with another {changed[0]} "
-                             f"({earlier.get(changed[0])}); choose another --out\n")
+                             f"({was}); choose another --out\n")
             sys.exit(2)
     path.write_text(json.dumps(record, indent=2))
 

@@ -144,7 +144,7 @@ def train_student(config: StudentConfig, command: str | None = None,
     for round_index in range(1, config.dagger_rounds + 1):
         started = time.perf_counter()
         for k, (name, episodes, env) in enumerate(config.dagger_collections()):
-            round_dir = out / "dagger" / "_".join(filter(None, [f"round_{round_index}", name]))
+            round_dir = out / "dagger" / (f"round_{round_index}" + (f"_{name}" if name else ""))
             collect(CollectConfig(out=str(round_dir), policy=f"student:{path}",
                                   episodes=episodes, env=env,
                                   seed=config.seed * 1000 + round_index + 100 * k,

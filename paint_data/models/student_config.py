@@ -10,7 +10,11 @@ from paint_data.formats.policy_file import checked_spec
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length
 from paint_data.sim.env_config import EnvConfig
-from paint_data.sim.leaders import LeaderConfig, emergent_leader_kinds, split_evenly
+from paint_data.sim.leaders import (
+    check_stiffness_scale_range,
+    emergent_leader_kinds,
+    split_evenly,
+)
 from paint_data.task import EVAL_MASSES_KG
 from paint_data.validation import (
     MAX_ENVS,
@@ -106,10 +110,8 @@ class StudentConfig(RunConfig):
         check_number(self.dagger_partner_share, "dagger_partner_share", 0.0, 1.0)
         self.dagger_partner_kinds = emergent_leader_kinds(self.dagger_partner_kinds,
                                                           "dagger_partner_kinds")
-        self.dagger_partner_stiffness_scale_range = LeaderConfig(  # its check, its (low, high)
-            kind=self.dagger_partner_kinds[0],
-            stiffness_scale_range=self.dagger_partner_stiffness_scale_range
-        ).stiffness_scale_range
+        self.dagger_partner_stiffness_scale_range = check_stiffness_scale_range(
+            self.dagger_partner_stiffness_scale_range)
         check_count(self.epochs, "--epochs")
         check_count(self.round_epochs, "round_epochs")
         check_count(self.eval_episodes, "--eval-episodes", 0, MAX_ENVS)

@@ -9,7 +9,11 @@ from paint_data.errors import ConfigError
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length, get_embodiment
 from paint_data.sim.env_config import EnvConfig
-from paint_data.sim.leaders import LeaderConfig, emergent_leader_kinds, split_evenly
+from paint_data.sim.leaders import (
+    check_stiffness_scale_range,
+    emergent_leader_kinds,
+    split_evenly,
+)
 from paint_data.task import CONTROL_DT_S
 from paint_data.validation import (
     MAX_COUNT,
@@ -316,9 +320,8 @@ class TeacherConfig(RunConfig):
             raise ConfigError(f"rough_share + partner_share must be at most 1, got "
                               f"{self.rough_share:g} + {self.partner_share:g}")
         self.partner_kinds = emergent_leader_kinds(self.partner_kinds, "partner_kinds")
-        self.partner_stiffness_scale_range = LeaderConfig(  # its check, its (low, high)
-            kind=self.partner_kinds[0],
-            stiffness_scale_range=self.partner_stiffness_scale_range).stiffness_scale_range
+        self.partner_stiffness_scale_range = check_stiffness_scale_range(
+            self.partner_stiffness_scale_range)
         check_history_length(self.history, "--history")
         check_duration(self.episode_seconds, "episode_seconds")
         self.mass_range_kg = check_mass_range(self.mass_range_kg, "mass_range_kg")

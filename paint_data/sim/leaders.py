@@ -53,6 +53,7 @@ from paint_data.errors import ConfigError
 
 __all__ = ["LEADERS", "LeaderConfig", "LeaderPlan", "sample_leader_plans", "assign_leader_plan",
            "reference_at", "leader_stiffness_range", "emergent_leader_kinds", "split_evenly",
+           "check_stiffness_scale_range",
            "leader_wrench"]
 
 LEADERS = ("scripted", "impedance-leader", "human-walker", "robot-leader")
@@ -67,6 +68,20 @@ def emergent_leader_kinds(kinds, name: str) -> tuple[str, ...]:
         raise ConfigError(f"{name} must name emergent leaders ({', '.join(LEADERS[1:])}), "
                           f"got {list(kinds)}")
     return kinds
+
+
+def check_stiffness_scale_range(value) -> tuple[float, float]:
+    """``value`` as the (low, high) floats of a leader's ``stiffness_scale_range``, or a
+    ConfigError unless 0 < low <= high <= 100."""
+    try:
+        low, high = value
+        valid = all(isinstance(v, (int, float)) for v in (low, high)) and 0 < low <= high <= 100
+    except (TypeError, ValueError):
+        valid = False
+    if not valid:
+        raise ConfigError("leader stiffness_scale_range must be (low, high) with 0 < "
+                          f"low <= high <= 100, got {value!r}")
+    return float(low), float(high)
 
 
 def split_evenly(count: int, parts: int) -> list[int]:
@@ -121,16 +136,7 @@ class LeaderConfig:
             raise ConfigError(f"leader stiffness_scale must be in (0, 100], got "
                               f"{self.stiffness_scale!r}")
         if self.stiffness_scale_range is not None:
-            try:
-                low, high = self.stiffness_scale_range
-                valid = all(isinstance(v, (int, float)) for v in (low, high)) and \
-                    0 < low <= high <= 100
-            except (TypeError, ValueError):
-                valid = False
-            if not valid:
-                raise ConfigError("leader stiffness_scale_range must be (low, high) with 0 < "
-                                  f"low <= high <= 100, got {self.stiffness_scale_range!r}")
-            self.stiffness_scale_range = (float(low), float(high))
+            self.stiffness_scale_range = check_stiffness_scale_range(self.stiffness_scale_range)
 
     @property
     def emergent(self) -> bool:
