@@ -81,6 +81,7 @@ def test_a_changed_input_reruns_its_stage_and_what_reads_it_and_nothing_else(tmp
 
 
 def test_a_resumed_stage_counts_the_time_its_killed_attempt_ran(tmp_path):
+    """Until the last file it wrote anywhere in its folder, not only its own log."""
     stage = Stage("a", _append("a"))
     folder = tmp_path / "run" / "a"
     folder.mkdir(parents=True)
@@ -88,7 +89,10 @@ def test_a_resumed_stage_counts_the_time_its_killed_attempt_ran(tmp_path):
     key = stage_keys([stage], tmp_path)["a"]
     (folder / ".pending.json").write_text(json.dumps({"key": key, "started": now - 100}))
     (folder / "log.txt").write_text("$ the killed attempt\n")
-    os.utime(folder / "log.txt", (now - 40, now - 40))  # its last output, 60 s after it began
+    os.utime(folder / "log.txt", (now - 95, now - 95))  # written once, as it started
+    (folder / "method").mkdir()
+    (folder / "method" / "model_100.pt").write_text("a checkpoint")
+    os.utime(folder / "method" / "model_100.pt", (now - 40, now - 40))  # 60 s after it began
     [run] = run_graph([stage], tmp_path / "run", tmp_path)
     assert run.status == "resumed" and 60 <= run.seconds < 70, run
     assert json.loads((folder / "stage.json").read_text())["seconds"] == round(run.seconds, 1)

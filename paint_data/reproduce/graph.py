@@ -187,6 +187,14 @@ def kill_stage_processes(folder: Path, timeout_s: float = 10.0) -> None:
         time.sleep(0.1)
 
 
+def _last_write(folder: Path) -> float:
+    """The latest modification time (s since the epoch) of any file under ``folder``: a
+    stage's own log may be written only when it starts, its commands' files all along."""
+    times = [path.stat().st_mtime for path in folder.rglob("*")
+             if path.is_file() and path.name != PENDING]
+    return max(times, default=0.0)
+
+
 def _prepare(stage: Stage, out: Path, key: str) -> str:
     """Make ``out`` ready to run ``stage`` under ``key``: ``cached``, ``resumed`` or ``ran``."""
     done = _read_json(out / DONE)
@@ -195,9 +203,8 @@ def _prepare(stage: Stage, out: Path, key: str) -> str:
     kill_stage_processes(out)
     pending = _read_json(out / PENDING)
     if done is None and pending is not None and pending.get("key") == key:
-        if "started" in pending:  # a killed attempt ran until its log's last write
-            spent = max(0.0, (out / LOG).stat().st_mtime - pending["started"]) \
-                if (out / LOG).exists() else 0.0
+        if "started" in pending:  # a killed attempt ran until its last write in ``out``
+            spent = max(0.0, _last_write(out) - pending["started"])
             write_json_atomic(out / PENDING, {"key": key, "earlier_seconds": round(
                 pending.get("earlier_seconds", 0.0) + spent, 1)})
         return "resumed"
