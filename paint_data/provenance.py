@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import hashlib
+import os
 import subprocess
 from pathlib import Path
 
-__all__ = ["git_commit", "file_sha256"]
+__all__ = ["git_commit", "file_sha256", "REPRODUCE_STAGE_ENV", "inside_reproduce_stage"]
+
+REPRODUCE_STAGE_ENV = "PAINT_REPRODUCE_STAGE"
+"""Set by ``paint-data reproduce`` for every process of a stage's command: the stage's
+directory, which the reproduction owns (it deletes it when the stage's key changes)."""
 
 
 def git_commit(short: bool = False) -> str | None:
@@ -27,3 +32,10 @@ def file_sha256(path: str | Path) -> str:
         for block in iter(lambda: handle.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+def inside_reproduce_stage(path: str | Path) -> bool:
+    """Whether ``path`` lies in the directory of the ``paint-data reproduce`` stage this
+    process runs for (:data:`REPRODUCE_STAGE_ENV`); False outside a reproduction."""
+    stage = os.environ.get(REPRODUCE_STAGE_ENV)
+    return bool(stage) and Path(path).resolve().is_relative_to(Path(stage).resolve())

@@ -408,3 +408,49 @@ def test_the_stiff_partner_probe_config_in_the_docs_loads(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     assert "partner_share: 0.375" in done.stdout and "tilt_free_deg: 4.0" in done.stdout
     assert not (tmp_path / "r").exists()
+
+
+def _tensors(checkpoint: Path) -> dict[str, torch.Tensor]:
+    """Every tensor of a checkpoint's state dicts (model and optimizer), by a dotted name."""
+    found: dict[str, torch.Tensor] = {}
+
+    def walk(value, name):
+        if isinstance(value, torch.Tensor):
+            found[name] = value
+        elif isinstance(value, dict):
+            for key, item in value.items():
+                walk(item, f"{name}.{key}")
+        elif isinstance(value, (list, tuple)):
+            for k, item in enumerate(value):
+                walk(item, f"{name}.{k}")
+
+    walk(torch.load(checkpoint, weights_only=False), "")
+    return found
+
+
+def test_an_unfinished_run_inside_a_reproduce_stage_starts_again_from_iteration_0(
+        tmp_path, monkeypatch):
+    """A run killed before its summary was written: outside a reproduction it is refused (a
+    user's run is never deleted); inside the reproduce stage that owns the folder it trains
+    again from iteration 0 to the same weights as the uninterrupted run."""
+    from paint_data.models.teacher import checkpoints
+    from paint_data.provenance import REPRODUCE_STAGE_ENV
+
+    config = TeacherConfig(out=str(tmp_path / "stage" / "pure_rl_4"), iterations=2, envs=2,
+                           episode_seconds=1.0, steps_per_env=8, save_interval=1, bc_steps=0)
+    train_teacher(config)
+    uninterrupted = _tensors(checkpoints(config.out)[-1])
+    (Path(config.out) / "train_summary.json").unlink()  # killed before it finished
+    monkeypatch.delenv(REPRODUCE_STAGE_ENV, raising=False)
+    with pytest.raises(ConfigError, match="already holds a training run"):
+        train_teacher(config)
+    monkeypatch.setenv(REPRODUCE_STAGE_ENV, str(tmp_path / "other_stage"))
+    with pytest.raises(ConfigError, match="already holds a training run"):
+        train_teacher(config)
+    monkeypatch.setenv(REPRODUCE_STAGE_ENV, str(tmp_path / "stage"))
+    train_teacher(config)
+    again = _tensors(checkpoints(config.out)[-1])
+    assert len(uninterrupted) > 4 and again.keys() == uninterrupted.keys()
+    for name, tensor in uninterrupted.items():
+        assert torch.equal(again[name], tensor), name
+    assert len(list(Path(config.out).glob("events.out.tfevents.*"))) == 1

@@ -51,6 +51,7 @@ from paint_data.models.policy_kl import TeacherKLLoss
 from paint_data.models.teacher_config import TeacherConfig, rsl_train_cfg
 from paint_data.networks.policy_module import ExportedActor
 from paint_data.policies.exported import ExportedPolicy
+from paint_data.provenance import inside_reproduce_stage
 from paint_data.sim.embodiment import check_history_fits, get_embodiment
 from paint_data.sim.env import EnvConfig, TransportEnv
 from paint_data.sim.vec_env import RslVecEnv
@@ -78,6 +79,7 @@ def export_teacher(runner, path: str | Path, env_config: EnvConfig, produced_by:
 
 ONLINE_ESTIMATOR_FILE = "estimator_online.onnx"
 START_FILE = "start.onnx"  # the run's start, the anchor of ``init_kl_weight``
+SUMMARY_FILE = "train_summary.json"  # written when a run finishes
 
 
 def run_estimator_file(config: TeacherConfig) -> str | None:
@@ -133,6 +135,9 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     saved = checkpoints(out)
     if config.resume and not saved:
         raise ConfigError(f"nothing to resume: no model_*.pt in {out}")
+    if not config.resume and saved and not (out / SUMMARY_FILE).exists() \
+            and inside_reproduce_stage(out):
+        saved = _discard_unfinished_run(out, saved)
     if not config.resume and saved:
         raise ConfigError(f"{out} already holds a training run: pass --resume or another --out")
     env_configs = config.env_configs()
@@ -186,8 +191,22 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
                "total_seconds": time.perf_counter() - started, "teacher": str(teacher),
                "learning_curve": str(curve) if curve else None,
                "estimator": run_estimator_file(config), "consolidation": consolidation}
-    (out / "train_summary.json").write_text(json.dumps(summary, indent=2))
+    (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=2))
     return summary
+
+
+def _discard_unfinished_run(out: Path, saved: list[Path]) -> list[Path]:
+    """Delete the checkpoints and TensorBoard events of a run killed before it finished (no
+    summary), so that it starts again from iteration 0 and ends where an uninterrupted run
+    ends; resuming from its last checkpoint would not (the environments, the random state and
+    an in-loop estimator are not in a checkpoint). Only inside a ``paint-data reproduce``
+    stage, whose directory the reproduction owns; elsewhere a user's run is refused instead.
+    Returns the checkpoints left: none."""
+    print(f"{out}: an unfinished training run (killed at {saved[-1].name}) starts again from "
+          "iteration 0", flush=True)
+    for path in [*saved, *out.glob("events.out.tfevents.*")]:
+        path.unlink()
+    return []
 
 
 def consolidate_estimator(runner, steps: int, gradient_steps: int) -> dict:

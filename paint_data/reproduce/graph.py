@@ -43,7 +43,7 @@ from pathlib import Path
 
 from paint_data.datasets.writer import write_json_atomic
 from paint_data.errors import ConfigError
-from paint_data.provenance import file_sha256, git_commit
+from paint_data.provenance import REPRODUCE_STAGE_ENV, file_sha256, git_commit
 
 __all__ = ["Stage", "StageRun", "dependencies", "stage_keys", "run_graph", "order"]
 
@@ -156,7 +156,7 @@ def _raise_on_sigterm(signum, frame):  # noqa: ARG001 - a signal handler's signa
     raise SystemExit(128 + signum)
 
 
-STAGE_ENV = "PAINT_REPRODUCE_STAGE"  # every process of a stage's command carries its directory
+STAGE_ENV = REPRODUCE_STAGE_ENV  # every process of a stage's command carries its directory
 
 
 def stage_processes(folder: Path) -> list[int]:
