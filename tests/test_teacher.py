@@ -410,6 +410,24 @@ def test_the_stiff_partner_probe_config_in_the_docs_loads(tmp_path):
     assert not (tmp_path / "r").exists()
 
 
+@pytest.mark.parametrize("name", sorted(
+    p.name for p in (Path(__file__).resolve().parents[1] / "pipelines/configs").glob("*.yaml")))
+def test_every_probe_config_in_the_docs_resolves_to_what_it_says(name, tmp_path):
+    """Each committed probe file loads as the docs run it (continuing the shipped teacher),
+    and every field it sets is in the resolved config."""
+    import yaml
+
+    root = Path(__file__).resolve().parents[1]
+    config = root / "pipelines/configs" / name
+    done = run_in_process("train-teacher", "--config", str(config), "--init-teacher",
+                          str(root / "artifacts/teacher/teacher.onnx"), "--out",
+                          str(tmp_path / "r"), "--print-config", timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    resolved = yaml.safe_load(done.stdout)
+    for field, value in yaml.safe_load(config.read_text()).items():
+        assert resolved[field] == value, (field, resolved[field], value)
+
+
 def _tensors(checkpoint: Path) -> dict[str, torch.Tensor]:
     """Every tensor of a checkpoint's state dicts (model and optimizer), by a dotted name."""
     found: dict[str, torch.Tensor] = {}
