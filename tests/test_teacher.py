@@ -401,15 +401,6 @@ def test_bad_partner_fields_are_refused(tmp_path, fields, needle):
         TeacherConfig(out=str(tmp_path / "x"), **fields)
 
 
-def test_the_stiff_partner_probe_config_in_the_docs_loads(tmp_path):
-    config = Path(__file__).resolve().parents[1] / "pipelines/configs/stiff_partners_teacher.yaml"
-    done = run_in_process("train-teacher", "--config", str(config), "--out", str(tmp_path / "r"),
-                          "--print-config", timeout=120)
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert "partner_share: 0.375" in done.stdout and "tilt_free_deg: 4.0" in done.stdout
-    assert not (tmp_path / "r").exists()
-
-
 @pytest.mark.parametrize("name", sorted(
     p.name for p in (Path(__file__).resolve().parents[1] / "pipelines/configs").glob("*.yaml")))
 def test_every_probe_config_in_the_docs_resolves_to_what_it_says(name, tmp_path):
@@ -426,6 +417,7 @@ def test_every_probe_config_in_the_docs_resolves_to_what_it_says(name, tmp_path)
     resolved = yaml.safe_load(done.stdout)
     for field, value in yaml.safe_load(config.read_text()).items():
         assert resolved[field] == value, (field, resolved[field], value)
+    assert not (tmp_path / "r").exists()
 
 
 def _tensors(checkpoint: Path) -> dict[str, torch.Tensor]:

@@ -137,7 +137,8 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
         raise ConfigError(f"nothing to resume: no model_*.pt in {out}")
     if not config.resume and saved and not (out / SUMMARY_FILE).exists() \
             and inside_reproduce_stage(out):
-        saved = _discard_unfinished_run(out, saved)
+        _discard_unfinished_run(out, saved)
+        saved = []
     if not config.resume and saved:
         raise ConfigError(f"{out} already holds a training run: pass --resume or another --out")
     env_configs = config.env_configs()
@@ -195,18 +196,16 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     return summary
 
 
-def _discard_unfinished_run(out: Path, saved: list[Path]) -> list[Path]:
+def _discard_unfinished_run(out: Path, saved: list[Path]) -> None:
     """Delete the checkpoints and TensorBoard events of a run killed before it finished (no
     summary), so that it starts again from iteration 0 and ends where an uninterrupted run
     ends; resuming from its last checkpoint would not (the environments, the random state and
     an in-loop estimator are not in a checkpoint). Only inside a ``paint-data reproduce``
-    stage, whose directory the reproduction owns; elsewhere a user's run is refused instead.
-    Returns the checkpoints left: none."""
+    stage, whose directory the reproduction owns; elsewhere a user's run is refused instead."""
     print(f"{out}: an unfinished training run (killed at {saved[-1].name}) starts again from "
           "iteration 0", flush=True)
     for path in [*saved, *out.glob("events.out.tfevents.*")]:
         path.unlink()
-    return []
 
 
 def consolidate_estimator(runner, steps: int, gradient_steps: int) -> dict:

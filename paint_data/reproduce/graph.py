@@ -156,14 +156,11 @@ def _raise_on_sigterm(signum, frame):  # noqa: ARG001 - a signal handler's signa
     raise SystemExit(128 + signum)
 
 
-STAGE_ENV = REPRODUCE_STAGE_ENV  # every process of a stage's command carries its directory
-
-
 def stage_processes(folder: Path) -> list[int]:
     """Pids of live processes started for the stage in ``folder`` (any depth: the command's
     own workers inherit its environment), read from ``/proc``; none where there is no
     ``/proc``."""
-    marker = f"{STAGE_ENV}={folder}".encode() + b"\0"
+    marker = f"{REPRODUCE_STAGE_ENV}={folder}".encode() + b"\0"
     pids = []
     for entry in Path("/proc").glob("[0-9]*"):
         try:
@@ -280,7 +277,7 @@ def run_graph(stages: list[Stage], out: str | Path, root: str | Path, jobs: int 
                 log.write(f"$ {' '.join(argv)}\n")
                 log.flush()
                 process = subprocess.Popen(
-                    argv, cwd=root, env={**command_env, STAGE_ENV: str(dirs[stage.name])},
+                    argv, cwd=root, env={**command_env, REPRODUCE_STAGE_ENV: str(dirs[stage.name])},
                     stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                     preexec_fn=_die_with_parent)
                 log.close()
