@@ -38,6 +38,27 @@ def test_observation_groups_have_the_documented_shapes(env):
                                atol=1e-6)
 
 
+def test_critic_payload_tilt_appends_the_tilt_and_changes_nothing_else(env):
+    """The opt-in column is the payload's angle from level (rad), read from its quaternion;
+    the rest of the critic, the policy observation and the reward are those without it."""
+    from paint_data.sim.math3d import tilt_of
+
+    tilted = TransportEnv(EnvConfig(num_envs=4, history=3, episode_seconds=2.0,
+                                    critic_payload_tilt=True))
+    slices = tilted.critic_slices()
+    assert slices["payload_tilt"] == slice(env.critic_slices()["payload_height"].stop,
+                                           slices["payload_height"].stop + 1)
+    plain, with_tilt = (_run(e, make_policy("admittance", e), 30, seed=3) for e in (env, tilted))
+    tilt = [tilt_of(tilted.snapshot.payload_quat)]
+    for a, b in zip(plain[1:], with_tilt[1:]):
+        width = a.shape[1] - 1  # policy + critic, the reward last
+        np.testing.assert_array_equal(b[:, :width], a[:, :width])
+        np.testing.assert_array_equal(b[:, -1], a[:, -1])
+    last = with_tilt[-1][:, -2]  # the tilt column sits just before the reward
+    np.testing.assert_allclose(last, tilt[0], atol=1e-6)
+    assert last.max() > 0.0
+
+
 def test_same_seed_repeats_exactly_and_other_seeds_differ(env):
     policy = make_policy("admittance", env)
     first = _run(env, policy, 40, seed=5)

@@ -415,8 +415,15 @@ def test_every_probe_config_in_the_docs_resolves_to_what_it_says(name, tmp_path)
                           str(tmp_path / "r"), "--print-config", timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     resolved = yaml.safe_load(done.stdout)
-    for field, value in yaml.safe_load(config.read_text()).items():
-        assert resolved[field] == value, (field, resolved[field], value)
+
+    def check(sets: dict, got: dict, path: str) -> None:  # a section: each field it sets
+        for field, value in sets.items():
+            if isinstance(value, dict):
+                check(value, got[field], f"{path}{field}.")
+            else:
+                assert got[field] == value, (path + field, got[field], value)
+
+    check(yaml.safe_load(config.read_text()), resolved, "")
     assert not (tmp_path / "r").exists()
 
 

@@ -214,6 +214,7 @@ class TransportEnv:
         self._twist = np.zeros((self.rows, 3))
         self._kinematics = ((np.zeros((self.rows, 3)),) * 2,) * 2
         self._payload_height = np.zeros(self.rows)
+        self._payload_tilt = np.zeros(self.rows)
         self._received = np.zeros((self.rows, 3))
         self._snapshot: TransportState | None = None  # built on first read after a change
         self._substep = {name: np.zeros((n,) + getattr(self, f"_{name}")[0].shape) for name in
@@ -468,6 +469,9 @@ class TransportEnv:
         self._twist = base_twist(self)
         self._kinematics = relative_kinematics(self)
         self._payload_height = payload_height(self)
+        if self.config.critic_payload_tilt:
+            payload_quat = self._qpos[:, self._payload_q + 3:self._payload_q + 7]
+            self._payload_tilt = np.repeat(tilt_of(payload_quat), self.robots)  # rad
         if self.robots > 1:
             self._received = received_wrench(self)
 
@@ -577,4 +581,5 @@ class TransportEnv:
 
     def critic_slices(self) -> dict[str, slice]:
         """Named column ranges of the ``critic`` observation."""
-        return critic_slices(self.frame_dim * self.config.history)
+        return critic_slices(self.frame_dim * self.config.history,
+                             self.config.critic_payload_tilt)

@@ -108,6 +108,10 @@ class EnvConfig:
             (e.g. ``("arm", "legs")`` on the ``long`` payload); empty (the default): every
             robot is ``embodiment``. A mixed team sets ``embodiment`` to robot 0's; one that
             names a single embodiment is that homogeneous team.
+        critic_payload_tilt: append the payload's tilt from level (rad) to the ``critic``
+            observation, the input of the ``payload_tilt`` reward term, which the critic
+            cannot otherwise read (docs/teams.md, "A fifth probe"). Off by default: every
+            shipped model's critic was trained without it.
     """
 
     num_envs: int = 16
@@ -136,6 +140,7 @@ class EnvConfig:
     team_wrench: str = "received"
     grasp_time_constant_s: float = 0.02
     team_embodiments: tuple[str, ...] = ()
+    critic_payload_tilt: bool = False
 
     def __post_init__(self) -> None:
         check_count(self.num_envs, "num_envs", 1, MAX_ENVS)

@@ -14,11 +14,12 @@ Observation groups (dict of float32 arrays):
                (6, rad/s), previous arm joint command (6, rad)], with proprioceptive noise.
     ``wrench`` (rows, 3): privileged wrench Fx, Fy (N), tau_z (N·m), heading frame (the
                intent, or in a team the received wrench: :mod:`paint_data.sim.env`), with noise.
-    ``critic`` (rows, H*18 + 3 + 27): noise-free o_trans, true wrench, base twist (vx, vy, wz),
+    ``critic`` (rows, H*18 + 27): noise-free o_trans, true wrench, base twist (vx, vy, wz),
                EE position, velocity, acceleration, payload position, velocity,
                acceleration (relative to the base, heading frame; m, m/s, m/s^2), EE yaw
                relative to the base (rad), payload mass (kg), payload height in the base
-               frame (m).
+               frame (m); with ``EnvConfig.critic_payload_tilt`` then the payload's tilt
+               from level (rad), one more column.
 """
 
 from __future__ import annotations
@@ -77,7 +78,8 @@ def observation_groups(env) -> dict[str, np.ndarray]:
     critic = np.concatenate([
         st.history.reshape(rows, -1), true_wrench, env._twist, ee_pos, ee_vel, ee_acc,
         pl_pos, pl_vel, pl_acc, ee_yaw[:, None],
-        np.repeat(st.mass_kg, env.robots)[:, None], env._payload_height[:, None]], axis=1)
+        np.repeat(st.mass_kg, env.robots)[:, None], env._payload_height[:, None],
+        *([env._payload_tilt[:, None]] if env.config.critic_payload_tilt else [])], axis=1)
     obs = {"policy": st.noisy_history.reshape(rows, -1), "wrench": noisy_wrench,
            "critic": critic}
     return {k: np.nan_to_num(v).astype(np.float32) for k, v in obs.items()}
@@ -124,11 +126,13 @@ def build_snapshot(env) -> TransportState:
         **{f"substep_{name}": value.copy() for name, value in env._substep.items()})
 
 
-def critic_slices(o_trans_width: int) -> dict[str, slice]:
-    """Named column ranges of a ``critic`` observation whose o_trans is this wide."""
+def critic_slices(o_trans_width: int, payload_tilt: bool = False) -> dict[str, slice]:
+    """Named column ranges of a ``critic`` observation whose o_trans is this wide
+    (``payload_tilt``: with ``EnvConfig.critic_payload_tilt``'s last column)."""
     names = [("o_trans", o_trans_width), ("wrench", 3), ("base_twist", 3), ("ee_pos", 3),
              ("ee_vel", 3), ("ee_acc", 3), ("payload_pos", 3), ("payload_vel", 3),
-             ("payload_acc", 3), ("ee_yaw", 1), ("payload_mass", 1), ("payload_height", 1)]
+             ("payload_acc", 3), ("ee_yaw", 1), ("payload_mass", 1), ("payload_height", 1),
+             *([("payload_tilt", 1)] if payload_tilt else [])]
     out, start = {}, 0
     for name, width in names:
         out[name] = slice(start, start + width)

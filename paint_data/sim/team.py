@@ -64,7 +64,7 @@ class TeamMember:
     def critic_slices(self) -> dict[str, slice]:
         """The ``critic`` columns of :meth:`observation`'s output (this robot's o_trans)."""
         o = self.embodiment.o_trans_width(self.config.history)
-        return critic_slices(o)
+        return critic_slices(o, self.config.critic_payload_tilt)
 
     def observation(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """This robot's rows of the team's observation (padded frames) in its own layout: each
