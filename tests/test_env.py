@@ -49,13 +49,13 @@ def test_critic_payload_tilt_appends_the_tilt_and_changes_nothing_else(env):
     assert slices["payload_tilt"] == slice(env.critic_slices()["payload_height"].stop,
                                            slices["payload_height"].stop + 1)
     plain, with_tilt = (_run(e, make_policy("admittance", e), 30, seed=3) for e in (env, tilted))
-    tilt = [tilt_of(tilted.snapshot.payload_quat)]
+    tilt = tilt_of(tilted.snapshot.payload_quat)
     for a, b in zip(plain[1:], with_tilt[1:]):
         width = a.shape[1] - 1  # policy + critic, the reward last
         np.testing.assert_array_equal(b[:, :width], a[:, :width])
         np.testing.assert_array_equal(b[:, -1], a[:, -1])
     last = with_tilt[-1][:, -2]  # the tilt column sits just before the reward
-    np.testing.assert_allclose(last, tilt[0], atol=1e-6)
+    np.testing.assert_allclose(last, tilt, atol=1e-6)
     assert last.max() > 0.0
 
 

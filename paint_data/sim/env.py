@@ -214,7 +214,7 @@ class TransportEnv:
         self._twist = np.zeros((self.rows, 3))
         self._kinematics = ((np.zeros((self.rows, 3)),) * 2,) * 2
         self._payload_height = np.zeros(self.rows)
-        self._payload_tilt = np.zeros(self.rows)
+        self._payload_tilt = np.zeros(self.n)
         self._received = np.zeros((self.rows, 3))
         self._snapshot: TransportState | None = None  # built on first read after a change
         self._substep = {name: np.zeros((n,) + getattr(self, f"_{name}")[0].shape) for name in
@@ -465,13 +465,11 @@ class TransportEnv:
 
     def _refresh_derived(self) -> None:
         """Recompute the cached twist, kinematics, payload height and received wrench of every
-        robot row."""
+        robot row, and each environment's payload tilt (rad)."""
         self._twist = base_twist(self)
         self._kinematics = relative_kinematics(self)
         self._payload_height = payload_height(self)
-        if self.config.critic_payload_tilt:
-            payload_quat = self._qpos[:, self._payload_q + 3:self._payload_q + 7]
-            self._payload_tilt = np.repeat(tilt_of(payload_quat), self.robots)  # rad
+        self._payload_tilt = tilt_of(self._qpos[:, self._payload_q + 3:self._payload_q + 7])
         if self.robots > 1:
             self._received = received_wrench(self)
 
@@ -482,8 +480,7 @@ class TransportEnv:
         up_z = 1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)
         ground = self.scene.terrain.height_at(base_pos[:, :2])
         payload_com = self._site_xpos[:, self._site["payload/com"]]
-        payload_quat = qpos[:, self._payload_q + 3:self._payload_q + 7]
-        payload_tilt = tilt_of(payload_quat)  # rad, (n,)
+        payload_tilt = self._payload_tilt  # rad, (n,)
         fell = self.per_robot((base_pos[:, 2] - ground < cfg.fall_height_m)
                               | (up_z < cfg.fall_tilt_cos))
         dropped = ((payload_com[:, 2] - self.scene.terrain.height_at(payload_com[:, :2])

@@ -79,7 +79,8 @@ def observation_groups(env) -> dict[str, np.ndarray]:
         st.history.reshape(rows, -1), true_wrench, env._twist, ee_pos, ee_vel, ee_acc,
         pl_pos, pl_vel, pl_acc, ee_yaw[:, None],
         np.repeat(st.mass_kg, env.robots)[:, None], env._payload_height[:, None],
-        *([env._payload_tilt[:, None]] if env.config.critic_payload_tilt else [])], axis=1)
+        *([np.repeat(env._payload_tilt, env.robots)[:, None]]
+          if env.config.critic_payload_tilt else [])], axis=1)
     obs = {"policy": st.noisy_history.reshape(rows, -1), "wrench": noisy_wrench,
            "critic": critic}
     return {k: np.nan_to_num(v).astype(np.float32) for k, v in obs.items()}
