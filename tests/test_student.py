@@ -17,6 +17,7 @@ from paint_data.policies import make_policy
 from paint_data.sim.env import EnvConfig, TransportEnv
 
 TEACHER = Path(__file__).resolve().parents[1] / "artifacts" / "teacher" / "teacher.onnx"
+ARCHIVED_TEACHER = TEACHER.parent / "v2" / "teacher.onnx"
 SHORT = EnvConfig(episode_seconds=1.0)
 
 
@@ -65,10 +66,13 @@ def test_dagger_partner_share_collects_part_of_each_round_with_emergent_leaders(
     config = StudentConfig(dataset=str(teacher_data), out=str(tmp_path / "s"), epochs=2,
                            round_epochs=1, batch_size=256, dagger_rounds=1, dagger_episodes=4,
                            dagger_partner_share=0.5, workers=1, teacher=str(TEACHER),
+                           dagger_partner_teacher=str(ARCHIVED_TEACHER),
                            eval_episodes=0, env=SHORT, threads=1)
-    # 2 of 4 episodes led, split evenly over the three leaders: 1, 1 and none.
-    assert [(name, n) for name, n, _ in config.dagger_collections()] == [
-        ("", 2), ("impedance-leader", 1), ("human-walker", 1)]
+    # 2 of 4 episodes led, split evenly over the three leaders: 1, 1 and none; the led ones
+    # labelled by the partner teacher.
+    assert [(name, n, labeller) for name, n, _, labeller in config.dagger_collections()] == [
+        ("", 2, str(TEACHER)), ("impedance-leader", 1, str(ARCHIVED_TEACHER)),
+        ("human-walker", 1, str(ARCHIVED_TEACHER))]
     result = train_student(config, command="test")
     rounds = tmp_path / "s" / "dagger"
     assert sorted(p.name for p in rounds.iterdir()) == [
@@ -79,13 +83,20 @@ def test_dagger_partner_share_collects_part_of_each_round_with_emergent_leaders(
         assert info["total_episodes"] == episodes
         assert "teacher.action_mean" in info["features"]
         assert ("observation.leader.reference" in info["features"]) == led, name
+        labeller = ARCHIVED_TEACHER if led else TEACHER
+        assert f"label_teacher: {labeller}" in (rounds / name / "meta" / "config.yaml").read_text()
     assert len(result["phases"][1]["datasets"]) == 4  # the offline data and three collections
-    plain = StudentConfig(dataset=str(teacher_data), dagger_episodes=4)
-    assert [(name, n) for name, n, _ in plain.dagger_collections()] == [("", 4)]
+    plain = StudentConfig(dataset=str(teacher_data), dagger_episodes=4, dagger_partner_share=0.5,
+                          teacher=str(TEACHER))
+    assert {labeller for *_, labeller in plain.dagger_collections()} == {str(TEACHER)}
+    alone = StudentConfig(dataset=str(teacher_data), dagger_episodes=4)
+    assert [(name, n) for name, n, *_ in alone.dagger_collections()] == [("", 4)]
     with pytest.raises(PaintDataError, match="dagger_partner_kinds"):
         StudentConfig(dataset=str(teacher_data), dagger_partner_kinds=("scripted",))
     with pytest.raises(PaintDataError, match="dagger_partner_share"):
         StudentConfig(dataset=str(teacher_data), dagger_partner_share=1.5)
+    with pytest.raises(PaintDataError, match="no.onnx"):
+        StudentConfig(dataset=str(teacher_data), dagger_partner_teacher=str(tmp_path / "no.onnx"))
 
 
 def test_bc_baseline_without_estimator(teacher_data, tmp_path):

@@ -143,7 +143,7 @@ def train_student(config: StudentConfig, command: str | None = None,
     phases[-1]["closed_loop"] = evaluate_student(path, config)
     for round_index in range(1, config.dagger_rounds + 1):
         started = time.perf_counter()
-        for k, (name, episodes, env) in enumerate(config.dagger_collections()):
+        for k, (name, episodes, env, labeller) in enumerate(config.dagger_collections()):
             round_dir = out / "dagger" / (f"round_{round_index}" + (f"_{name}" if name else ""))
             collect(CollectConfig(out=str(round_dir), policy=f"student:{path}",
                                   episodes=episodes, env=env,
@@ -151,7 +151,7 @@ def train_student(config: StudentConfig, command: str | None = None,
                                   workers=config.workers,
                                   threads=None if config.threads is None else
                                   max(1, config.threads // config.workers),
-                                  formats=("lerobot",), label_teacher=config.teacher,
+                                  formats=("lerobot",), label_teacher=labeller,
                                   resume=(round_dir / "meta" / "info.json").exists()))
             roots.append(str(round_dir))
         frames = DistillationData(roots, config.history)

@@ -62,6 +62,10 @@ class StudentConfig(RunConfig):
         dagger_partner_kinds: the emergent leaders of that share (``sim.leaders.LEADERS``).
         dagger_partner_stiffness_scale_range: (low, high) factor on the leaders' impedance,
             drawn log-uniformly per episode, as ``TeacherConfig.partner_stiffness_scale_range``.
+        dagger_partner_teacher: the teacher policy file that labels the led collections of
+            ``dagger_partner_share`` (None: ``teacher`` labels them too). A second privileged
+            expert: the pair acts as one teacher that sees which partner holds the handle, a
+            privileged input the student must infer from its own histories.
         workers: collection worker processes.
         eval_episodes: closed-loop evaluation episodes per mass after each phase (0: none).
         eval_masses: masses (kg) of those evaluations.
@@ -92,6 +96,7 @@ class StudentConfig(RunConfig):
     dagger_partner_share: float = 0.0
     dagger_partner_kinds: tuple[str, ...] = ("impedance-leader", "human-walker", "robot-leader")
     dagger_partner_stiffness_scale_range: tuple[float, float] = (1.0, 16.0)
+    dagger_partner_teacher: str | None = None
     workers: int = 2
     eval_episodes: int = 8
     eval_masses: tuple[float, ...] = EVAL_MASSES_KG
@@ -124,6 +129,8 @@ class StudentConfig(RunConfig):
             raise ConfigError("DAgger rounds need --teacher PATH to label the student's data")
         if self.teacher is not None:
             checked_spec(self.teacher, "teacher")
+        if self.dagger_partner_teacher is not None:
+            checked_spec(self.dagger_partner_teacher, "teacher")
         if self.estimator is not None:
             if not self.use_estimator:
                 raise ConfigError("--estimator given but the student uses no estimator")
@@ -136,17 +143,19 @@ class StudentConfig(RunConfig):
         return replace(self.env, history=max(self.history, self.env.history),
                        nthread=self.threads or self.env.nthread)
 
-    def dagger_collections(self) -> list[tuple[str, int, EnvConfig]]:
-        """Each DAgger round's collections as (name, episodes, environment): ``env``'s own
-        partner first (name ``""``), then one per leader of ``dagger_partner_share`` (named
-        by its kind); the episodes split as the teacher splits its environments, and a
+    def dagger_collections(self) -> list[tuple[str, int, EnvConfig, str | None]]:
+        """Each DAgger round's collections as (name, episodes, environment, labelling teacher
+        file): ``env``'s own partner first (name ``""``, ``teacher``), then one per leader of
+        ``dagger_partner_share`` (named by its kind, ``dagger_partner_teacher`` or
+        ``teacher``); the episodes split as the teacher splits its environments, and a
         collection of no episodes left out."""
         led = int(round(self.dagger_episodes * self.dagger_partner_share))
         base = self.env_config
-        collections = [("", self.dagger_episodes - led, base)]
+        collections = [("", self.dagger_episodes - led, base, self.teacher)]
         for kind, count in zip(self.dagger_partner_kinds,
                                split_evenly(led, len(self.dagger_partner_kinds))):
             leader = replace(base.leader, kind=kind,
                              stiffness_scale_range=self.dagger_partner_stiffness_scale_range)
-            collections.append((kind, count, replace(base, leader=leader)))
+            collections.append((kind, count, replace(base, leader=leader),
+                                self.dagger_partner_teacher or self.teacher))
         return [c for c in collections if c[1] > 0]
