@@ -14,6 +14,10 @@ reused, so a killed check resumes):
     partners    ``pipelines/partners.py --methods paint_8,teacher`` (every partner)
     large_teams ``pipelines/large_teams.py --methods paint_8`` (6 and 8 robots)
 
+A gated family (a second privileged expert labelled the student's led DAgger rounds,
+``StudentConfig.dagger_partner_teacher``) passes it as ``--partner-teacher``: the partner step's
+teacher, the one the partner bars compare the student with (default: ``--teacher``).
+
 then writes ``verdict.md`` and ``verdict.json``: one row per bar (:func:`verdict`). The bars
 are the issue's, with today's shipped files' Table II as the reference
 (:data:`SHIPPED_TEACHER_LIN`, :data:`SHIPPED_STUDENT_LIN`). Whether PAINT-8 is best among the
@@ -61,6 +65,7 @@ def commands(args) -> dict[str, list[list[str]]]:
               "--workers", str(args.workers)]
     files = ["--student", args.student, "--estimator", args.estimator,
              "--teacher", args.teacher]
+    partner_files = [*files[:-1], args.partner_teacher or args.teacher]
     seconds = ["--episode-seconds", str(args.seconds)]
     return {
         "table2": [
@@ -73,7 +78,7 @@ def commands(args) -> dict[str, list[list[str]]]:
                    ",".join(f"{m:g}" for m in args.masses), "--out", str(out / "teams")]],
         "pair": [[*cli, "eval", *student, "--robots", "2", "--payload", "long", "--masses", "8",
                   "--episodes", str(args.episodes), *seconds, "--out", str(out / "pair")]],
-        "partners": [[py, str(ROOT / "pipelines" / "partners.py"), *files, *common,
+        "partners": [[py, str(ROOT / "pipelines" / "partners.py"), *partner_files, *common,
                       "--methods", "paint_8,teacher", "--out", str(out / "partners")]],
         "large_teams": [[py, str(ROOT / "pipelines" / "large_teams.py"), *files, *common,
                          "--methods", "paint_8", "--masses", "40,50,60",
@@ -232,7 +237,9 @@ def verdict(outputs: dict) -> list[dict]:
 def markdown(bars: list[dict], args) -> str:
     mark = {True: "yes", False: "**no**", None: "—"}
     lines = ["# Issue 30: the family's verdict", "",
-             f"Teacher `{args.teacher}`, student `{args.student}`, estimator `{args.estimator}`"
+             f"Teacher `{args.teacher}`"
+             + (f" (with the partners: `{args.partner_teacher}`)" if args.partner_teacher
+                else "") + f", student `{args.student}`, estimator `{args.estimator}`"
              f"; {args.episodes} episodes per team / partner cell, {args.table2_episodes} per "
              f"Table II mass, {args.seconds:g} s, the same seeds for every file. "
              f"{sum(b['holds'] is True for b in bars)} of "
@@ -258,8 +265,10 @@ def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
               ("--table2-episodes", partial(check_count, args.table2_episodes, "episodes")),
               ("--workers", partial(check_count, args.workers, "workers")),
               ("--seconds", partial(check_duration, args.seconds, "seconds")),
-              *((f"--{name}", partial(check_input_file, getattr(args, name), "file"))
-                for name in ("student", "estimator", "teacher")))
+              *((f"--{name.replace('_', '-')}",
+                 partial(check_input_file, getattr(args, name), "file"))
+                for name in ("student", "estimator", "teacher", "partner_teacher")
+                if getattr(args, name) is not None))
     check_options(checks, parser.error)
     return args
 
@@ -267,7 +276,8 @@ def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
 def _claim(args) -> None:
     """Record in ``args.out`` what its outputs measure (the files' hashes, the budgets); exit 2
     when it already holds a check of other files or budgets, whose outputs would be reused."""
-    files = ("teacher", "student", "estimator")
+    files = ("teacher", "student", "estimator") + (
+        ("partner_teacher",) if args.partner_teacher else ())
     record = {name: file_sha256(getattr(args, name)) for name in files}
     record.update(episodes=args.episodes, table2_episodes=args.table2_episodes,
                   seconds=args.seconds, masses=args.masses,
@@ -289,6 +299,10 @@ def main() -> None:
     parser.add_argument("--teacher", default="artifacts/teacher/teacher.onnx")
     parser.add_argument("--student", default="artifacts/student/student.onnx")
     parser.add_argument("--estimator", default="artifacts/estimator/estimator.onnx")
+    parser.add_argument("--partner-teacher", default=None,
+                        help="the teacher of the partner step, which the partner bars compare "
+                             "the student with (a gated family's partner expert; default: "
+                             "--teacher)")
     parser.add_argument("--steps", default=",".join(STEPS),
                         help="comma-separated, from " + ", ".join(STEPS))
     parser.add_argument("--episodes", type=int, default=16,

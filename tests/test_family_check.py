@@ -83,9 +83,24 @@ def test_the_partner_bars_compare_the_student_with_the_teacher_per_partner():
     assert bars["impedance-leader: student leader_force_mean_n ≤ 1.1× the teacher's"]  # 1.05×
 
 
+def test_a_gated_familys_partner_teacher_is_the_partner_steps_teacher(tmp_path):
+    import argparse
+    args = argparse.Namespace(out=tmp_path, student="s.onnx", estimator="e.onnx",
+                              teacher="t.onnx", partner_teacher="p.onnx", episodes=16,
+                              seconds=20.0, workers=2, table2_episodes=64, masses=[12.0])
+    steps = family_check.commands(args)
+    partners = steps["partners"][0]
+    assert partners[partners.index("--teacher") + 1] == "p.onnx"
+    assert steps["table2"][0][steps["table2"][0].index("--policy") + 1] == "teacher:t.onnx"
+    args.partner_teacher = None
+    partners = family_check.commands(args)["partners"][0]
+    assert partners[partners.index("--teacher") + 1] == "t.onnx"
+
+
 @pytest.mark.parametrize("argv, named", [
     (("--episodes", "0"), "--episodes"), (("--steps", "teams,nope"), "'nope'"),
     (("--masses", "12,abc"), "--masses"), (("--teacher", "/no/teacher.onnx"), "--teacher"),
+    (("--partner-teacher", "/no/expert.onnx"), "--partner-teacher"),
     (("--seconds", "-1"), "--seconds")])
 def test_bad_options_name_the_value_and_exit_2(argv, named, tmp_path):
     result = _run(*argv, "--out", str(tmp_path / "x"), timeout=60)
