@@ -247,3 +247,19 @@ def test_eval_with_estimator_reports_online_estimation_errors(small_estimator):
     assert "+estimator:" in json.loads(result.stdout)["policy"]
     too_long = run("eval", "--estimator", str(small_estimator), "--history", "1")
     _one_error_line(too_long, "H=2", "--history 2")
+
+
+def test_the_received_target_is_the_grasp_wrench_beside_the_intent(teacher_data, tmp_path):
+    intent = EstimatorData(teacher_data, 2)
+    received = EstimatorData(teacher_data, 2, target="received")
+    assert received.target == "received" and received.wrench.shape == intent.wrench.shape
+    # One robot's grasp passes the partner's push on, with the payload's dynamics between.
+    for k in range(2):
+        assert np.corrcoef(received.wrench[:, k], intent.wrench[:, k])[0, 1] > 0.5
+    assert np.abs(received.wrench - intent.wrench).mean() > 0.1
+    result = train_estimator(EstimatorTrainConfig(dataset=str(teacher_data), history=2,
+                                                  kind="ridge", target="received",
+                                                  out=str(tmp_path / "r")), command="t")
+    assert np.isfinite(result["test"]["force_mae_n"])
+    with pytest.raises(PaintDataError, match="'grip'"):
+        EstimatorTrainConfig(dataset=str(teacher_data), target="grip")

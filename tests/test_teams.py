@@ -170,6 +170,11 @@ def test_team_dataset_loads_in_lerobot_with_the_simulated_values(assets, tmp_pat
     assert view.column("observation.privileged.wrench").shape[1] == 3
     pooled = EstimatorData(str(root), 2, robot="all")
     assert len(pooled) == 2 * len(wide) and len(pooled.episodes) == 4
+    # A team robot's wrench is the one through its grasp: the ``received`` target, computed
+    # from the recorded grasp wrench and base heading, is that column for every robot.
+    received = EstimatorData(str(root), 2, robot="all", target="received")
+    np.testing.assert_allclose(received.wrench, pooled.wrench, atol=1e-3)
+    assert np.abs(pooled.wrench).max() > 1.0
     mcap_file = sorted(root.rglob("*.mcap"))[0]
     with open(mcap_file, "rb") as stream:
         topics = {c.topic for c in make_reader(stream).get_summary().channels.values()}

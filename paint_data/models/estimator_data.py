@@ -19,12 +19,28 @@ from pathlib import Path
 import numpy as np
 
 from paint_data.datasets.loader import HistoryWindows
-from paint_data.datasets.schema import BASE_POSE_KEY, MASS_KEY, STATE_KEY, WRENCH_KEY
+from paint_data.datasets.schema import (
+    BASE_POSE_KEY,
+    EE_WRENCH_KEY,
+    MASS_KEY,
+    STATE_KEY,
+    WRENCH_KEY,
+)
 from paint_data.datasets.writer import DatasetError
+from paint_data.sim.kinematics import received_from_grasp
+from paint_data.sim.math3d import yaw_of
 from paint_data.task import HOLD_SETTLE_S, hold_mask
 
-__all__ = ["EstimatorData", "WindowView", "phase_masks", "STATE_KEY", "WRENCH_KEY",
+__all__ = ["EstimatorData", "WindowView", "phase_masks", "TARGETS", "STATE_KEY", "WRENCH_KEY",
            "MASS_KEY", "BASE_POSE_KEY"]
+
+TARGETS = ("intent", "received")
+"""What an estimator learns to read: ``intent``, the dataset's privileged ``wrench`` (one
+robot: the partner's intent at the grasp; a team robot: the wrench through its own grasp), or
+``received``, the wrench through the robot's own grasp for every dataset (Fx, Fy in the
+heading frame, tau_z about the grip; from ``observation.ee.wrench`` and the base heading), the
+quantity a team robot's ``wrench`` holds: one robot's grasp also carries the payload's own
+dynamics between the partner's push and the gripper."""
 
 
 
@@ -87,22 +103,29 @@ class EstimatorData:
         robot: in team datasets, the robot whose view to read (its o_trans and the wrench it
             received), or ``"all"`` to pool every robot's view (each robot's episodes kept
             apart as episodes of their own); None reads robot 0 (the only one elsewhere).
+        target: ``intent`` or ``received`` (:data:`TARGETS`): what ``wrench`` holds.
 
     Attributes:
-        wrench: (N, 3) true intent per frame; ``mass_kg`` (N,); ``episode_index`` (N,);
+        wrench: (N, 3) the target per frame, Fx, Fy (N), tau_z (N·m); ``mass_kg`` (N,);
+        ``episode_index`` (N,);
         ``phases``: {"hold", "ramp"} -> (N,) bool.
     """
 
     def __init__(self, root: str | Path | list, history: int,
-                 extra_keys: tuple[str, ...] = (), robot: int | str | None = None):
+                 extra_keys: tuple[str, ...] = (), robot: int | str | None = None,
+                 target: str = "intent"):
         roots = [Path(r) for r in (root if isinstance(root, list | tuple) else [root])]
         if not roots:
             raise DatasetError("no dataset given")
+        if target not in TARGETS:
+            raise DatasetError(f"unknown estimator target {target!r}; choose intent or "
+                               "received")
         for path in roots:
             if not (path / "meta" / "info.json").exists():
                 raise DatasetError(f"dataset {path} does not exist (no meta/info.json); collect "
                                    "one with `paint-data collect --out DIR`")
-        keys = [STATE_KEY, WRENCH_KEY, MASS_KEY, *extra_keys]
+        grasp_keys = (EE_WRENCH_KEY, BASE_POSE_KEY) if target == "received" else ()
+        keys = list(dict.fromkeys([STATE_KEY, WRENCH_KEY, MASS_KEY, *extra_keys, *grasp_keys]))
         if robot == "all":
             self.sources = []
             for path in roots:
@@ -113,8 +136,8 @@ class EstimatorData:
             self.sources = [HistoryWindows(path, history, keys, robot=robot) for path in roots]
         self.roots, self.history = roots, history
         self.root = roots[0] if len(roots) == 1 else Path("+".join(str(r) for r in roots))
-        self.wrench = np.concatenate([np.asarray(s.column(WRENCH_KEY), dtype=np.float64)
-                                      for s in self.sources])
+        self.target = target
+        self.wrench = np.concatenate([_target(s, target) for s in self.sources])
         self.mass_kg = np.concatenate([np.asarray(s.column(MASS_KEY)[:, 0], dtype=np.float64)
                                        for s in self.sources])
         stride = 1 + max(int(s.episode_index.max(initial=0)) for s in self.sources)
@@ -156,6 +179,14 @@ class EstimatorData:
     def inputs(self, frames: np.ndarray, keys: tuple[str, ...]) -> dict[str, WindowView]:
         """``{key: WindowView}`` for an estimator's ``input_keys``."""
         return {key: self.windows(frames, key) for key in keys}
+
+
+def _target(source: HistoryWindows, target: str) -> np.ndarray:
+    if target == "intent":
+        return np.asarray(source.column(WRENCH_KEY), dtype=np.float64)
+    pose = np.asarray(source.column(BASE_POSE_KEY), dtype=np.float64)
+    return received_from_grasp(np.asarray(source.column(EE_WRENCH_KEY))[:, :6],
+                               yaw_of(pose[:, 3:7]))
 
 
 def _fps(root: Path) -> float:

@@ -24,7 +24,7 @@ from paint_data.datasets.loader import dataset_embodiment
 from paint_data.errors import ConfigError
 from paint_data.eval.estimation import MASS_BIN_HALF_WIDTH_KG, estimation_report
 from paint_data.eval.paper import paper_estimation_errors
-from paint_data.models.estimator_data import BASE_POSE_KEY, EstimatorData
+from paint_data.models.estimator_data import BASE_POSE_KEY, TARGETS, EstimatorData
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length
 from paint_data.validation import (
@@ -65,6 +65,10 @@ class EstimatorTrainConfig(RunConfig):
         robot: in team datasets, train on robot ``robot``'s view (``"0"`` .. ``"3"``: its
             o_trans and the wrench it received) or ``"all"`` robots' views pooled; None reads
             robot 0.
+        target: what the estimator learns (``estimator_data.TARGETS``): ``intent``, each
+            dataset's privileged wrench (one robot: the partner's intent; every shipped
+            estimator), or ``received``, the wrench through the robot's own grasp in every
+            dataset, the quantity a team robot's wrench is (docs/teams.md, sixth probe).
     """
 
     dataset: str | list[str]
@@ -82,9 +86,13 @@ class EstimatorTrainConfig(RunConfig):
     link_mass_scale: float = 1.0
     threads: int | None = None
     robot: str | None = None
+    target: str = "intent"
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.target not in TARGETS:
+            raise ConfigError(f"unknown estimator target {self.target!r}; choose "
+                              f"{' or '.join(TARGETS)}")
         if self.robot is not None:
             self.robot = check_robot_view(self.robot, "--robot")
         if self.kind not in KINDS:
@@ -148,7 +156,7 @@ def train_estimator(config: EstimatorTrainConfig,
     out = Path(config.out)
     extra = (BASE_POSE_KEY,) if config.kind == "analytic" else ()
     data = EstimatorData(config.dataset, config.history, extra_keys=extra,
-                         robot=_robot(config.robot))
+                         robot=_robot(config.robot), target=config.target)
     splits = data.split(config.val_fraction, config.test_fraction, config.seed)
     embodiment = dataset_embodiment(data.roots)
     estimator = make_estimator(config, embodiment)
@@ -177,7 +185,7 @@ def train_estimator(config: EstimatorTrainConfig,
               "fit_seconds": fit_seconds}
     if config.test_dataset:
         other = EstimatorData(config.test_dataset, config.history, extra_keys=extra,
-                              robot=_robot(config.robot))
+                              robot=_robot(config.robot), target=config.target)
         result["generalisation"] = {"dataset": str(other.root),
                                     **_evaluate(estimator, other, np.arange(len(other)))}
     if config.kind == "mlp":

@@ -13,7 +13,8 @@ import numpy as np
 from paint_data.sim.math3d import cross, quat_rotate_inverse, world_to_heading, wrap_angle, yaw_of
 
 __all__ = ["base_pose_rows", "leader_yaw", "relative_kinematics", "base_twist",
-           "payload_height", "grasp_wrench", "received_wrench", "grip_yaw", "world_yaw_rate"]
+           "payload_height", "grasp_wrench", "received_wrench", "received_from_grasp", "grip_yaw",
+           "world_yaw_rate"]
 
 
 def base_pose_rows(env) -> tuple[np.ndarray, np.ndarray]:
@@ -75,9 +76,16 @@ def received_wrench(env) -> np.ndarray:
     """(rows, 3) the planar wrench each robot receives through its grasp: the payload's
     force on the gripper Fx, Fy (N, the robot's heading frame) and yaw moment about the
     grip (N·m)."""
-    on_gripper = -grasp_wrench(env).reshape(env.rows, 6)
     _, quat = base_pose_rows(env)
-    force = world_to_heading(on_gripper[:, :3], yaw_of(quat))
+    return received_from_grasp(grasp_wrench(env).reshape(env.rows, 6), yaw_of(quat))
+
+
+def received_from_grasp(grasp: np.ndarray, base_yaw: np.ndarray) -> np.ndarray:
+    """(n, 3) the received wrench (:func:`received_wrench`) from (n, 6) grasp wrenches (the
+    gripper's force (N) and torque about the grip (N·m) on the payload, world frame: a
+    dataset's ``observation.ee.wrench``) and (n,) base headings (rad)."""
+    on_gripper = -np.asarray(grasp, dtype=np.float64)
+    force = world_to_heading(on_gripper[:, :3], base_yaw)
     return np.concatenate([force[:, :2], on_gripper[:, 5:6]], axis=1)
 
 
