@@ -59,6 +59,28 @@ def test_critic_payload_tilt_appends_the_tilt_and_changes_nothing_else(env):
     assert last.max() > 0.0
 
 
+def test_wrench_observation_received_shows_the_grasp_wrench_and_changes_nothing_else(env):
+    """With ``wrench_observation: received`` one robot's teacher and critic read the wrench
+    through its grasp; the dynamics, o_trans, the reward and the recorded intent are those of
+    the default (a policy that ignores the wrench acts the same in both)."""
+    from paint_data.sim.kinematics import received_wrench
+
+    felt = TransportEnv(EnvConfig(num_envs=4, history=3, episode_seconds=2.0,
+                                  wrench_observation="received"))
+    wrench = env.critic_slices()["wrench"]
+    plain, received = (_run(e, make_policy("zero", e), 30, seed=3) for e in (env, felt))
+    o_trans = plain[0].shape[1]
+    for a, b in zip(plain[1:], received[1:]):
+        np.testing.assert_array_equal(b[:, :o_trans], a[:, :o_trans])
+        np.testing.assert_array_equal(b[:, -1], a[:, -1])
+    critic = received[-1][:, o_trans:-1]
+    np.testing.assert_allclose(critic[:, wrench], received_wrench(felt), atol=1e-5)
+    assert np.abs(critic[:, wrench] - plain[-1][:, o_trans:-1][:, wrench]).max() > 0.1
+    np.testing.assert_array_equal(felt.snapshot.wrench, env.snapshot.wrench)  # the intent
+    with pytest.raises(ConfigError, match="'felt'"):
+        EnvConfig(wrench_observation="felt")
+
+
 def test_same_seed_repeats_exactly_and_other_seeds_differ(env):
     policy = make_policy("admittance", env)
     first = _run(env, policy, 40, seed=5)

@@ -73,6 +73,7 @@ EVERY_ENV_FIELD = {
     "grasp_time_constant_s": 0.05,
     "team_embodiments": ["legs", "legs"],
     "critic_payload_tilt": True,
+    "wrench_observation": "received",
 }
 # Set by a collection or evaluation itself, whatever a file says (documented on the options).
 RUN_SET = {"num_envs", "auto_reset", "nthread"}

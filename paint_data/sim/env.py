@@ -470,7 +470,7 @@ class TransportEnv:
         self._kinematics = relative_kinematics(self)
         self._payload_height = payload_height(self)
         self._payload_tilt = tilt_of(self._qpos[:, self._payload_q + 3:self._payload_q + 7])
-        if self.robots > 1:
+        if self.robots > 1 or self.config.wrench_observation == "received":
             self._received = received_wrench(self)
 
     def _evaluate(self, action, prev_action, wrench, unstable):

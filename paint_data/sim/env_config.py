@@ -32,9 +32,11 @@ from paint_data.validation import (
     check_seed,
 )
 
-__all__ = ["EnvConfig", "NoiseConfig", "TEAM_WRENCHES", "env_scene", "episode_seed"]
+__all__ = ["EnvConfig", "NoiseConfig", "TEAM_WRENCHES", "WRENCH_OBSERVATIONS", "env_scene",
+           "episode_seed"]
 
 TEAM_WRENCHES = ("received", "leader")
+WRENCH_OBSERVATIONS = ("intent", "received")
 
 
 @dataclass
@@ -112,6 +114,13 @@ class EnvConfig:
             observation, the input of the ``payload_tilt`` reward term, which the critic
             cannot otherwise read (docs/teams.md, "A fifth probe"). Off by default: every
             shipped model's critic was trained without it.
+        wrench_observation: what one robot's privileged ``wrench`` observation (the
+            teacher's and the critic's input) shows: ``intent`` (the partner's push at the
+            grasp, as every shipped teacher was trained) or ``received`` (the wrench through
+            its own grasp, the payload's dynamics included: what a team robot's ``wrench``
+            shows with ``team_wrench: received``; docs/teams.md, "A sixth probe"). The
+            recorded wrench, the rewards and the metrics keep the intent. Teams follow
+            ``team_wrench``.
     """
 
     num_envs: int = 16
@@ -141,6 +150,7 @@ class EnvConfig:
     grasp_time_constant_s: float = 0.02
     team_embodiments: tuple[str, ...] = ()
     critic_payload_tilt: bool = False
+    wrench_observation: str = "intent"
 
     def __post_init__(self) -> None:
         check_count(self.num_envs, "num_envs", 1, MAX_ENVS)
@@ -161,6 +171,9 @@ class EnvConfig:
         if self.team_wrench not in TEAM_WRENCHES:
             raise ConfigError(f"unknown team_wrench {self.team_wrench!r}; choose "
                               f"{' or '.join(TEAM_WRENCHES)}")
+        if self.wrench_observation not in WRENCH_OBSERVATIONS:
+            raise ConfigError(f"unknown wrench_observation {self.wrench_observation!r}; choose "
+                              f"{' or '.join(WRENCH_OBSERVATIONS)}")
         check_count(self.nthread, "nthread", 1, MAX_WORKERS)
         check_history_length(self.history)
         get_embodiment(self.embodiment)

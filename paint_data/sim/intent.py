@@ -23,8 +23,9 @@ from paint_data.sim.math3d import cross, world_to_heading, yaw_of
 from paint_data.sim.partner import heading_to_world
 from paint_data.sim.profiles import wrench_at
 
-__all__ = ["privileged_wrench", "next_intent", "leader_perception", "update_leader",
-           "start_leaders", "reset_leaders", "advance_leaders", "LEADER_MEMORY_STEPS"]
+__all__ = ["privileged_wrench", "observed_wrench", "next_intent", "leader_perception",
+           "update_leader", "start_leaders", "reset_leaders", "advance_leaders",
+           "LEADER_MEMORY_STEPS"]
 
 LEADER_MEMORY_STEPS = 16  # perceived states kept: covers the longest reaction delay (0.3 s)
 
@@ -45,6 +46,15 @@ def privileged_wrench(env, intent: np.ndarray | None = None) -> np.ndarray:
     _, quat = base_pose_rows(env)
     heading = world_to_heading(np.repeat(force, env.robots, axis=0), yaw_of(quat))
     return np.concatenate([heading[:, :2], torque.reshape(-1, 1)], axis=1)
+
+
+def observed_wrench(env) -> np.ndarray:
+    """(rows, 3) the noise-free ``wrench`` of the teacher's and the critic's observation:
+    :func:`privileged_wrench`, or for one robot with ``wrench_observation: received`` the
+    wrench through its own grasp (as a team robot's)."""
+    if env.robots == 1 and env.config.wrench_observation == "received":
+        return env._received.copy()
+    return privileged_wrench(env)
 
 
 def next_intent(env) -> np.ndarray:

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paint_data.sim.intent import next_intent, privileged_wrench
+from paint_data.sim.intent import next_intent, observed_wrench, privileged_wrench
 from paint_data.sim.kinematics import base_pose_rows, grasp_wrench, grip_yaw, leader_yaw
 from paint_data.sim.math3d import tilt_of, yaw_of
 from paint_data.sim.partner import heading_to_world
@@ -66,7 +66,7 @@ def observation_groups(env) -> dict[str, np.ndarray]:
     st, nc = env.state, env.config.noise
     rows = env.rows
     step = np.minimum(st.step, env.config.max_steps)
-    true_wrench = privileged_wrench(env)
+    true_wrench = observed_wrench(env)
     frame_dim = env.frame_dim
     eps = st.noise[np.arange(env.n), step, :, frame_dim:frame_dim + 3].reshape(rows, 3)
     noisy_wrench = true_wrench + eps * np.array([nc.force_std_n, nc.force_std_n,
