@@ -403,16 +403,25 @@ def test_bad_partner_fields_are_refused(tmp_path, fields, needle):
 
 @pytest.mark.parametrize("name", sorted(
     p.name for p in (Path(__file__).resolve().parents[1] / "pipelines/configs").glob("*.yaml")))
-def test_every_probe_config_in_the_docs_resolves_to_what_it_says(name, tmp_path):
-    """Each committed probe file loads as the docs run it (continuing the shipped teacher),
-    and every field it sets is in the resolved config."""
+def test_every_probe_config_in_the_docs_resolves_to_what_it_says(name, tmp_path, teacher_data):
+    """Each committed probe file loads as the docs run it (a teacher file continuing the
+    shipped teacher, a student file or an estimator file by what it sets), and every field it
+    sets is in the resolved config."""
     import yaml
 
     root = Path(__file__).resolve().parents[1]
     config = root / "pipelines/configs" / name
-    done = run_in_process("train-teacher", "--config", str(config), "--init-teacher",
-                          str(root / "artifacts/teacher/teacher.onnx"), "--out",
-                          str(tmp_path / "r"), "--print-config", timeout=120)
+    teacher = str(root / "artifacts/teacher/teacher.onnx")
+    fields = yaml.safe_load(config.read_text())
+    if "dagger_rounds" in fields:
+        command = ("train-student", "--dataset", str(teacher_data), "--teacher", teacher,
+                   "--dagger-partner-teacher", teacher)
+    elif "target" in fields:
+        command = ("train-estimator", "--dataset", str(teacher_data))
+    else:
+        command = ("train-teacher", "--init-teacher", teacher)
+    done = run_in_process(*command, "--config", str(config), "--out", str(tmp_path / "r"),
+                          "--print-config", timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     resolved = yaml.safe_load(done.stdout)
 
@@ -423,7 +432,7 @@ def test_every_probe_config_in_the_docs_resolves_to_what_it_says(name, tmp_path)
             else:
                 assert got[field] == value, (path + field, got[field], value)
 
-    check(yaml.safe_load(config.read_text()), resolved, "")
+    check(fields, resolved, "")
     assert not (tmp_path / "r").exists()
 
 

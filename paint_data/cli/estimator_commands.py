@@ -175,6 +175,9 @@ def train_student_command(
     teacher: Annotated[Path | None, option(
         POLICY_FILE, "Teacher policy file labelling the DAgger rounds.")] = None,
     dagger_rounds: Annotated[int, option(COUNT_OR_ZERO, "DAgger rounds after offline KL.")] = 0,
+    dagger_partner_teacher: Annotated[Path | None, option(
+        POLICY_FILE, "Second teacher file labelling the led DAgger collections "
+                     "(dagger_partner_share); default: --teacher.")] = None,
     dagger_episodes: Annotated[int, option(COUNT, "Episodes collected per round.")] = 128,
     epochs: Annotated[int, option(COUNT, "Most offline epochs.")] = 40,
     eval_episodes: Annotated[int, option(
@@ -210,6 +213,8 @@ def train_student_command(
                "objective": objective, "no_estimator": not no_estimator,
                "teacher": None if teacher is None else str(teacher),
                "dagger_rounds": dagger_rounds, "dagger_episodes": dagger_episodes,
+               "dagger_partner_teacher": None if dagger_partner_teacher is None
+               else str(dagger_partner_teacher),
                "epochs": epochs, "eval_episodes": eval_episodes, "seed": seed,
                "threads": resolve_threads(threads)}
     cfg = command_config(StudentConfig, ctx, config, options,
