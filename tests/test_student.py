@@ -99,6 +99,22 @@ def test_dagger_partner_share_collects_part_of_each_round_with_emergent_leaders(
         StudentConfig(dataset=str(teacher_data), dagger_partner_teacher=str(tmp_path / "no.onnx"))
 
 
+def test_the_joint_estimator_can_learn_the_wrench_through_the_grasp(teacher_data, tmp_path):
+    from paint_data.models.distillation import DistillationData
+    from paint_data.models.estimator_data import EstimatorData
+
+    frames = DistillationData([str(teacher_data)], 2, "received")
+    np.testing.assert_array_equal(frames.data.wrench,
+                                  EstimatorData(teacher_data, 2, target="received").wrench)
+    config = StudentConfig(dataset=str(teacher_data), out=str(tmp_path / "s"), history=2,
+                           epochs=15, patience=15, batch_size=256, eval_episodes=0, env=SHORT,
+                           threads=1, estimator_target="received")
+    curve = train_student(config, command="test")["curve"]
+    assert curve[-1]["val_estimator_loss"] < curve[0]["val_estimator_loss"]
+    with pytest.raises(PaintDataError, match="'grip'"):
+        StudentConfig(dataset=str(teacher_data), estimator_target="grip")
+
+
 def test_bc_baseline_without_estimator(teacher_data, tmp_path):
     config = StudentConfig(dataset=str(teacher_data), out=str(tmp_path / "bc"), epochs=10,
                            objective="mse", use_estimator=False, eval_episodes=0, env=SHORT,

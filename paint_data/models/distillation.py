@@ -35,6 +35,7 @@ class DistillationData:
         roots: dataset directories; each must hold the teacher's labels (collected with a
             teacher acting or with ``--label-teacher PATH``), else DatasetError.
         history: H frames of the o_trans windows.
+        target: what the jointly trained estimator learns (``estimator_data.TARGETS``).
 
     Attributes:
         data: the frames as :class:`EstimatorData` (windows, wrench, episodes).
@@ -44,8 +45,8 @@ class DistillationData:
             seed 0; with 10 episodes or fewer both are every frame).
     """
 
-    def __init__(self, roots, history: int):
-        self.data = EstimatorData(roots, history)
+    def __init__(self, roots, history: int, target: str = "intent"):
+        self.data = EstimatorData(roots, history, target=target)
         columns = []
         for key in (MEAN_KEY, STD_KEY):
             if any(key not in s.table.column_names for s in self.data.sources):

@@ -132,7 +132,7 @@ def train_student(config: StudentConfig, command: str | None = None,
     if config.estimator:
         checked_estimator_spec(config.estimator, config.history,
                                get_embodiment(config.env.embodiment))
-    frames = DistillationData(roots, config.history)
+    frames = DistillationData(roots, config.history, config.estimator_target)
     model, trains_estimator = build_student(config, frames)
     started = time.perf_counter()
     curve = fit_student(model, frames, config, config.epochs, trains_estimator, rng, progress,
@@ -154,7 +154,7 @@ def train_student(config: StudentConfig, command: str | None = None,
                                   formats=("lerobot",), label_teacher=labeller,
                                   resume=(round_dir / "meta" / "info.json").exists()))
             roots.append(str(round_dir))
-        frames = DistillationData(roots, config.history)
+        frames = DistillationData(roots, config.history, config.estimator_target)
         curve += fit_student(model, frames, config, config.round_epochs, trains_estimator, rng,
                              progress, f"dagger_{round_index}")
         path = export_student(model, out / f"student_dagger_{round_index}.onnx", config,

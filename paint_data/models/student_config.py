@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 from paint_data.errors import ConfigError
 from paint_data.formats.estimator_file import checked_estimator_spec
 from paint_data.formats.policy_file import checked_spec
+from paint_data.models.estimator_data import TARGETS
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length
 from paint_data.sim.env_config import EnvConfig
@@ -45,6 +46,10 @@ class StudentConfig(RunConfig):
         estimator: a frozen estimator file, or None to train one jointly (Eq. 8).
         estimator_history: H of the jointly trained estimator (None: ``history``).
         estimator_weight: weight of Eq. 8 (N², (N·m)²) beside the KL when trained jointly.
+        estimator_target: what the jointly trained estimator learns
+            (``estimator_data.TARGETS``): ``intent``, the dataset's privileged wrench (every
+            shipped student), or ``received``, the wrench through the robot's own grasp, which
+            a team robot's wrench is (docs/teams.md, "A sixth probe").
         teacher: the teacher policy file that labels DAgger rounds (needed when
             ``dagger_rounds`` > 0).
         epochs: most epochs of the offline phase.
@@ -85,6 +90,7 @@ class StudentConfig(RunConfig):
     estimator: str | None = None
     estimator_history: int | None = None
     estimator_weight: float = 0.01
+    estimator_target: str = "intent"
     teacher: str | None = None
     epochs: int = 40
     round_epochs: int = 15
@@ -107,6 +113,9 @@ class StudentConfig(RunConfig):
         super().__post_init__()
         if self.objective not in OBJECTIVES:
             raise ConfigError(f"unknown objective {self.objective!r}; choose kl or mse")
+        if self.estimator_target not in TARGETS:
+            raise ConfigError(f"unknown estimator_target {self.estimator_target!r}; choose "
+                              f"{' or '.join(TARGETS)}")
         check_history_length(self.history, "--history")
         for path in self.dataset if isinstance(self.dataset, list | tuple) else [self.dataset]:
             check_dataset_dir(path, "--dataset")
