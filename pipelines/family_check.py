@@ -63,9 +63,9 @@ def commands(args) -> dict[str, list[list[str]]]:
                "--estimator-mode", "observe"]
     common = ["--episodes", str(args.episodes), "--seconds", str(args.seconds),
               "--workers", str(args.workers)]
-    files = ["--student", args.student, "--estimator", args.estimator,
-             "--teacher", args.teacher]
-    partner_files = [*files[:-1], args.partner_teacher or args.teacher]
+    family = ["--student", args.student, "--estimator", args.estimator]
+    files = [*family, "--teacher", args.teacher]
+    partner_files = [*family, "--teacher", args.partner_teacher or args.teacher]
     seconds = ["--episode-seconds", str(args.seconds)]
     return {
         "table2": [

@@ -27,11 +27,13 @@ from paint_data.datasets.schema import (
     WRENCH_KEY,
 )
 from paint_data.datasets.writer import DatasetError
+from paint_data.errors import ConfigError
 from paint_data.sim.kinematics import received_from_grasp
 from paint_data.sim.math3d import yaw_of
 from paint_data.task import HOLD_SETTLE_S, hold_mask
 
-__all__ = ["EstimatorData", "WindowView", "phase_masks", "TARGETS", "STATE_KEY", "WRENCH_KEY",
+__all__ = ["EstimatorData", "WindowView", "phase_masks", "TARGETS", "check_target", "STATE_KEY",
+           "WRENCH_KEY",
            "MASS_KEY", "BASE_POSE_KEY"]
 
 TARGETS = ("intent", "received")
@@ -41,6 +43,13 @@ robot: the partner's intent at the grasp; a team robot: the wrench through its o
 heading frame, tau_z about the grip; from ``observation.ee.wrench`` and the base heading), the
 quantity a team robot's ``wrench`` holds: one robot's grasp also carries the payload's own
 dynamics between the partner's push and the gripper."""
+
+
+def check_target(target: str, name: str) -> str:
+    """``target`` if it is one of :data:`TARGETS`, else ConfigError naming ``name``."""
+    if target not in TARGETS:
+        raise ConfigError(f"unknown {name} {target!r}; choose {' or '.join(TARGETS)}")
+    return target
 
 
 
@@ -117,9 +126,7 @@ class EstimatorData:
         roots = [Path(r) for r in (root if isinstance(root, list | tuple) else [root])]
         if not roots:
             raise DatasetError("no dataset given")
-        if target not in TARGETS:
-            raise DatasetError(f"unknown estimator target {target!r}; choose intent or "
-                               "received")
+        check_target(target, "estimator target")
         for path in roots:
             if not (path / "meta" / "info.json").exists():
                 raise DatasetError(f"dataset {path} does not exist (no meta/info.json); collect "

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field, replace
 from paint_data.errors import ConfigError
 from paint_data.formats.estimator_file import checked_estimator_spec
 from paint_data.formats.policy_file import checked_spec
-from paint_data.models.estimator_data import TARGETS
+from paint_data.models.estimator_data import check_target
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length
 from paint_data.sim.env_config import EnvConfig
@@ -113,9 +113,7 @@ class StudentConfig(RunConfig):
         super().__post_init__()
         if self.objective not in OBJECTIVES:
             raise ConfigError(f"unknown objective {self.objective!r}; choose kl or mse")
-        if self.estimator_target not in TARGETS:
-            raise ConfigError(f"unknown estimator_target {self.estimator_target!r}; choose "
-                              f"{' or '.join(TARGETS)}")
+        check_target(self.estimator_target, "estimator_target")
         check_history_length(self.history, "--history")
         for path in self.dataset if isinstance(self.dataset, list | tuple) else [self.dataset]:
             check_dataset_dir(path, "--dataset")

@@ -24,7 +24,7 @@ from paint_data.datasets.loader import dataset_embodiment
 from paint_data.errors import ConfigError
 from paint_data.eval.estimation import MASS_BIN_HALF_WIDTH_KG, estimation_report
 from paint_data.eval.paper import paper_estimation_errors
-from paint_data.models.estimator_data import BASE_POSE_KEY, TARGETS, EstimatorData
+from paint_data.models.estimator_data import BASE_POSE_KEY, EstimatorData, check_target
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length
 from paint_data.validation import (
@@ -90,9 +90,7 @@ class EstimatorTrainConfig(RunConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.target not in TARGETS:
-            raise ConfigError(f"unknown estimator target {self.target!r}; choose "
-                              f"{' or '.join(TARGETS)}")
+        check_target(self.target, "estimator target")
         if self.robot is not None:
             self.robot = check_robot_view(self.robot, "--robot")
         if self.kind not in KINDS:
