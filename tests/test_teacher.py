@@ -324,6 +324,11 @@ def test_init_default_arm_joints_puts_those_targets_at_the_default_pose(tmp_path
     ({"critic_warmup_iterations": -1}, "critic_warmup_iterations"),
     ({"init_kl_weight": 0.5}, "init_kl_weight acts on the start of --init-teacher"),
     ({"init_kl_weight": -1.0, "init_teacher": str(SHIPPED_TEACHER)}, "init_kl_weight"),
+    ({"init_kl_scope": "led", "init_teacher": str(SHIPPED_TEACHER), "init_kl_weight": 0.1},
+     "init_kl_scope must be one of all, unled"),
+    ({"init_kl_scope": "unled", "init_teacher": str(SHIPPED_TEACHER)}, "set init_kl_weight"),
+    ({"init_kl_anchor": "nowhere.onnx", "init_teacher": str(SHIPPED_TEACHER),
+      "init_kl_weight": 0.1}, "nowhere.onnx"),
 ])
 def test_bad_start_fields_are_refused(tmp_path, fields, needle):
     with pytest.raises(ConfigError, match=needle):
@@ -356,6 +361,42 @@ def test_init_kl_weight_anchors_ppo_to_the_start_it_writes(tmp_path):
         accumulator.Reload()
         symmetry += [e.value for e in accumulator.Scalars("Loss/symmetry")]
     assert len(symmetry) == 3 and symmetry[0] == 0.0 and min(symmetry[1:]) > 0.0, symmetry
+
+
+def _symmetry_losses(out: Path) -> list[float]:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    values = []
+    for events in sorted(out.glob("events.out.tfevents.*")):
+        accumulator = EventAccumulator(str(events))
+        accumulator.Reload()
+        values += [e.value for e in accumulator.Scalars("Loss/symmetry")]
+    return values
+
+
+def test_the_kl_anchor_can_be_another_file_and_act_on_the_unled_environments_only(tmp_path):
+    """init_kl_anchor replaces the start as the anchor (no start.onnx is written);
+    init_kl_scope unled marks the flat and rough batches only, so a run with every
+    environment led pays no KL even after its actor moves, and one with half led does."""
+    fields = dict(iterations=3, envs=4, episode_seconds=1.0, steps_per_env=8,
+                  init_teacher=str(SHIPPED_TEACHER), critic_warmup_iterations=1,
+                  init_kl_weight=1.0, init_kl_anchor=str(SHIPPED_TEACHER),
+                  init_kl_scope="unled", rough_share=0.0)
+    half = TeacherConfig(out=str(tmp_path / "half"), partner_share=0.5, **fields)
+    assert [c.leader.kind for c in half.env_configs()] == [
+        "scripted", "impedance-leader", "human-walker"]
+    assert half.kl_anchored_batches() == {0}
+    assert TeacherConfig(out=str(tmp_path / "x"), rough_share=0.25,
+                         partner_share=0.5).kl_anchored_batches() is None
+    led = TeacherConfig(out=str(tmp_path / "led"), partner_share=1.0,
+                        partner_kinds=["impedance-leader"], **fields)
+    assert led.kl_anchored_batches() == set()
+    for config in (half, led):
+        train_teacher(config, command="pytest scoped anchor")
+        assert not (Path(config.out) / "start.onnx").exists()
+    half_kl, led_kl = _symmetry_losses(tmp_path / "half"), _symmetry_losses(tmp_path / "led")
+    assert half_kl[0] == 0.0 and min(half_kl[1:]) > 0.0, half_kl
+    assert led_kl == [0.0, 0.0, 0.0], led_kl
 
 
 def test_resuming_a_run_loads_its_checkpoint_without_a_new_warm_start(tmp_path):

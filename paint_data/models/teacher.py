@@ -54,7 +54,7 @@ from paint_data.policies.exported import ExportedPolicy
 from paint_data.provenance import inside_reproduce_stage
 from paint_data.sim.embodiment import check_history_fits, get_embodiment
 from paint_data.sim.env import EnvConfig, TransportEnv
-from paint_data.sim.vec_env import RslVecEnv
+from paint_data.sim.vec_env import MARK_GROUP, RslVecEnv
 from paint_data.threads import on_torch_threads, set_torch_threads, torch_threads
 
 __all__ = ["train_teacher", "build_runner", "export_teacher", "export_checkpoint",
@@ -109,16 +109,16 @@ def build_runner(config: TeacherConfig, log_dir: str | None) -> OnPolicyRunner:
     runs the rollouts on one thread and PPO's updates on ``config.threads``."""
     set_torch_threads(1)
     vec_env = RslVecEnv([TransportEnv(c) for c in config.env_configs()],
-                        load_run_estimator(config))
+                        load_run_estimator(config), config.kl_anchored_batches())
     runner = OnPolicyRunner(vec_env, rsl_train_cfg(config), log_dir=log_dir, device="cpu")
     runner.alg.update = on_torch_threads(runner.alg.update, config.threads)
     return runner
 
 
-def _check_init_teacher(path: str, env_config: EnvConfig) -> None:
+def _check_init_teacher(path: str, env_config: EnvConfig, name: str = "--init-teacher") -> None:
     spec = checked_spec(path, "teacher", env_config)
     if spec.history != env_config.history:
-        raise ConfigError(f"--init-teacher {path} reads H = {spec.history}, this run "
+        raise ConfigError(f"{name} {path} reads H = {spec.history}, this run "
                           f"H = {env_config.history}: pass --history {spec.history}")
 
 
@@ -144,6 +144,8 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     env_configs = config.env_configs()
     if config.init_teacher and not config.resume:
         _check_init_teacher(config.init_teacher, env_configs[0])
+    if config.init_kl_anchor:
+        _check_init_teacher(config.init_kl_anchor, env_configs[0], "init_kl_anchor")
     (out / "teacher_config.json").write_text(json.dumps(asdict(config), indent=2))
     write_config(out / CONFIG_FILE_NAME, replace(config, resume=False),
                  header=f"resolved config of: {command or 'train_teacher'}")
@@ -158,7 +160,7 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     elif config.init_teacher:
         actor_from_policy_file(runner.alg.actor, config.init_teacher)
         zero_actions(runner.alg.actor, [3 + j for j in config.init_default_arm_joints])
-        if config.init_kl_weight:
+        if config.init_kl_weight and not config.init_kl_anchor:
             export_teacher(runner, out / START_FILE, env_configs[0],
                            f"the start of {command or config.out}")
     elif config.bc_steps > 0 and config.privileged:
@@ -167,8 +169,10 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
                                       config.seed)
     if config.init_kl_weight:  # resumed runs keep their anchor
         runner.alg.symmetry = TeacherKLLoss(
-            ExportedPolicy(out / START_FILE, vec_env.envs[0], kind="teacher"),
-            config.init_kl_weight)
+            ExportedPolicy(config.init_kl_anchor or out / START_FILE, vec_env.envs[0],
+                           kind="teacher"),
+            config.init_kl_weight,
+            None if config.kl_anchored_batches() is None else MARK_GROUP)
     bc_seconds = time.perf_counter() - started
     learn_started = time.perf_counter()
     learn_with_critic_warmup(runner, config.iterations,

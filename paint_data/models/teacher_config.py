@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from paint_data.errors import ConfigError
+from paint_data.formats.policy_file import checked_spec
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length, get_embodiment
 from paint_data.sim.env_config import EnvConfig
@@ -25,7 +26,11 @@ from paint_data.validation import (
     check_number,
 )
 
-__all__ = ["TeacherConfig", "rsl_train_cfg", "TEACHER_OWNED_ENV_FIELDS"]
+__all__ = ["TeacherConfig", "rsl_train_cfg", "TEACHER_OWNED_ENV_FIELDS", "KL_SCOPES"]
+
+KL_SCOPES = ("all", "unled")
+"""Where ``init_kl_weight``'s anchor acts: every environment, or those not led by an
+emergent leader."""
 
 ROUGH_AMPLITUDE_M = 0.05  # the rough share's bumps (m)
 
@@ -109,6 +114,13 @@ class TeacherConfig(RunConfig):
             start (after ``init_default_arm_joints``; written as ``start.onnx``) added to
             PPO's loss on every minibatch, so PPO changes the start only where the reward
             pays for it (:class:`paint_data.models.policy_kl.TeacherKLLoss`). 0: no anchor.
+        init_kl_anchor: the policy file that term anchors to, in place of the run's start:
+            e.g. a team teacher continued beside the shipped teacher's Table II behaviour.
+            None (the default): the start.
+        init_kl_scope: where the term acts: ``all`` environments (the default), or
+            ``unled`` only, those with ``env``'s own partner (flat and rough), so the led
+            environments of ``partner_share`` learn freely while the rest stay near the
+            anchor. The per-sample lambda is the same either way.
         critic_warmup_iterations: first iterations in which only the critic trains (the actor
             frozen), so a fresh critic does not pull a trained actor off its policy; the
             learning rate is reset to ``learning_rate`` after them. None: 100 for a run
@@ -263,6 +275,8 @@ class TeacherConfig(RunConfig):
     init_teacher: str | None = None
     init_default_arm_joints: tuple[int, ...] = ()
     init_kl_weight: float = 0.0
+    init_kl_anchor: str | None = None
+    init_kl_scope: str = "all"
     critic_warmup_iterations: int | None = None
     steps_per_env: int = 24
     learning_rate: float = 3e-4
@@ -346,6 +360,14 @@ class TeacherConfig(RunConfig):
             raise ConfigError("init_default_arm_joints sets arm targets: the "
                               f"{self.embodiment} embodiment has none")
         check_number(self.init_kl_weight, "init_kl_weight", 0.0)
+        if self.init_kl_scope not in KL_SCOPES:
+            raise ConfigError(f"init_kl_scope must be one of {', '.join(KL_SCOPES)}, got "
+                              f"{self.init_kl_scope!r}")
+        if (self.init_kl_anchor or self.init_kl_scope != "all") and not self.init_kl_weight:
+            raise ConfigError("init_kl_anchor and init_kl_scope shape the KL anchor: set "
+                              "init_kl_weight > 0")
+        if self.init_kl_anchor is not None:
+            checked_spec(self.init_kl_anchor, "teacher")
         for name in ("force_tracking_sigma", "torque_tracking_sigma"):
             check_number(getattr(self, name), name, 0.0, above=True)
         for name in ("init_default_arm_joints", "init_kl_weight"):
@@ -394,6 +416,15 @@ class TeacherConfig(RunConfig):
                 configs.append(replace(base, num_envs=count, seed=self.seed + 2 + k,
                                        leader=leader))
         return configs
+
+    def kl_anchored_batches(self) -> set[int] | None:
+        """Indices into :meth:`env_configs` of the batches the KL anchor acts on (None:
+        every batch, ``init_kl_scope`` ``all``)."""
+        if self.init_kl_scope == "all":
+            return None
+        led = int(round(self.envs * self.partner_share))
+        led_batches = sum(1 for count in split_evenly(led, len(self.partner_kinds)) if count)
+        return set(range(len(self.env_configs()) - led_batches))
 
 
 def rsl_train_cfg(config: TeacherConfig) -> dict:

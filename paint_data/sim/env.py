@@ -58,6 +58,7 @@ from paint_data.sim.env_config import (
 )
 from paint_data.sim.intent import (
     advance_leaders,
+    filter_wrench,
     privileged_wrench,
     reset_leaders,
     start_leaders,
@@ -361,6 +362,7 @@ class TransportEnv:
         st.noisy_history[rows] = noisy[:, None, :]
         if cfg.leader.emergent:  # drawn after everything else: scripted episodes unchanged
             reset_leaders(self, ids, rngs)
+        filter_wrench(self, rows, start=True)
         self._snapshot = None
 
     def step(self, action: np.ndarray, active: np.ndarray | None = None):
@@ -451,6 +453,7 @@ class TransportEnv:
         push_frame(st.noisy_history, noisy)
         if cfg.leader.emergent:
             advance_leaders(self, active)
+        filter_wrench(self, None if active is None else self.robot_rows(ids))
 
         info = {"reward_terms": terms, "termination_reason": reasons, "fell": fell,
                 "wrench": wrench, "base_command": base_cmd, "arm_command": arm_cmd,

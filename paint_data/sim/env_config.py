@@ -29,6 +29,7 @@ from paint_data.validation import (
     check_count,
     check_duration,
     check_mass_range,
+    check_number,
     check_seed,
 )
 
@@ -121,6 +122,14 @@ class EnvConfig:
             shows with ``team_wrench: received``; docs/teams.md, "A sixth probe"). The
             recorded wrench, the rewards and the metrics keep the intent. Teams follow
             ``team_wrench``.
+        wrench_lowpass_s: time constant (s) of a first-order low-pass through which the
+            ``wrench`` observation (intent, or received in teams) reaches the policy, before
+            its noise; the critic, the recorded wrench, the rewards and the metrics keep the
+            unfiltered wrench. Each episode's filter starts at its first wrench. A robot that
+            answers every change of the wrench at once oscillates against its teammates
+            through a rigid grasp; the filter trades Table II tracking for that stability
+            (docs/teams.md, "A seventh probe"). 0 (the default): no filter, as every shipped
+            model was trained.
     """
 
     num_envs: int = 16
@@ -151,6 +160,7 @@ class EnvConfig:
     team_embodiments: tuple[str, ...] = ()
     critic_payload_tilt: bool = False
     wrench_observation: str = "intent"
+    wrench_lowpass_s: float = 0.0
 
     def __post_init__(self) -> None:
         check_count(self.num_envs, "num_envs", 1, MAX_ENVS)
@@ -174,6 +184,8 @@ class EnvConfig:
         if self.wrench_observation not in WRENCH_OBSERVATIONS:
             raise ConfigError(f"unknown wrench_observation {self.wrench_observation!r}; choose "
                               f"{' or '.join(WRENCH_OBSERVATIONS)}")
+        self.wrench_lowpass_s = check_number(self.wrench_lowpass_s, "wrench_lowpass_s", 0.0,
+                                             10.0, unit="s")
         check_count(self.nthread, "nthread", 1, MAX_WORKERS)
         check_history_length(self.history)
         get_embodiment(self.embodiment)

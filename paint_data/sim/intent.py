@@ -23,7 +23,8 @@ from paint_data.sim.math3d import cross, world_to_heading, yaw_of
 from paint_data.sim.partner import heading_to_world
 from paint_data.sim.profiles import wrench_at
 
-__all__ = ["privileged_wrench", "observed_wrench", "next_intent", "leader_perception",
+__all__ = ["privileged_wrench", "observed_wrench", "filter_wrench", "policy_wrench",
+           "next_intent", "leader_perception",
            "update_leader", "start_leaders", "reset_leaders", "advance_leaders",
            "LEADER_MEMORY_STEPS"]
 
@@ -55,6 +56,32 @@ def observed_wrench(env) -> np.ndarray:
     if env.robots == 1 and env.config.wrench_observation == "received":
         return env._received.copy()
     return privileged_wrench(env)
+
+
+def filter_wrench(env, rows: np.ndarray | None = None, start: bool = False) -> None:
+    """Advance the low-pass of ``EnvConfig.wrench_lowpass_s`` of robot ``rows`` (None: all)
+    one control step towards :func:`observed_wrench`, or with ``start`` (their episodes
+    start now) set it there."""
+    tau = env.config.wrench_lowpass_s
+    if not tau:
+        return
+    st, wrench = env.state, observed_wrench(env)
+    if st.filtered_wrench is None:
+        st.filtered_wrench = wrench.copy()
+    rows = slice(None) if rows is None else rows
+    if start:
+        st.filtered_wrench[rows] = wrench[rows]
+    else:
+        st.filtered_wrench[rows] += env.dt / (tau + env.dt) * (
+            wrench[rows] - st.filtered_wrench[rows])
+
+
+def policy_wrench(env) -> np.ndarray:
+    """(rows, 3) the noise-free wrench the policy's ``wrench`` group shows:
+    :func:`observed_wrench`, low-passed with ``EnvConfig.wrench_lowpass_s``."""
+    if env.config.wrench_lowpass_s:
+        return env.state.filtered_wrench.copy()
+    return observed_wrench(env)
 
 
 def next_intent(env) -> np.ndarray:

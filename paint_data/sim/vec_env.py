@@ -21,7 +21,10 @@ from tensordict import TensorDict
 from paint_data.config import dump_config
 from paint_data.sim.env import TransportEnv
 
-__all__ = ["RslVecEnv"]
+__all__ = ["RslVecEnv", "MARK_GROUP"]
+
+MARK_GROUP = "marked"
+"""The observation group of ``marked_batches``: no model reads it."""
 
 
 def true_wrench(obs: dict) -> np.ndarray:
@@ -33,9 +36,13 @@ def true_wrench(obs: dict) -> np.ndarray:
 
 class RslVecEnv(VecEnv):
     """``rsl_rl.env.VecEnv`` over the concatenation of ``envs`` (auto-resetting batches);
-    ``estimator`` (an estimator file's loader, optional) adds ``estimated_wrench``."""
+    ``estimator`` (an estimator file's loader, optional) adds ``estimated_wrench``;
+    ``marked_batches`` (indices into ``envs``, optional) adds ``MARK_GROUP``, (n, 1) 1.0 in
+    those batches' environments and 0.0 elsewhere, which an extra PPO loss reads from its
+    minibatch (:class:`paint_data.models.policy_kl.TeacherKLLoss`)."""
 
-    def __init__(self, envs: list[TransportEnv], estimator=None):
+    def __init__(self, envs: list[TransportEnv], estimator=None,
+                 marked_batches: set[int] | None = None):
         if not envs or any(not env.config.auto_reset for env in envs):
             raise ValueError("RslVecEnv needs at least one auto-resetting TransportEnv")
         if any(env.robots != 1 for env in envs):
@@ -54,6 +61,9 @@ class RslVecEnv(VecEnv):
         self.observed_batches: set[int] | None = None
         # The latest numpy observation groups of each batch (scripted policies read these).
         self.batch_observations = [self._with_estimate(env.reset()) for env in envs]
+        self._mark = None if marked_batches is None else torch.from_numpy(np.concatenate(
+            [np.full((env.n, 1), float(k in marked_batches), np.float32)
+             for k, env in enumerate(envs)]))
 
     def _with_estimate(self, obs: dict) -> dict:
         if self.estimator is not None:
@@ -64,6 +74,8 @@ class RslVecEnv(VecEnv):
     def _tensordict(self) -> TensorDict:
         groups = {key: torch.from_numpy(np.concatenate([o[key] for o in self.batch_observations]))
                   for key in self.batch_observations[0]}
+        if self._mark is not None:
+            groups[MARK_GROUP] = self._mark.clone()
         return TensorDict(groups, batch_size=[self.num_envs])
 
     def get_observations(self) -> TensorDict:
