@@ -1,6 +1,6 @@
 # Issue 30, seventh probe: a student of the shipped teacher reading its wrench through a
 # 0.5 s low-pass (env.wrench_lowpass_s), on the partner mix with weight shares collected by
-# that teacher (runs/probe/collect_mix.sh with LOWPASS=0.5), its jointly trained estimator
+# that teacher (pipelines/partner_mix.sh ... 0.5), its jointly trained estimator
 # learning the wrench through its own grasp, half of each DAgger round led by the emergent
 # leaders at impedance x 1-32. Teacher: artifacts/teacher/teacher.onnx.
 history: 8
