@@ -171,8 +171,7 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
         runner.alg.symmetry = TeacherKLLoss(
             ExportedPolicy(config.init_kl_anchor or out / START_FILE, vec_env.envs[0],
                            kind="teacher"),
-            config.init_kl_weight,
-            None if config.kl_anchored_batches() is None else MARK_GROUP)
+            config.init_kl_weight, MARK_GROUP if config.init_kl_scope == "unled" else None)
     bc_seconds = time.perf_counter() - started
     learn_started = time.perf_counter()
     learn_with_critic_warmup(runner, config.iterations,

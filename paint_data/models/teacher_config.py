@@ -384,9 +384,7 @@ class TeacherConfig(RunConfig):
         ``mass_range_kg``, intents within the ``intent_*_max`` limits and the training
         reward weights. The termination penalty is per termination,
         so it is divided by the control period (reward weights are per second, times dt)."""
-        rough = int(round(self.envs * self.rough_share))
-        led = int(round(self.envs * self.partner_share))
-        flat = self.envs - rough - led
+        flat, rough, shares = self._batch_sizes()
         rewards = replace(self.env.rewards, force_tracking=self.force_tracking_weight,
                           torque_tracking=self.torque_tracking_weight,
                           sigma_force=self.force_tracking_sigma,
@@ -408,7 +406,6 @@ class TeacherConfig(RunConfig):
         if rough:
             terrain = replace(base.terrain, kind="rough", rough_amplitude_m=ROUGH_AMPLITUDE_M)
             configs.append(replace(base, num_envs=rough, seed=self.seed + 1, terrain=terrain))
-        shares = split_evenly(led, len(self.partner_kinds))
         for k, (kind, count) in enumerate(zip(self.partner_kinds, shares)):
             if count:
                 leader = replace(base.leader, kind=kind,
@@ -417,14 +414,20 @@ class TeacherConfig(RunConfig):
                                        leader=leader))
         return configs
 
+    def _batch_sizes(self) -> tuple[int, int, list[int]]:
+        """Environments on flat ground with ``env``'s partner, on rough ground, and led by
+        each of ``partner_kinds`` (the batches of :meth:`env_configs`, empty ones dropped)."""
+        rough = int(round(self.envs * self.rough_share))
+        led = int(round(self.envs * self.partner_share))
+        return self.envs - rough - led, rough, split_evenly(led, len(self.partner_kinds))
+
     def kl_anchored_batches(self) -> set[int] | None:
         """Indices into :meth:`env_configs` of the batches the KL anchor acts on (None:
-        every batch, ``init_kl_scope`` ``all``)."""
+        every batch, ``init_kl_scope`` ``all``): the unled ones, which come first."""
         if self.init_kl_scope == "all":
             return None
-        led = int(round(self.envs * self.partner_share))
-        led_batches = sum(1 for count in split_evenly(led, len(self.partner_kinds)) if count)
-        return set(range(len(self.env_configs()) - led_batches))
+        flat, rough, _ = self._batch_sizes()
+        return set(range(bool(flat) + bool(rough)))
 
 
 def rsl_train_cfg(config: TeacherConfig) -> dict:

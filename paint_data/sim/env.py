@@ -298,7 +298,8 @@ class TransportEnv:
             action=np.zeros((rows, self.action_dim)),
             joint_command=np.zeros((rows, 18)),
             prev_vel=np.zeros((rows, 2, 3)), acc=np.zeros((rows, 2, 3)),
-            prev_qvel=np.zeros((rows, 6)), target_z=np.zeros(n))
+            prev_qvel=np.zeros((rows, 6)), target_z=np.zeros(n),
+            filtered_wrench=np.zeros((rows, 3)))
         if self.config.leader.emergent:
             start_leaders(self, n)
         self.reset_envs(np.arange(n))

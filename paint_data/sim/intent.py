@@ -23,10 +23,9 @@ from paint_data.sim.math3d import cross, world_to_heading, yaw_of
 from paint_data.sim.partner import heading_to_world
 from paint_data.sim.profiles import wrench_at
 
-__all__ = ["privileged_wrench", "observed_wrench", "filter_wrench", "policy_wrench",
-           "next_intent", "leader_perception",
-           "update_leader", "start_leaders", "reset_leaders", "advance_leaders",
-           "LEADER_MEMORY_STEPS"]
+__all__ = ["privileged_wrench", "observed_wrench", "filter_wrench", "next_intent",
+           "leader_perception", "update_leader", "start_leaders", "reset_leaders",
+           "advance_leaders", "LEADER_MEMORY_STEPS"]
 
 LEADER_MEMORY_STEPS = 16  # perceived states kept: covers the longest reaction delay (0.3 s)
 
@@ -61,27 +60,16 @@ def observed_wrench(env) -> np.ndarray:
 def filter_wrench(env, rows: np.ndarray | None = None, start: bool = False) -> None:
     """Advance the low-pass of ``EnvConfig.wrench_lowpass_s`` of robot ``rows`` (None: all)
     one control step towards :func:`observed_wrench`, or with ``start`` (their episodes
-    start now) set it there."""
+    start now) set it there. ``state.filtered_wrench`` holds it."""
     tau = env.config.wrench_lowpass_s
     if not tau:
         return
-    st, wrench = env.state, observed_wrench(env)
-    if st.filtered_wrench is None:
-        st.filtered_wrench = wrench.copy()
+    filtered, wrench = env.state.filtered_wrench, observed_wrench(env)
     rows = slice(None) if rows is None else rows
     if start:
-        st.filtered_wrench[rows] = wrench[rows]
+        filtered[rows] = wrench[rows]
     else:
-        st.filtered_wrench[rows] += env.dt / (tau + env.dt) * (
-            wrench[rows] - st.filtered_wrench[rows])
-
-
-def policy_wrench(env) -> np.ndarray:
-    """(rows, 3) the noise-free wrench the policy's ``wrench`` group shows:
-    :func:`observed_wrench`, low-passed with ``EnvConfig.wrench_lowpass_s``."""
-    if env.config.wrench_lowpass_s:
-        return env.state.filtered_wrench.copy()
-    return observed_wrench(env)
+        filtered[rows] += env.dt / (tau + env.dt) * (wrench[rows] - filtered[rows])
 
 
 def next_intent(env) -> np.ndarray:

@@ -26,12 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paint_data.sim.intent import (
-    next_intent,
-    observed_wrench,
-    policy_wrench,
-    privileged_wrench,
-)
+from paint_data.sim.intent import next_intent, observed_wrench, privileged_wrench
 from paint_data.sim.kinematics import base_pose_rows, grasp_wrench, grip_yaw, leader_yaw
 from paint_data.sim.math3d import tilt_of, yaw_of
 from paint_data.sim.partner import heading_to_world
@@ -74,8 +69,8 @@ def observation_groups(env) -> dict[str, np.ndarray]:
     true_wrench = observed_wrench(env)
     frame_dim = env.frame_dim
     eps = st.noise[np.arange(env.n), step, :, frame_dim:frame_dim + 3].reshape(rows, 3)
-    noisy_wrench = policy_wrench(env) + eps * np.array([nc.force_std_n, nc.force_std_n,
-                                                 nc.torque_std_nm])
+    shown = st.filtered_wrench if env.config.wrench_lowpass_s else true_wrench
+    noisy_wrench = shown + eps * np.array([nc.force_std_n, nc.force_std_n, nc.torque_std_nm])
     (ee_pos, ee_vel), (pl_pos, pl_vel) = env._kinematics
     ee_acc, pl_acc = st.acc[:, 0], st.acc[:, 1]
     _, base_quat = base_pose_rows(env)
