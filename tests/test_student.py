@@ -138,3 +138,69 @@ def test_student_bad_inputs(tmp_path):
                  "--objective", "ppo", timeout=120)
     assert result.returncode == 2 and "'ppo'" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_a_filtered_student_carries_its_estimates_low_pass_from_step_to_step(
+        teacher_data, tmp_path):
+    """estimate_lowpass_s: the actor trains on each episode's filtered estimates, and the
+    policy file runs the same filter per row, restarted by reset."""
+    from paint_data.formats.policy_file import read_spec
+    from paint_data.lowpass import episode_lowpass, lowpass_gain
+    from paint_data.models.distillation import DistillationData
+    from paint_data.models.finetune import FinetuneConfig
+
+    config = StudentConfig(dataset=str(teacher_data), out=str(tmp_path / "f"), history=2,
+                           epochs=3, batch_size=256, eval_episodes=0, env=SHORT, threads=1,
+                           estimator_target="received", estimate_lowpass_s=0.5)
+    result = train_student(config, command="test")
+    saved = torch.load(tmp_path / "f" / "student.pt", weights_only=True)
+    assert saved["estimate_lowpass_s"] == 0.5
+    spec = read_spec(result["student"])
+    assert spec.estimate_lowpass_s == 0.5 and spec.stateful
+    # The training frames: the estimator's output over each episode through the recurrence.
+    from paint_data.models.student import build_student
+
+    frames = DistillationData([str(teacher_data)], 2, "received")
+    model, _ = build_student(config, frames)
+    model.load_state_dict(saved["state_dict"])
+    frames.refresh_filtered(model)
+    with torch.no_grad():
+        raw = model.estimate(torch.from_numpy(
+            frames.windows[np.arange(len(frames.data))].reshape(len(frames.data), -1))).numpy()
+    gain = lowpass_gain(0.5, 0.02)
+    episode = frames.data.episode_index
+    first = np.r_[True, episode[1:] != episode[:-1]]
+    np.testing.assert_allclose(frames.filtered[first], raw[first], rtol=1e-6)
+    t = np.flatnonzero(~first)[:40]
+    np.testing.assert_allclose(frames.filtered[t],
+                               frames.filtered[t - 1] + gain * (raw[t] - frames.filtered[t - 1]),
+                               rtol=1e-5, atol=1e-5)
+    assert np.abs(frames.filtered - raw).max() > 1e-3  # the filter changes the actor's input
+    np.testing.assert_allclose(episode_lowpass(raw, episode, 1.0), raw)  # gain 1: no filter
+    # The policy file: the same recurrence step by step, per row, and reset restarts a row.
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=1.0, history=2))
+    policy = make_policy(f"student:{result['student']}", env)
+    obs = env.reset(seed=0)
+    policy.reset(np.arange(2))
+    state = torch.full((2, 3), float("nan"))
+    for step in range(4):
+        if step == 2:
+            policy.reset(np.array([1]))
+            state[1] = float("nan")
+        mean, _ = policy.distribution(obs)
+        with torch.no_grad():
+            expected, _, state = model.step(torch.from_numpy(obs["policy"]).float(), state)
+        np.testing.assert_allclose(mean, expected.numpy(), rtol=1e-4, atol=1e-5)
+        obs = env.step(np.clip(mean, -1, 1))[0]
+    # an estimate of row 0 that has run 4 steps differs from its first-step answer
+    with torch.no_grad():
+        fresh, _ = model(torch.from_numpy(obs["policy"]).float())
+    assert np.abs(policy.distribution(obs)[0] - fresh.numpy()).max() > 1e-6
+    with pytest.raises(PaintDataError, match="use_estimator"):
+        StudentConfig(dataset=str(teacher_data), use_estimator=False, objective="mse",
+                      estimate_lowpass_s=0.5)
+    with pytest.raises(PaintDataError, match="estimate_lowpass_s"):
+        StudentConfig(dataset=str(teacher_data), estimate_lowpass_s=-1.0)
+    with pytest.raises(PaintDataError, match="filtered student"):
+        FinetuneConfig(student=str(tmp_path / "f"), teacher=str(TEACHER),
+                       out=str(tmp_path / "ft"))

@@ -3,7 +3,10 @@
 A policy file is one ``.onnx`` file. Its graph takes observation groups by name (``policy``,
 and for teachers ``wrench``; float32, batch first) and returns ``action_mean`` and
 ``action_std`` (n, action_dim) of a Gaussian over the normalised HL action; observation
-normalisation is baked into the graph. The metadata entry ``paint_data.policy_spec`` holds the
+normalisation is baked into the graph. A filtered student (``estimate_lowpass_s`` > 0) also
+takes its filter's state, ``estimate_state`` (n, 3; NaN rows: an episode's first step), and
+returns the next, ``estimate_state_next``; the runner keeps it per row between steps. The
+metadata entry ``paint_data.policy_spec`` holds the
 :class:`PolicySpec` as JSON: kind, the embodiment contract, history H, input widths, the
 action scaling (LL envelope and arm scale) the actions were trained for, and how the file was
 produced. Loading checks the spec against the environment and refuses a file that does not
@@ -25,10 +28,12 @@ from paint_data.provenance import file_sha256
 from paint_data.sim.embodiment import ARM, check_history_fits, get_embodiment
 
 __all__ = ["PolicySpec", "export_policy", "read_spec", "checked_spec", "file_sha256",
-           "SPEC_KEY", "KINDS"]
+           "SPEC_KEY", "KINDS", "STATE_INPUT", "STATE_OUTPUT"]
 
 SPEC_KEY = "paint_data.policy_spec"
 KINDS = ("teacher", "student")
+STATE_INPUT, STATE_OUTPUT = "estimate_state", "estimate_state_next"
+"""A filtered student's filter state, in and out of its graph (not observation groups)."""
 
 
 @dataclass
@@ -39,7 +44,8 @@ class PolicySpec:
         kind: ``teacher`` (reads the privileged wrench) or ``student`` (proprioception only).
         history: H, frames of o_trans in the ``policy`` input; the file runs in any
             environment keeping at least H frames and reads the last H.
-        inputs: observation groups the graph takes, in order, with their widths.
+        inputs: observation groups the graph takes, in order, with their widths (and, for a
+            filtered student, ``estimate_state``: 3).
         action_dim: the embodiment's action width (``arm``: base command 3 + arm targets 6),
             normalised to [-1, 1].
         envelope: the LL envelope (vx forward, vx backward, vy, wz, combined) actions scale to.
@@ -49,6 +55,8 @@ class PolicySpec:
         contract: the embodiment contract the file was made for
             (:meth:`~paint_data.sim.embodiment.Embodiment.contract`); None in files written
             before contracts, read as ``arm``.
+        estimate_lowpass_s: a filtered student's time constant (s) of the low-pass between
+            its estimator and its actor (0: none; every file before it).
     """
 
     kind: str
@@ -60,6 +68,12 @@ class PolicySpec:
     produced_by: str = ""
     metrics: dict = field(default_factory=dict)
     contract: dict | None = field(default_factory=ARM.contract)
+    estimate_lowpass_s: float = 0.0
+
+    @property
+    def stateful(self) -> bool:
+        """Whether the graph carries filter state between steps (``estimate_state``)."""
+        return STATE_INPUT in self.inputs
 
     @property
     def embodiment(self):
@@ -73,6 +87,8 @@ class PolicySpec:
         inputs = {"policy": body.o_trans_width(config.history)}
         if kind == "teacher":
             inputs["wrench"] = 3
+        if extra.get("estimate_lowpass_s"):
+            inputs[STATE_INPUT] = 3
         return cls(kind=kind, history=config.history, inputs=inputs,
                    action_dim=body.action_dim, envelope=tuple(config.envelope),
                    arm_scale_rad=config.arm_scale_rad, contract=body.contract(), **extra)
@@ -87,7 +103,7 @@ class PolicySpec:
             check_history_fits(self.history, config.history, "it")
         except ConfigError as error:
             problems.append(str(error))
-        widths = {"policy": body.o_trans_width(self.history), "wrench": 3}
+        widths = {"policy": body.o_trans_width(self.history), "wrench": 3, STATE_INPUT: 3}
         for group, width in self.inputs.items():
             if group not in widths:
                 problems.append(f"input {group!r} is not an observation group")
@@ -125,12 +141,13 @@ def checked_spec(path: str | Path, kind: str | None = None, config=None) -> Poli
 
 
 def export_policy(module, path: str | Path, spec: PolicySpec) -> Path:
-    """Export torch ``module`` (forward(*inputs) -> (mean, std)) with ``spec`` to ``path``."""
+    """Export torch ``module`` (forward(*inputs) -> (mean, std), and the next filter state
+    when ``spec`` is stateful) with ``spec`` to ``path``."""
     import torch
 
     if spec.kind not in KINDS:
         raise ConfigError(f"policy kind must be one of {KINDS}, got {spec.kind!r}")
     names = list(spec.inputs)
     example = tuple(torch.zeros(1, spec.inputs[n]) for n in names)
-    return export_with_spec(module, path, example, names, ["action_mean", "action_std"],
-                            SPEC_KEY, asdict(spec))
+    outputs = ["action_mean", "action_std"] + ([STATE_OUTPUT] if spec.stateful else [])
+    return export_with_spec(module, path, example, names, outputs, SPEC_KEY, asdict(spec))

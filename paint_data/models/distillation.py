@@ -5,6 +5,11 @@ Per frame the student's Gaussian is compared with the teacher's stored in the da
 ``kl`` objective (PAINT), the squared error of the means for ``mse`` (BC distillation). A
 jointly trained estimator adds Eq. 8, the squared error of beta_est to the true wrench; its
 output is detached before the actor, so the KL term does not pull it away from the wrench.
+
+A filtered student's actor reads the low-pass of its estimates over each episode
+(:mod:`paint_data.lowpass`), state no single frame holds: :meth:`DistillationData.refresh_filtered`
+runs the estimator over every frame and filters each episode, before every epoch (the estimator
+changes while it is trained jointly), and the actor trains on those filtered estimates.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import numpy as np
 import torch
 
 from paint_data.datasets.writer import DatasetError
+from paint_data.lowpass import episode_lowpass
 from paint_data.models.early_stopping import EarlyStopping
 from paint_data.models.estimator_data import EstimatorData
 from paint_data.models.student_config import StudentConfig
@@ -43,6 +49,8 @@ class DistillationData:
         windows: the lazy (n, H, frame_dim) o_trans windows of every frame.
         splits: ``train`` and ``val`` frame indices (10 % of the episodes for validation,
             seed 0; with 10 episodes or fewer both are every frame).
+        filtered: (n, 3) float32 a filtered student's filtered estimate per frame (after
+            :meth:`refresh_filtered`), else None.
     """
 
     def __init__(self, roots, history: int, target: str = "intent"):
@@ -60,14 +68,33 @@ class DistillationData:
         self.windows = self.data.windows(np.arange(len(self.data)))  # lazy o_trans windows
         self.splits = self.data.split(0.1, 0.0, seed=0) if len(self.data.episodes) > 10 else \
             {"train": np.arange(len(self.data)), "val": np.arange(len(self.data))}
+        self.filtered: np.ndarray | None = None
+
+    def refresh_filtered(self, model: StudentActor, chunk: int = 65_536) -> None:
+        """Set ``filtered`` to ``model``'s estimates of every frame through its low-pass,
+        restarted at each episode's first frame (nothing for an unfiltered student)."""
+        if not model.estimate_lowpass_s:
+            return
+        estimates = np.empty((len(self.data), 3), dtype=np.float32)
+        was_training = model.training
+        model.eval()
+        with torch.no_grad():
+            for begin in range(0, len(estimates), chunk):
+                index = np.arange(begin, min(begin + chunk, len(estimates)))
+                x = torch.from_numpy(self.windows[index].reshape(len(index), -1))
+                estimates[index] = model.estimate(x).numpy()
+        model.train(was_training)
+        self.filtered = episode_lowpass(estimates, self.data.episode_index,
+                                        model.estimate_gain)
 
     def batch(self, index: np.ndarray):
-        """(o_trans (n, H * frame_dim), teacher mean, teacher std, wrench) tensors of the
-        frames ``index``."""
+        """(o_trans (n, H * frame_dim), teacher mean, teacher std, wrench, filtered estimate
+        or None) tensors of the frames ``index``."""
         x = self.windows[index].reshape(len(index), -1)
+        filtered = None if self.filtered is None else torch.from_numpy(self.filtered[index])
         return (torch.from_numpy(x), torch.from_numpy(self.teacher_mean[index]),
                 torch.from_numpy(self.teacher_std[index]),
-                torch.from_numpy(self.data.wrench[index].astype(np.float32)))
+                torch.from_numpy(self.data.wrench[index].astype(np.float32)), filtered)
 
 
 def distillation_losses(model: StudentActor, batch, objective: str, train_estimator: bool):
@@ -76,14 +103,14 @@ def distillation_losses(model: StudentActor, batch, objective: str, train_estima
     The main loss is the mean KL (``objective`` ``kl``) or mean squared error of the means
     (``mse``); the estimator loss is Eq. 8 when ``train_estimator``, else zero.
     """
-    policy, mean_t, std_t, wrench = batch
+    policy, mean_t, std_t, wrench, filtered = batch
     beta = None
     est_loss = torch.zeros(())
     if model.estimator is not None:
         beta = model.estimate(policy)
         if train_estimator:
             est_loss = ((beta - wrench) ** 2).sum(dim=1).mean()  # Eq. 8
-        beta = beta.detach()
+        beta = beta.detach() if filtered is None else filtered
     mean_s, std_s = model(policy, beta)
     if objective == "kl":
         main = gaussian_kl(mean_s, std_s, mean_t, std_t).mean()
@@ -119,10 +146,11 @@ def fit_student(model: StudentActor, frames: DistillationData, config: StudentCo
     optimiser = torch.optim.Adam(params, lr=config.learning_rate)
     train, val = frames.splits["train"], frames.splits["val"]
     val_pick = np.sort(rng.choice(val, min(len(val), 20_000), replace=False))
-    val_batch = frames.batch(val_pick)
     curve, stopper = [], EarlyStopping(config.patience)
     for epoch in range(epochs):
         started = time.perf_counter()
+        frames.refresh_filtered(model)
+        val_batch = frames.batch(val_pick)
         model.train()
         order = rng.permutation(train)
         total = 0.0

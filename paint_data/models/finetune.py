@@ -89,6 +89,11 @@ class FinetuneConfig(RunConfig):
             if not (Path(self.student) / name).exists():
                 raise ConfigError(f"{Path(self.student) / name} does not exist: fine-tuning "
                                   "needs a student trained with an estimator (train-student)")
+        saved = torch.load(Path(self.student) / "student.pt", weights_only=True)
+        if saved.get("estimate_lowpass_s"):
+            raise ConfigError(f"{self.student} is a filtered student (estimate_lowpass_s "
+                              f"{saved['estimate_lowpass_s']} s): RL fine-tuning runs "
+                              "stateless actors only; fine-tune a student without the filter")
 
 
 def rl_finetune(config: FinetuneConfig, command: str = "") -> dict:

@@ -56,7 +56,7 @@ from paint_data.models.distillation import DistillationData, fit_student
 from paint_data.models.mlp_estimator import input_statistics
 from paint_data.models.student_config import StudentConfig
 from paint_data.networks.mlp import WrenchNet, mlp
-from paint_data.networks.student_actor import StudentActor
+from paint_data.networks.student_actor import FilteredStudentGraph, StudentActor
 from paint_data.sim.embodiment import check_history_fits, get_embodiment
 from paint_data.threads import set_torch_threads
 
@@ -90,7 +90,8 @@ def build_student(config: StudentConfig,
         trains_estimator = True
     teacher_std = float(np.exp(np.log(frames.teacher_std[train[:10000]]).mean()))
     model = StudentActor(config.history, estimator, estimator_history, obs_mean, obs_std,
-                         wrench_std, init_std=teacher_std, embodiment=body)
+                         wrench_std, init_std=teacher_std, embodiment=body,
+                         estimate_lowpass_s=config.estimate_lowpass_s)
     if config.objective == "mse":  # BC: the mean is learned, the std is the teacher's
         model.log_std.requires_grad_(False)
     return model, trains_estimator
@@ -98,10 +99,13 @@ def build_student(config: StudentConfig,
 
 def export_student(model: StudentActor, path: Path, config: StudentConfig, command: str,
                    metrics: dict) -> Path:
-    """Write ``model`` as a ``student`` kind policy file for ``config``'s environment."""
+    """Write ``model`` as a ``student`` kind policy file for ``config``'s environment (a
+    filtered student's graph carries its filter state: ``FilteredStudentGraph``)."""
     spec = PolicySpec.for_env(replace(config.env_config, history=config.history), "student",
-                              produced_by=command, metrics=metrics)
-    return export_policy(model.eval(), path, spec)
+                              produced_by=command, metrics=metrics,
+                              estimate_lowpass_s=model.estimate_lowpass_s)
+    graph = FilteredStudentGraph(model) if model.estimate_lowpass_s else model
+    return export_policy(graph.eval(), path, spec)
 
 
 def evaluate_student(path: Path, config: StudentConfig) -> dict | None:
@@ -166,6 +170,7 @@ def train_student(config: StudentConfig, command: str | None = None,
                     {"closed_loop": phases[-1]["closed_loop"]})
     torch.save({"state_dict": model.state_dict(), "history": config.history,
                 "estimator_history": model.estimator_history,
+                "estimate_lowpass_s": model.estimate_lowpass_s,
                 "embodiment": model.embodiment.name}, out / "student.pt")
     if model.estimator is not None:  # the student's own estimator, for online error reports
         export_estimator(model.estimator, out / "estimator.onnx",

@@ -50,6 +50,12 @@ class StudentConfig(RunConfig):
             (``estimator_data.TARGETS``): ``intent``, the dataset's privileged wrench (every
             shipped student), or ``received``, the wrench through the robot's own grasp, which
             a team robot's wrench is (docs/teams.md, "A sixth probe").
+        estimate_lowpass_s: time constant (s) of a low-pass between the estimator and the
+            actor (:mod:`paint_data.lowpass`), state the student carries between steps: a
+            *filtered* student. Pair it with ``env.wrench_lowpass_s`` of the same value, the
+            filter the teacher's labels were made through, so the actor learns the teacher's
+            answer to the filtered wrench from its own filtered estimate. 0 (the default): no
+            filter, as every shipped student (docs/teams.md, "An eighth probe").
         teacher: the teacher policy file that labels DAgger rounds (needed when
             ``dagger_rounds`` > 0).
         epochs: most epochs of the offline phase.
@@ -91,6 +97,7 @@ class StudentConfig(RunConfig):
     estimator_history: int | None = None
     estimator_weight: float = 0.01
     estimator_target: str = "intent"
+    estimate_lowpass_s: float = 0.0
     teacher: str | None = None
     epochs: int = 40
     round_epochs: int = 15
@@ -114,6 +121,10 @@ class StudentConfig(RunConfig):
         if self.objective not in OBJECTIVES:
             raise ConfigError(f"unknown objective {self.objective!r}; choose kl or mse")
         check_target(self.estimator_target, "estimator_target")
+        check_number(self.estimate_lowpass_s, "estimate_lowpass_s", 0.0, 10.0)
+        if self.estimate_lowpass_s and not self.use_estimator:
+            raise ConfigError("estimate_lowpass_s filters the estimate, and this student uses "
+                              "no estimator (use_estimator: false); set it to 0")
         check_history_length(self.history, "--history")
         for path in self.dataset if isinstance(self.dataset, list | tuple) else [self.dataset]:
             check_dataset_dir(path, "--dataset")

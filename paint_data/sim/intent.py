@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from paint_data.lowpass import lowpass_gain
 from paint_data.sim.kinematics import base_pose_rows, leader_yaw, world_yaw_rate
 from paint_data.sim.leaders import (
     LeaderPlan,
@@ -69,7 +70,7 @@ def filter_wrench(env, rows: np.ndarray | None = None, start: bool = False) -> N
     if start:
         filtered[rows] = wrench[rows]
     else:
-        filtered[rows] += env.dt / (tau + env.dt) * (wrench[rows] - filtered[rows])
+        filtered[rows] += lowpass_gain(tau, env.dt) * (wrench[rows] - filtered[rows])
 
 
 def next_intent(env) -> np.ndarray:
