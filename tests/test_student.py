@@ -204,3 +204,45 @@ def test_a_filtered_student_carries_its_estimates_low_pass_from_step_to_step(
     with pytest.raises(PaintDataError, match="filtered student"):
         FinetuneConfig(student=str(tmp_path / "f"), teacher=str(TEACHER),
                        out=str(tmp_path / "ft"))
+
+
+def test_the_actor_can_start_as_the_teachers_and_stay_there_while_the_estimator_learns(
+        teacher_data, tmp_path):
+    """actor_init: teacher copies the teacher's actor exactly (beta in place of the wrench);
+    freeze_actor then trains the estimator alone."""
+    from paint_data.models.distillation import DistillationData
+    from paint_data.models.student import build_student
+
+    config = StudentConfig(dataset=str(teacher_data), out=str(tmp_path / "t"), epochs=15,
+                           patience=15, batch_size=256, eval_episodes=0, env=SHORT, threads=1,
+                           teacher=str(TEACHER), actor_init="teacher", freeze_actor=True)
+    frames = DistillationData([str(teacher_data)], 8)
+    model, trains_estimator = build_student(config, frames)
+    assert trains_estimator
+    env = TransportEnv(EnvConfig(num_envs=3, episode_seconds=1.0))
+    obs = env.reset(seed=0)
+    teacher = make_policy(f"teacher:{TEACHER}", env)
+    for _ in range(3):
+        obs = env.step(teacher.act(obs))[0]
+    with torch.no_grad():
+        mean, std = model(torch.from_numpy(obs["policy"]).float(),
+                          torch.from_numpy(obs["wrench"]).float())
+    teacher_mean, teacher_std = teacher.distribution(obs)
+    np.testing.assert_allclose(mean.numpy(), teacher_mean, atol=1e-4)
+    np.testing.assert_allclose(std.numpy(), teacher_std, rtol=1e-5)
+    actor_before = {k: v.clone() for k, v in model.actor.state_dict().items()}
+    result = train_student(config, command="test")
+    trained = torch.load(tmp_path / "t" / "student.pt", weights_only=True)["state_dict"]
+    for key, value in actor_before.items():
+        torch.testing.assert_close(trained[f"actor.{key}"], value)
+    assert result["curve"][-1]["val_estimator_loss"] < result["curve"][0]["val_estimator_loss"]
+    with pytest.raises(PaintDataError, match="actor_init"):
+        StudentConfig(dataset=str(teacher_data), actor_init="teacher")  # no teacher
+    with pytest.raises(PaintDataError, match="actor_init"):
+        StudentConfig(dataset=str(teacher_data), actor_init="expert", teacher=str(TEACHER))
+    with pytest.raises(PaintDataError, match="student's H"):
+        StudentConfig(dataset=str(teacher_data), actor_init="teacher", teacher=str(TEACHER),
+                      history=4)
+    with pytest.raises(PaintDataError, match="freeze_actor"):
+        StudentConfig(dataset=str(teacher_data), freeze_actor=True, use_estimator=False,
+                      objective="mse")

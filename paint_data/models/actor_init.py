@@ -6,6 +6,9 @@ Two starts, both exact (the PPO actor then acts like the file it came from):
   the shipped teacher under another reward;
 - :func:`actor_from_student`: a distilled student's ``student.pt`` (RL fine-tuning, Eq. 9).
 
+and the reverse of the first for distillation: :func:`student_actor_from_policy_file` starts
+a student's actor as the teacher's (``StudentConfig.actor_init: teacher``).
+
 The observation normaliser is copied and frozen in both: a normaliser that kept learning
 would shift every input under the copied weights. :func:`learn_with_critic_warmup` then
 trains the critic alone before the actor moves.
@@ -21,7 +24,7 @@ from paint_data.errors import ConfigError
 from paint_data.formats.onnx_spec import onnx_weights
 
 __all__ = ["actor_from_policy_file", "actor_from_student", "learn_with_critic_warmup",
-           "zero_actions"]
+           "zero_actions", "policy_file_actor", "student_actor_from_policy_file"]
 
 
 def _linear_layers(actor) -> list[torch.nn.Linear]:
@@ -39,15 +42,15 @@ def _freeze_normaliser(actor, mean: torch.Tensor, std: torch.Tensor, eps: float)
     norm.eps, norm.until = eps, 0  # until 0: the normaliser no longer updates
 
 
-def actor_from_policy_file(actor, path: str | Path) -> None:
-    """Copy the actor exported in teacher policy file ``path`` into rsl_rl's ``actor``.
-
-    The file's graph is ``(x - mean) / d -> MLP``, ``d`` the normaliser's std plus its eps,
-    and a constant action std; these are read from its initialisers by the nodes that use
+def policy_file_actor(path: str | Path) -> tuple[torch.Tensor, torch.Tensor, list, torch.Tensor]:
+    """The actor exported in teacher policy file ``path``: (normaliser mean, divisor ``d``,
+    [(weight, bias) of each linear layer], action std). The file's graph is
+    ``(x - mean) / d -> MLP`` with ELU between the layers, ``d`` the normaliser's std plus its
+    eps, and a constant action std; these are read from its initialisers by the nodes that use
     them, so the copy does not depend on the exporter's constant names.
 
     Raises:
-        ConfigError: the file's layers or input width do not match ``actor``.
+        ConfigError: the graph is not a normalised MLP.
     """
     import onnx
 
@@ -55,22 +58,68 @@ def actor_from_policy_file(actor, path: str | Path) -> None:
     weights = {name: torch.from_numpy(value) for name, value in onnx_weights(path).items()}
     by_op = {node.op_type: node for node in graph.node if node.op_type in ("Sub", "Div")}
     gemms = [node for node in graph.node if node.op_type == "Gemm"]
-    linear = _linear_layers(actor)
-    if len(gemms) != len(linear) or {"Sub", "Div"} - by_op.keys() or "std" not in weights:
-        raise ConfigError(f"{path}: its actor ({len(gemms)} layers) is not an rsl_rl MLP of "
-                          f"{len(linear)} layers with a normaliser")
+    if not gemms or {"Sub", "Div"} - by_op.keys() or "std" not in weights:
+        raise ConfigError(f"{path}: its actor is not an MLP with a normaliser")
+    layers = [(weights[node.input[1]], weights[node.input[2]]) for node in gemms]
+    return (weights[by_op["Sub"].input[1]].reshape(-1), weights[by_op["Div"].input[1]].reshape(-1),
+            layers, weights["std"])
+
+
+def _copy_layers(linear: list[torch.nn.Linear], layers: list, path) -> None:
+    if len(layers) != len(linear):
+        raise ConfigError(f"{path}: its actor has {len(layers)} layers, this one {len(linear)}")
+    for layer, (weight, bias) in zip(linear, layers):
+        if weight.shape != layer.weight.shape:
+            raise ConfigError(f"{path}: layer of shape {tuple(weight.shape)}, this actor's "
+                              f"{tuple(layer.weight.shape)}")
+        layer.weight.copy_(weight)
+        layer.bias.copy_(bias)
+
+
+def actor_from_policy_file(actor, path: str | Path) -> None:
+    """Copy the actor exported in teacher policy file ``path`` (:func:`policy_file_actor`)
+    into rsl_rl's ``actor``.
+
+    Raises:
+        ConfigError: the file's layers or input width do not match ``actor``.
+    """
+    mean, divisor, layers, std = policy_file_actor(path)
     eps = float(actor.obs_normalizer.eps)
     with torch.no_grad():
-        for layer, node in zip(linear, gemms):
-            weight, bias = weights[node.input[1]], weights[node.input[2]]
-            if weight.shape != layer.weight.shape:
-                raise ConfigError(f"{path}: layer of shape {tuple(weight.shape)}, this run's "
-                                  f"actor {tuple(layer.weight.shape)}")
-            layer.weight.copy_(weight)
-            layer.bias.copy_(bias)
-        _freeze_normaliser(actor, weights[by_op["Sub"].input[1]],
-                           weights[by_op["Div"].input[1]] - eps, eps)
-        actor.distribution.log_std_param.copy_(weights["std"].log())
+        _copy_layers(_linear_layers(actor), layers, path)
+        _freeze_normaliser(actor, mean, divisor - eps, eps)
+        actor.distribution.log_std_param.copy_(std.log())
+
+
+def student_actor_from_policy_file(student, path: str | Path) -> None:
+    """Make ``student``'s actor (a :class:`~paint_data.networks.student_actor.StudentActor`
+    with an estimator) an exact copy of the teacher's in policy file ``path``: the student
+    then acts as the teacher would on its beta_est in place of the wrench.
+
+    The teacher reads ``(cat(o_trans, wrench) - mean) / d``, the student ``(o_trans - obs_mean)
+    / obs_std`` beside ``beta / wrench_scale``: the o_trans part takes the teacher's mean and
+    divisor, the wrench scale its divisor, and the wrench mean moves into the first bias.
+
+    Raises:
+        ConfigError: the file's actor is not the student's (widths, layers) or the student
+            has no estimator.
+    """
+    if student.estimator is None:
+        raise ConfigError("a teacher's actor reads the wrench: the student needs an estimator")
+    mean, divisor, layers, std = policy_file_actor(path)
+    width = student.obs_mean.numel()
+    if mean.numel() != width + 3:
+        raise ConfigError(f"{path} reads {mean.numel()} values, the student {width} + 3: the "
+                          "same embodiment and H needed")
+    linear = [m for m in student.actor if isinstance(m, torch.nn.Linear)]
+    first_weight, first_bias = layers[0]
+    shift = first_weight[:, width:] @ (mean[width:] / divisor[width:])
+    with torch.no_grad():
+        _copy_layers(linear, [(first_weight, first_bias - shift), *layers[1:]], path)
+        student.obs_mean.copy_(mean[:width])
+        student.obs_std.copy_(divisor[:width])
+        student.wrench_scale.copy_(divisor[width:])
+        student.log_std.copy_(std.log())
 
 
 def zero_actions(actor, indices) -> None:

@@ -141,8 +141,8 @@ def fit_student(model: StudentActor, frames: DistillationData, config: StudentCo
         one record per epoch (phase, epoch, train_loss, val_loss, val_estimator_loss,
         seconds); ``model`` is left with the weights of the best validation loss.
     """
-    params = [p for n, p in model.named_parameters()
-              if train_estimator or not n.startswith("estimator.")]
+    params = [p for n, p in model.named_parameters() if p.requires_grad and
+              (train_estimator or not n.startswith("estimator."))]
     optimiser = torch.optim.Adam(params, lr=config.learning_rate)
     train, val = frames.splits["train"], frames.splits["val"]
     val_pick = np.sort(rng.choice(val, min(len(val), 20_000), replace=False))

@@ -52,6 +52,7 @@ from paint_data.formats.estimator_file import (
     torch_estimator,
 )
 from paint_data.formats.policy_file import PolicySpec, export_policy
+from paint_data.models.actor_init import student_actor_from_policy_file
 from paint_data.models.distillation import DistillationData, fit_student
 from paint_data.models.mlp_estimator import input_statistics
 from paint_data.models.student_config import StudentConfig
@@ -69,7 +70,8 @@ def build_student(config: StudentConfig,
     and whether its estimator is trained jointly (False: frozen from a file, or none).
 
     Its action std starts at the teacher's (geometric mean over the first 10,000 training
-    frames); with the ``mse`` objective the std stays there.
+    frames); with the ``mse`` objective the std stays there. ``actor_init: teacher`` starts
+    the actor (and its std) as the teacher's; ``freeze_actor`` keeps it there.
     """
     train = frames.splits["train"]
     x = frames.data.windows(train)
@@ -92,8 +94,13 @@ def build_student(config: StudentConfig,
     model = StudentActor(config.history, estimator, estimator_history, obs_mean, obs_std,
                          wrench_std, init_std=teacher_std, embodiment=body,
                          estimate_lowpass_s=config.estimate_lowpass_s)
-    if config.objective == "mse":  # BC: the mean is learned, the std is the teacher's
+    if config.actor_init == "teacher":
+        student_actor_from_policy_file(model, config.teacher)
+    if config.objective == "mse" or config.freeze_actor:  # BC: the std is the teacher's
         model.log_std.requires_grad_(False)
+    if config.freeze_actor:
+        for p in model.actor.parameters():
+            p.requires_grad_(False)
     return model, trains_estimator
 
 

@@ -26,11 +26,12 @@ from paint_data.validation import (
     check_number,
 )
 
-__all__ = ["StudentConfig", "OBJECTIVES"]
+__all__ = ["StudentConfig", "OBJECTIVES", "ACTOR_INITS"]
 
 OBJECTIVES = ("kl", "mse")
 """``kl``: closed-form KL to the teacher's Gaussian (PAINT); ``mse``: squared error of the
 means (the BC-distillation baseline)."""
+ACTOR_INITS = ("fresh", "teacher")
 
 
 @dataclass(kw_only=True)
@@ -56,6 +57,13 @@ class StudentConfig(RunConfig):
             filter the teacher's labels were made through, so the actor learns the teacher's
             answer to the filtered wrench from its own filtered estimate. 0 (the default): no
             filter, as every shipped student (docs/teams.md, "An eighth probe").
+        actor_init: where the actor starts: ``fresh`` (random weights; every shipped student)
+            or ``teacher``, an exact copy of ``teacher``'s actor with beta_est in place of the
+            wrench (:func:`~paint_data.models.actor_init.student_actor_from_policy_file`;
+            needs ``teacher`` with the student's H and embodiment). Where the data leaves a
+            direction of the actor's inputs free, it keeps the teacher's answer there.
+        freeze_actor: keep the actor as ``actor_init`` made it and train only the jointly
+            trained estimator (Eq. 8), on the frames the student's own DAgger rounds visit.
         teacher: the teacher policy file that labels DAgger rounds (needed when
             ``dagger_rounds`` > 0).
         epochs: most epochs of the offline phase.
@@ -98,6 +106,8 @@ class StudentConfig(RunConfig):
     estimator_weight: float = 0.01
     estimator_target: str = "intent"
     estimate_lowpass_s: float = 0.0
+    actor_init: str = "fresh"
+    freeze_actor: bool = False
     teacher: str | None = None
     epochs: int = 40
     round_epochs: int = 15
@@ -143,6 +153,18 @@ class StudentConfig(RunConfig):
             check_count(self.threads, "--threads", 1, MAX_WORKERS)
         for mass in self.eval_masses:
             check_mass(mass, "eval_masses")
+        if self.actor_init not in ACTOR_INITS:
+            raise ConfigError(f"unknown actor_init {self.actor_init!r}; choose fresh or teacher")
+        if self.actor_init == "teacher" and (not self.teacher or not self.use_estimator):
+            raise ConfigError("actor_init: teacher copies --teacher PATH's actor, which reads "
+                              "the wrench: give --teacher and keep the estimator")
+        if self.actor_init == "teacher" and checked_spec(self.teacher).history != self.history:
+            raise ConfigError(f"actor_init: teacher needs a teacher of the student's H "
+                              f"({self.history}); {self.teacher} reads "
+                              f"{checked_spec(self.teacher).history} frames")
+        if self.freeze_actor and (self.estimator is not None or not self.use_estimator):
+            raise ConfigError("freeze_actor trains only the jointly trained estimator: give "
+                              "no --estimator file and keep the estimator")
         if self.dagger_rounds and not self.teacher:
             raise ConfigError("DAgger rounds need --teacher PATH to label the student's data")
         if self.teacher is not None:
