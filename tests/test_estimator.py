@@ -12,9 +12,9 @@ from paint_data.collect.recorder import observation_frame
 from paint_data.datasets.schema import DEFAULT_COLUMNS, features
 from paint_data.datasets.writer import DatasetWriter
 from paint_data.errors import PaintDataError
+from paint_data.estimators.analytic_estimator import AnalyticEstimator
 from paint_data.eval.estimation import estimation_report
 from paint_data.formats.estimator_file import load_estimator
-from paint_data.models.analytic_estimator import AnalyticEstimator
 from paint_data.models.estimator_data import EstimatorData, phase_masks
 from paint_data.models.train_estimator import EstimatorTrainConfig, train_estimator
 from paint_data.sim import spot_constants as spot

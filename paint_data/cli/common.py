@@ -73,8 +73,10 @@ PrintConfig = Annotated[bool, typer.Option(
                            "exit without running.")]
 Json = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
 EstimatorFile = Annotated[Path | None, option(
-    ESTIMATOR_FILE, "Intent estimator file (.onnx from train-estimator): the policy sees its "
-                    "estimate instead of the true wrench.", "--estimator")]
+    ESTIMATOR_FILE, "Intent estimator file (.onnx from train-estimator), or analytic[:H] for "
+                    "the paper's analytic model (Eq. 3-4, no file; H = 4 by default): the "
+                    "policy sees its estimate instead of the true wrench, through the "
+                    "environment's wrench_lowpass_s.", "--estimator")]
 EstimatorMode = Annotated[str, option(
     ESTIMATOR_MODE, "drive: the policy acts on the estimate; observe: it keeps the true wrench "
                     "and the estimate is only recorded.", "--estimator-mode")]

@@ -270,7 +270,11 @@ def _policy_file(value: Any, label: str) -> Path:
 
 def _estimator_file(value: Any, label: str) -> Path:
     from paint_data.formats.estimator_file import read_estimator_spec
+    from paint_data.policies.analytic import analytic_history
 
+    _named(lambda: analytic_history(value), label)
+    if analytic_history(value) is not None:
+        return Path(str(value))  # the analytic model: no file
     path = check_input_file(value, label, "estimator file")
     _named(lambda: read_estimator_spec(path), label)
     return path

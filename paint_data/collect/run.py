@@ -24,6 +24,7 @@ from paint_data.datasets.lock import DatasetLock
 from paint_data.datasets.writer import DATASET_CONFIG, DatasetWriter
 from paint_data.errors import ConfigError
 from paint_data.policies import check_policy_name
+from paint_data.policies.analytic import analytic_history
 from paint_data.policies.estimated import check_estimator
 from paint_data.policies.team import check_team_policies, policy_names
 from paint_data.provenance import file_sha256, git_commit
@@ -163,7 +164,7 @@ class CollectConfig:
                 path = name.partition(":")[2]
                 files["policy" if k == 0 else f"policy_r{k}"] = {"path": path,
                                                                "sha256": file_sha256(path)}
-        if self.estimator:
+        if self.estimator and analytic_history(self.estimator) is None:  # analytic: no file
             files["estimator"] = {"path": self.estimator,
                                   "sha256": file_sha256(self.estimator)}
         if self.label_teacher:

@@ -136,7 +136,7 @@ def make_estimator(config: EstimatorTrainConfig, embodiment: str = "arm"):
     if embodiment != "arm":
         raise ConfigError(f"the analytic estimator models the arm's dynamics; the dataset's "
                           f"embodiment is {embodiment!r}: use --kind mlp or ridge")
-    from paint_data.models.analytic_estimator import AnalyticEstimator
+    from paint_data.estimators.analytic_estimator import AnalyticEstimator
 
     return AnalyticEstimator(history=config.history, link_mass_scale=config.link_mass_scale)
 

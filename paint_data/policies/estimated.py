@@ -9,6 +9,12 @@ only observes and the policy keeps the true wrench, which separates the estimato
 from the feedback between its errors and the policy's actions. The last estimate is kept in
 ``last_estimate`` for recording (``collect``) and the online estimation errors (``eval``).
 
+In drive mode the estimate reaches the policy through the environment's wrench low-pass
+(``EnvConfig.wrench_lowpass_s``, :mod:`paint_data.lowpass`), as the true wrench would: per
+robot row, restarted by :meth:`EstimatedIntentPolicy.reset`; ``last_estimate`` stays the
+estimator's own output. ``--estimator analytic[:H]`` runs the paper's analytic model
+(:mod:`paint_data.policies.analytic`) instead of a file.
+
     policy = EstimatedIntentPolicy(make_policy("teacher:teacher.onnx", env),
                                    load_estimator("estimator.onnx"), env)
 """
@@ -21,6 +27,8 @@ import numpy as np
 
 from paint_data.errors import ConfigError
 from paint_data.formats.estimator_file import checked_estimator_spec, load_estimator
+from paint_data.lowpass import lowpass_gain
+from paint_data.policies.analytic import OnlineAnalyticEstimator, analytic_history
 from paint_data.sim.embodiment import check_history_fits
 
 __all__ = ["EstimatedIntentPolicy", "with_estimator", "ESTIMATOR_MODES", "check_mode",
@@ -37,18 +45,27 @@ def check_mode(mode: str) -> None:
 
 def check_estimator(path: str | Path, mode: str, env_config) -> None:
     """ConfigError unless ``path`` is an estimator file made for ``env_config``'s embodiment
-    whose H fits in its history, and ``mode`` is an estimator mode (what ``--estimator`` /
-    ``--estimator-mode`` need)."""
+    whose H fits in its history (or ``analytic[:H]`` for the arm, H fitting), and ``mode`` is
+    an estimator mode (what ``--estimator`` / ``--estimator-mode`` need)."""
     from paint_data.sim.embodiment import get_embodiment
 
     check_mode(mode)
-    checked_estimator_spec(path, env_config.history, get_embodiment(env_config.embodiment))
+    history = analytic_history(path)
+    if history is None:
+        checked_estimator_spec(path, env_config.history, get_embodiment(env_config.embodiment))
+        return
+    check_history_fits(history, env_config.history, f"--estimator {path}")
+    if env_config.embodiment != "arm" or env_config.team_embodiments:
+        raise ConfigError(f"--estimator {path} models the arm; this environment runs "
+                          f"{'+'.join(env_config.team_embodiments) or env_config.embodiment}")
 
 
 def estimator_label(policy_name: str, estimator_path, drive: bool = True) -> str:
     """The name of ``policy_name`` run with an estimator file (recorded with results)."""
     role = "estimator" if drive else "observing-estimator"
-    return f"{policy_name}+{role}:{Path(str(estimator_path)).name}"
+    history = analytic_history(estimator_path)
+    name = Path(str(estimator_path)).name if history is None else f"analytic:{history}"
+    return f"{policy_name}+{role}:{name}"
 
 
 class EstimatedIntentPolicy:
@@ -74,14 +91,36 @@ class EstimatedIntentPolicy:
         self.name = estimator_label(policy.name, estimator.path, drive)
         self.uses_privileged = policy.uses_privileged and not drive
         self.last_estimate = np.zeros((env.rows, 3))
+        tau = env.config.wrench_lowpass_s
+        self._gain = lowpass_gain(tau, env.dt) if tau else None
+        self._filtered = np.zeros((env.rows, 3))
+        self._restart = np.ones(env.rows, dtype=bool)
 
     def reset(self, env_ids: np.ndarray) -> None:
         self.policy.reset(env_ids)
+        if hasattr(self.estimator, "reset"):
+            self.estimator.reset(env_ids)
+        self._restart[np.asarray(env_ids, dtype=int)] = True
+
+    def _seen(self, estimate: np.ndarray) -> np.ndarray:
+        """The estimate through the environment's wrench low-pass (unchanged without one)."""
+        if self._gain is None:
+            return estimate
+        if len(self._filtered) != len(estimate):
+            self._filtered = estimate.copy()
+            self._restart = np.zeros(len(estimate), dtype=bool)
+        restart = self._restart
+        self._filtered[restart] = estimate[restart]
+        self._filtered[~restart] += self._gain * (estimate[~restart] - self._filtered[~restart])
+        self._restart = np.zeros(len(estimate), dtype=bool)
+        return self._filtered
 
     def _estimated_obs(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         estimate = self.estimator.predict_last(obs["policy"])
         self.last_estimate = estimate
-        return {**obs, "wrench": estimate.astype(np.float32)} if self.drive else obs
+        if not self.drive:
+            return obs
+        return {**obs, "wrench": self._seen(estimate).astype(np.float32)}
 
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         return self.policy.act(self._estimated_obs(obs))
@@ -91,8 +130,9 @@ class EstimatedIntentPolicy:
 
 
 def with_estimator(policy, estimator_path: str | Path | None, env, mode: str = "drive"):
-    """``policy`` unchanged when ``estimator_path`` is None, else wrapped with the file;
-    ``mode`` is ``drive`` (the policy acts on the estimate) or ``observe``."""
+    """``policy`` unchanged when ``estimator_path`` is None, else wrapped with the file (or
+    the analytic model, ``analytic[:H]``); ``mode`` is ``drive`` (the policy acts on the
+    estimate) or ``observe``."""
     if estimator_path is None:
         return policy
     if getattr(env, "mixed", False):
@@ -100,5 +140,7 @@ def with_estimator(policy, estimator_path: str | Path | None, env, mode: str = "
                           f"{'+'.join(env.config.team_embodiments)}; run students, which "
                           "embed their estimators")
     check_mode(mode)
-    return EstimatedIntentPolicy(policy, load_estimator(estimator_path), env,
-                                 drive=mode == "drive")
+    history = analytic_history(estimator_path)
+    estimator = load_estimator(estimator_path) if history is None else \
+        OnlineAnalyticEstimator(env, history)
+    return EstimatedIntentPolicy(policy, estimator, env, drive=mode == "drive")

@@ -125,9 +125,9 @@ class EnvConfig:
         wrench_lowpass_s: time constant (s) of a first-order low-pass through which the
             ``wrench`` observation (intent, or received in teams) reaches the policy, before
             its noise; the critic, the recorded wrench, the rewards and the metrics keep the
-            unfiltered wrench, and a policy driven by an estimator (``--estimator-mode
-            drive``) reads the estimate unfiltered. Each episode's filter starts at its first
-            wrench. A robot that answers every change of the wrench at once oscillates
+            unfiltered wrench. A policy driven by an estimator (``--estimator-mode drive``)
+            reads the estimate through the same low-pass. Each episode's filter starts at its
+            first wrench. A robot that answers every change of the wrench at once oscillates
             against its teammates through a rigid grasp; the filter trades Table II tracking
             for that stability (docs/teams.md, "A seventh probe"). 0 (the default): no
             filter, as every shipped model was trained.

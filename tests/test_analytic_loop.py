@@ -1,0 +1,119 @@
+"""The analytic estimator in the loop (``--estimator analytic[:H]``) and the wrench low-pass on
+an estimate that drives a policy."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from cli_run import run
+from small_data import collect_small, read_data
+
+from paint_data.errors import ConfigError
+from paint_data.estimators.analytic_estimator import AnalyticEstimator
+from paint_data.lowpass import lowpass_gain
+from paint_data.policies.analytic import DEFAULT_ANALYTIC_HISTORY, analytic_history
+from paint_data.policies.estimated import with_estimator
+from paint_data.sim.env import EnvConfig, TransportEnv
+
+TEACHER = Path(__file__).resolve().parents[1] / "artifacts" / "teacher" / "teacher.onnx"
+
+
+def test_analytic_estimator_values_parse_or_are_refused():
+    assert analytic_history("analytic") == DEFAULT_ANALYTIC_HISTORY
+    assert analytic_history("analytic:6") == 6
+    assert analytic_history("runs/estimator.onnx") is None
+    for bad, needle in (("analytic:x", "whole number"), ("analytic:1", "H >= 2"),
+                        ("analytic:999", "analytic:H")):
+        with pytest.raises(ConfigError, match=needle):
+            analytic_history(bad)
+
+
+def test_the_online_analytic_estimate_is_the_offline_model_on_the_recorded_frames(tmp_path):
+    """collect records the estimate of each step; the offline estimator on the same dataset
+    windows (state and base pose) gives the same numbers once a window holds no padding."""
+    path = tmp_path / "d"
+    collect_small(path, policy=f"teacher:{TEACHER}", episodes=2, estimator="analytic:4",
+                  estimator_mode="observe", formats=("lerobot",))
+    data = read_data(path)
+    recorded = data["observation.estimated.wrench"]
+    episode = data["episode_index"]
+    state, pose = data["observation.state"], data["observation.base.pose"]
+    model, h = AnalyticEstimator(history=4), 4
+    checked = 0
+    for e in np.unique(episode):
+        rows = np.flatnonzero(episode == e)
+        for t in range(h - 1, len(rows)):
+            window = rows[t - h + 1:t + 1]
+            offline = model.predict({"observation.state": state[window][None],
+                                     "observation.base.pose": pose[window][None]})
+            np.testing.assert_allclose(recorded[rows[t]], offline[0], atol=1e-3)
+            checked += 1
+    assert checked > 50 and np.abs(recorded).max() > 1.0  # the partner's pull is seen
+
+
+class _Recorder:
+    """A policy that records the wrench it is shown."""
+
+    name, uses_privileged = "recorder", True
+
+    def __init__(self):
+        self.seen = []
+
+    def reset(self, env_ids):
+        pass
+
+    def act(self, obs):
+        self.seen.append(obs["wrench"].astype(np.float64).copy())
+        return np.zeros((obs["policy"].shape[0], 9))
+
+
+def test_a_driving_estimate_goes_through_the_environments_wrench_low_pass():
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=1.0, wrench_lowpass_s=0.5))
+    recorder = _Recorder()
+    policy = with_estimator(recorder, "analytic:4", env)
+    obs = env.reset(seed=0)
+    policy.reset(np.arange(2))
+    estimates = []
+    for step in range(6):
+        if step == 3:
+            policy.reset(np.array([1]))  # row 1 starts a new episode: its filter restarts
+        obs = env.step(policy.act(obs))[0]
+        estimates.append(policy.last_estimate.copy())
+    gain = lowpass_gain(0.5, env.dt)
+    expected = estimates[0].copy()
+    np.testing.assert_allclose(recorder.seen[0], expected, rtol=1e-5, atol=1e-4)
+    for step in range(1, 6):
+        expected = expected + gain * (estimates[step] - expected)
+        if step == 3:
+            expected[1] = estimates[step][1]
+        np.testing.assert_allclose(recorder.seen[step], expected, rtol=1e-5, atol=1e-4)
+    assert np.abs(recorder.seen[5] - estimates[5]).max() > 1e-3  # it is filtered
+    # without the low-pass the policy sees the estimate itself
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=1.0))
+    recorder = _Recorder()
+    policy = with_estimator(recorder, "analytic:4", env)
+    obs = env.reset(seed=0)
+    for _ in range(3):
+        obs = env.step(policy.act(obs))[0]
+        np.testing.assert_allclose(recorder.seen[-1], policy.last_estimate, rtol=1e-5,
+                                   atol=1e-4)
+
+
+def test_eval_runs_the_teacher_on_the_analytic_estimate_and_refuses_bad_values(tmp_path):
+    done = run("eval", "--policy", f"teacher:{TEACHER}", "--estimator", "analytic",
+               "--episodes", "1", "--masses", "2", "--episode-seconds", "1",
+               "--out", str(tmp_path / "e"))
+    assert done.returncode == 0, done.stderr[-2000:]
+    import json
+
+    metrics = json.loads((tmp_path / "e" / "metrics.json").read_text())
+    assert "analytic:4" in metrics["policy"]
+    assert np.isfinite(metrics["per_mass"]["2"]["force_est_error"])
+    for value, needle in (("analytic:x", "whole number"), ("analytic:16", "history")):
+        bad = run("eval", "--policy", f"teacher:{TEACHER}", "--estimator", value,
+                  "--episodes", "1")
+        assert bad.returncode == 2 and needle in bad.stderr, bad.stderr[-2000:]
+        assert "Traceback" not in bad.stderr
+    legs = run("eval", "--policy", "admittance", "--estimator", "analytic",
+               "--embodiment", "legs", "--episodes", "1")
+    assert legs.returncode == 2 and "models the arm" in legs.stderr, legs.stderr[-2000:]
