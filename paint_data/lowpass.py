@@ -7,18 +7,39 @@ student's filter over its estimate is the one its teacher's labels were made thr
 With tau = 0 the gain is 1: no filter. A wrench through it lags by about tau (s); a loop of
 rate k (s^-1) through it is damped as long as k * tau stays moderate (docs/teams.md, "A seventh
 probe": the teammate loop through a rigid grasp).
+
+``EnvConfig.wrench_lowpass_order`` = S puts S such stages in series (:func:`cascade_step`),
+each of time constant tau: a critically damped filter of order S whose slow-signal lag is
+S * tau and whose attenuation of a fast oscillation of frequency f is about (2 pi f tau)^-S.
+For the same attenuation of a fast oscillation, two stages lag less than one (docs/teams.md,
+"A ninth probe").
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["lowpass_gain", "episode_lowpass"]
+__all__ = ["lowpass_gain", "episode_lowpass", "cascade_step"]
 
 
 def lowpass_gain(time_constant_s: float, dt_s: float) -> float:
     """g of the recurrence for a time constant ``time_constant_s`` (s, >= 0) at step ``dt_s``."""
     return dt_s / (time_constant_s + dt_s)
+
+
+def cascade_step(stages: np.ndarray, x: np.ndarray, gain: float,
+                 start: np.ndarray | None = None) -> np.ndarray:
+    """Advance (rows, S, ...) ``stages`` of S filters in series one step, in place: stage 0
+    towards (rows, ...) ``x``, stage s towards stage s - 1's new value. Rows where the boolean
+    ``start`` is True restart: every stage is set to x. Returns the last stage (a view)."""
+    restart = np.zeros(len(x), dtype=bool) if start is None else np.asarray(start, dtype=bool)
+    moving = ~restart
+    target = x[moving]
+    for s in range(stages.shape[1]):
+        stages[moving, s] += gain * (target - stages[moving, s])
+        target = stages[moving, s]
+    stages[restart] = x[restart][:, None]
+    return stages[:, -1]
 
 
 def episode_lowpass(x: np.ndarray, episode_index: np.ndarray, gain: float) -> np.ndarray:

@@ -88,6 +88,24 @@ def test_a_driving_estimate_goes_through_the_environments_wrench_low_pass():
             expected[1] = estimates[step][1]
         np.testing.assert_allclose(recorder.seen[step], expected, rtol=1e-5, atol=1e-4)
     assert np.abs(recorder.seen[5] - estimates[5]).max() > 1e-3  # it is filtered
+    # two stages in series (wrench_lowpass_order: 2)
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=1.0, wrench_lowpass_s=0.5,
+                                 wrench_lowpass_order=2))
+    recorder = _Recorder()
+    policy = with_estimator(recorder, "analytic:4", env)
+    obs = env.reset(seed=0)
+    policy.reset(np.arange(2))
+    first = second = None
+    for step in range(5):
+        obs = env.step(policy.act(obs))[0]
+        estimate = policy.last_estimate.astype(np.float64)
+        if first is None:
+            first, second = estimate.copy(), estimate.copy()
+        else:
+            first = first + gain * (estimate - first)
+            second = second + gain * (first - second)
+        np.testing.assert_allclose(recorder.seen[step], second, rtol=1e-5, atol=1e-4)
+    assert np.abs(second - first).max() > 1e-3  # the second stage lags the first
     # without the low-pass the policy sees the estimate itself
     env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=1.0))
     recorder = _Recorder()

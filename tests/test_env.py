@@ -85,31 +85,46 @@ def test_wrench_lowpass_filters_only_the_policys_wrench_and_starts_each_episode_
     """With ``wrench_lowpass_s`` the ``wrench`` group is the first-order low-pass of the
     critic's (unfiltered) wrench plus the same noise; o_trans, the critic, the reward and
     the recorded wrench are the default's, and an episode that starts anew (2 s episodes,
-    auto-reset) starts its filter at its first wrench."""
+    auto-reset) starts its filter at its first wrench. ``wrench_lowpass_order: 2`` is two such
+    stages in series."""
     tau, dt = 0.3, env.dt
     filtered_env = TransportEnv(EnvConfig(num_envs=4, history=3, episode_seconds=2.0,
                                           wrench_lowpass_s=tau))
+    second_order_env = TransportEnv(EnvConfig(num_envs=4, history=3, episode_seconds=2.0,
+                                              wrench_lowpass_s=tau, wrench_lowpass_order=2))
     wrench = env.critic_slices()["wrench"]
     zero = make_policy("zero", env)
     plain_obs, filtered_obs = env.reset(seed=3), filtered_env.reset(seed=3)
+    second_obs = second_order_env.reset(seed=3)
     np.testing.assert_array_equal(filtered_obs["wrench"], plain_obs["wrench"])
+    np.testing.assert_array_equal(second_obs["wrench"], plain_obs["wrench"])
     state = plain_obs["critic"][:, wrench].astype(np.float64)
-    lag = []
+    second_state = state.copy()
+    lag, second_lag = [], []
     for step in range(1, 131):  # past the first episode's 100 steps
         plain_obs, plain_reward, *_ = env.step(zero.act(plain_obs))
         filtered_obs, filtered_reward, *_ = filtered_env.step(zero.act(filtered_obs))
+        second_obs = second_order_env.step(zero.act(second_obs))[0]
         for key in ("policy", "critic"):
             np.testing.assert_array_equal(filtered_obs[key], plain_obs[key])
         np.testing.assert_array_equal(filtered_reward, plain_reward)
         raw = plain_obs["critic"][:, wrench].astype(np.float64)
-        state = raw if step == 100 else state + dt / (tau + dt) * (raw - state)
+        gain = dt / (tau + dt)
+        second_state = (raw if step == 100 else
+                        second_state + gain * (state + gain * (raw - state) - second_state))
+        state = raw if step == 100 else state + gain * (raw - state)
         noise = plain_obs["wrench"] - raw
         np.testing.assert_allclose(filtered_obs["wrench"], state + noise, atol=1e-3)
+        np.testing.assert_allclose(second_obs["wrench"], second_state + noise, atol=1e-3)
         lag.append(np.abs(state - raw).max())
+        second_lag.append(np.abs(second_state - raw).max())
     assert max(lag) > 1.0 and lag[99] == 0.0  # it lags, and the new episode starts level
+    assert max(second_lag) > max(lag) and second_lag[99] == 0.0
     np.testing.assert_array_equal(filtered_env.snapshot.wrench, env.snapshot.wrench)
     with pytest.raises(ConfigError, match="wrench_lowpass_s"):
         EnvConfig(wrench_lowpass_s=-0.1)
+    with pytest.raises(ConfigError, match="wrench_lowpass_order"):
+        EnvConfig(wrench_lowpass_order=0)
 
 
 def test_same_seed_repeats_exactly_and_other_seeds_differ(env):

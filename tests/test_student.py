@@ -201,6 +201,9 @@ def test_a_filtered_student_carries_its_estimates_low_pass_from_step_to_step(
                       estimate_lowpass_s=0.5)
     with pytest.raises(PaintDataError, match="estimate_lowpass_s"):
         StudentConfig(dataset=str(teacher_data), estimate_lowpass_s=-1.0)
+    with pytest.raises(PaintDataError, match="wrench_lowpass_order"):
+        StudentConfig(dataset=str(teacher_data), estimate_lowpass_s=0.5,
+                      env=EnvConfig(wrench_lowpass_s=0.5, wrench_lowpass_order=2))
     with pytest.raises(PaintDataError, match="filtered student"):
         FinetuneConfig(student=str(tmp_path / "f"), teacher=str(TEACHER),
                        out=str(tmp_path / "ft"))

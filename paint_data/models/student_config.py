@@ -135,6 +135,10 @@ class StudentConfig(RunConfig):
         if self.estimate_lowpass_s and not self.use_estimator:
             raise ConfigError("estimate_lowpass_s filters the estimate, and this student uses "
                               "no estimator (use_estimator: false); set it to 0")
+        if self.estimate_lowpass_s and self.env.wrench_lowpass_order != 1:
+            raise ConfigError("a filtered student's low-pass has one stage; set "
+                              "env.wrench_lowpass_order to 1 "
+                              f"(got {self.env.wrench_lowpass_order})")
         check_history_length(self.history, "--history")
         for path in self.dataset if isinstance(self.dataset, list | tuple) else [self.dataset]:
             check_dataset_dir(path, "--dataset")

@@ -10,10 +10,10 @@ from the feedback between its errors and the policy's actions. The last estimate
 ``last_estimate`` for recording (``collect``) and the online estimation errors (``eval``).
 
 In drive mode the estimate reaches the policy through the environment's wrench low-pass
-(``EnvConfig.wrench_lowpass_s``, :mod:`paint_data.lowpass`), as the true wrench would: per
-robot row, restarted by :meth:`EstimatedIntentPolicy.reset`; ``last_estimate`` stays the
-estimator's own output. ``--estimator analytic[:H]`` runs the paper's analytic model
-(:mod:`paint_data.policies.analytic`) instead of a file.
+(``EnvConfig.wrench_lowpass_s`` and ``wrench_lowpass_order``, :mod:`paint_data.lowpass`), as
+the true wrench would: per robot row, restarted by :meth:`EstimatedIntentPolicy.reset`;
+``last_estimate`` stays the estimator's own output. ``--estimator analytic[:H]`` runs the
+paper's analytic model (:mod:`paint_data.policies.analytic`) instead of a file.
 
     policy = EstimatedIntentPolicy(make_policy("teacher:teacher.onnx", env),
                                    load_estimator("estimator.onnx"), env)
@@ -27,7 +27,7 @@ import numpy as np
 
 from paint_data.errors import ConfigError
 from paint_data.formats.estimator_file import checked_estimator_spec, load_estimator
-from paint_data.lowpass import lowpass_gain
+from paint_data.lowpass import cascade_step, lowpass_gain
 from paint_data.policies.analytic import OnlineAnalyticEstimator, analytic_history
 from paint_data.sim.embodiment import check_history_fits
 
@@ -93,7 +93,7 @@ class EstimatedIntentPolicy:
         self.last_estimate = np.zeros((env.rows, 3))
         tau = env.config.wrench_lowpass_s
         self._gain = lowpass_gain(tau, env.dt) if tau else None
-        self._filtered = np.zeros((env.rows, 3))
+        self._stages = np.zeros((env.rows, env.config.wrench_lowpass_order, 3))
         self._restart = np.ones(env.rows, dtype=bool)
 
     def reset(self, env_ids: np.ndarray) -> None:
@@ -106,14 +106,12 @@ class EstimatedIntentPolicy:
         """The estimate through the environment's wrench low-pass (unchanged without one)."""
         if self._gain is None:
             return estimate
-        if len(self._filtered) != len(estimate):
-            self._filtered = estimate.copy()
-            self._restart = np.zeros(len(estimate), dtype=bool)
-        restart = self._restart
-        self._filtered[restart] = estimate[restart]
-        self._filtered[~restart] += self._gain * (estimate[~restart] - self._filtered[~restart])
+        if len(self._stages) != len(estimate):
+            self._stages = np.zeros((len(estimate),) + self._stages.shape[1:])
+            self._restart = np.ones(len(estimate), dtype=bool)
+        shown = cascade_step(self._stages, estimate, self._gain, start=self._restart)
         self._restart = np.zeros(len(estimate), dtype=bool)
-        return self._filtered
+        return shown
 
     def _estimated_obs(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         estimate = self.estimator.predict_last(obs["policy"])

@@ -299,7 +299,7 @@ class TransportEnv:
             joint_command=np.zeros((rows, 18)),
             prev_vel=np.zeros((rows, 2, 3)), acc=np.zeros((rows, 2, 3)),
             prev_qvel=np.zeros((rows, 6)), target_z=np.zeros(n),
-            filtered_wrench=np.zeros((rows, 3)))
+            filtered_wrench=np.zeros((rows, self.config.wrench_lowpass_order, 3)))
         if self.config.leader.emergent:
             start_leaders(self, n)
         self.reset_envs(np.arange(n))

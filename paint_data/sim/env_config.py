@@ -131,6 +131,11 @@ class EnvConfig:
             against its teammates through a rigid grasp; the filter trades Table II tracking
             for that stability (docs/teams.md, "A seventh probe"). 0 (the default): no
             filter, as every shipped model was trained.
+        wrench_lowpass_order: stages of that low-pass in series (1-4), each of time constant
+            ``wrench_lowpass_s``: 1 (the default) the first-order filter; 2 a critically
+            damped second-order one, whose slow-signal lag is 2 ``wrench_lowpass_s`` and
+            whose attenuation of a fast oscillation is the square of one stage's
+            (:mod:`paint_data.lowpass`; docs/teams.md, "A ninth probe").
     """
 
     num_envs: int = 16
@@ -162,6 +167,7 @@ class EnvConfig:
     critic_payload_tilt: bool = False
     wrench_observation: str = "intent"
     wrench_lowpass_s: float = 0.0
+    wrench_lowpass_order: int = 1
 
     def __post_init__(self) -> None:
         check_count(self.num_envs, "num_envs", 1, MAX_ENVS)
@@ -187,6 +193,7 @@ class EnvConfig:
                               f"{' or '.join(WRENCH_OBSERVATIONS)}")
         self.wrench_lowpass_s = check_number(self.wrench_lowpass_s, "wrench_lowpass_s", 0.0,
                                              10.0, unit="s")
+        check_count(self.wrench_lowpass_order, "wrench_lowpass_order", 1, 4)
         check_count(self.nthread, "nthread", 1, MAX_WORKERS)
         check_history_length(self.history)
         get_embodiment(self.embodiment)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paint_data.lowpass import lowpass_gain
+from paint_data.lowpass import cascade_step, lowpass_gain
 from paint_data.sim.kinematics import base_pose_rows, leader_yaw, world_yaw_rate
 from paint_data.sim.leaders import (
     LeaderPlan,
@@ -65,12 +65,14 @@ def filter_wrench(env, rows: np.ndarray | None = None, start: bool = False) -> N
     tau = env.config.wrench_lowpass_s
     if not tau:
         return
-    filtered, wrench = env.state.filtered_wrench, observed_wrench(env)
-    rows = slice(None) if rows is None else rows
-    if start:
-        filtered[rows] = wrench[rows]
-    else:
-        filtered[rows] += lowpass_gain(tau, env.dt) * (wrench[rows] - filtered[rows])
+    stages, wrench = env.state.filtered_wrench, observed_wrench(env)
+    rows = np.arange(len(wrench)) if rows is None else np.asarray(rows)
+    if rows.dtype == bool:
+        rows = np.flatnonzero(rows)
+    part = stages[rows]
+    cascade_step(part, wrench[rows], lowpass_gain(tau, env.dt),
+                 start=np.full(len(rows), start))
+    stages[rows] = part
 
 
 def next_intent(env) -> np.ndarray:

@@ -69,7 +69,7 @@ def observation_groups(env) -> dict[str, np.ndarray]:
     true_wrench = observed_wrench(env)
     frame_dim = env.frame_dim
     eps = st.noise[np.arange(env.n), step, :, frame_dim:frame_dim + 3].reshape(rows, 3)
-    shown = st.filtered_wrench if env.config.wrench_lowpass_s else true_wrench
+    shown = st.filtered_wrench[:, -1] if env.config.wrench_lowpass_s else true_wrench
     noisy_wrench = shown + eps * np.array([nc.force_std_n, nc.force_std_n, nc.torque_std_nm])
     (ee_pos, ee_vel), (pl_pos, pl_vel) = env._kinematics
     ee_acc, pl_acc = st.acc[:, 0], st.acc[:, 1]
