@@ -75,6 +75,7 @@ EVERY_ENV_FIELD = {
     "critic_payload_tilt": True,
     "wrench_observation": "received",
     "wrench_lowpass_s": 0.25,
+    "wrench_lowpass_order": 2,
 }
 # Set by a collection or evaluation itself, whatever a file says (documented on the options).
 RUN_SET = {"num_envs", "auto_reset", "nthread"}
