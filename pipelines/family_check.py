@@ -11,15 +11,8 @@ reused, so a killed check resumes):
                 on the Table II seeds, ``--table2-episodes`` per mass
     teams       ``pipelines/scalability.py --methods paint_8 --sweeps mass,geometry``
     pair        two students on the long box at 8 kg (``paint-data eval --robots 2``)
-    partners    ``pipelines/partners.py --methods teacher``, then ``--methods paint_8 --add``
-                (every partner)
+    partners    ``pipelines/partners.py --methods paint_8,teacher`` (every partner)
     large_teams ``pipelines/large_teams.py --methods paint_8`` (6 and 8 robots)
-
-``--student-method teacher_est`` checks a family whose deployed policy is the teacher acting on
-``--estimator``'s estimate (a file or ``analytic[:H]``) instead of a student: that policy takes
-the student's place in every step. ``--config FILE`` (environment fields, as ``paint-data eval
---config`` reads them, e.g. ``env: {wrench_lowpass_s: 1.0}``) applies to that policy's cells
-only; the teacher's Table II and the partner step's teacher keep the default environment.
 
 A gated family (a second privileged expert labelled the student's led DAgger rounds,
 ``StudentConfig.dagger_partner_teacher``) passes it as ``--partner-teacher``: the partner step's
@@ -42,9 +35,7 @@ from functools import partial
 from pathlib import Path
 
 from paint_data.errors import ConfigError
-from paint_data.policies.analytic import analytic_history
 from paint_data.provenance import file_sha256
-from paint_data.sim.env_config import env_file_fields
 from paint_data.threads import available_cpus
 from paint_data.validation import (
     check_count,
@@ -68,14 +59,8 @@ def commands(args) -> dict[str, list[list[str]]]:
     """Each step's commands, in order; each writes under ``args.out / step``."""
     out, py = args.out, sys.executable
     cli = [py, "-m", "paint_data.cli"]
-    method = args.student_method
-    config = ["--config", str(args.config)] if args.config else []
-    if method == "teacher_est":
-        student = ["--policy", f"teacher:{args.teacher}", "--estimator", args.estimator,
-                   "--estimator-mode", "drive", *config]
-    else:
-        student = ["--policy", f"student:{args.student}", "--estimator", args.estimator,
-                   "--estimator-mode", "observe", *config]
+    student = ["--policy", f"student:{args.student}", "--estimator", args.estimator,
+               "--estimator-mode", "observe"]
     common = ["--episodes", str(args.episodes), "--seconds", str(args.seconds),
               "--workers", str(args.workers)]
     family = ["--student", args.student, "--estimator", args.estimator]
@@ -88,17 +73,15 @@ def commands(args) -> dict[str, list[list[str]]]:
              str(args.table2_episodes), *seconds, "--out", str(out / "table2" / "teacher")],
             [*cli, "eval", *student, "--episodes", str(args.table2_episodes), *seconds,
              "--out", str(out / "table2" / "student")]],
-        "teams": [[py, str(ROOT / "pipelines" / "scalability.py"), *files, *common, *config,
-                   "--methods", method, "--sweeps", "mass,geometry", "--masses",
+        "teams": [[py, str(ROOT / "pipelines" / "scalability.py"), *files, *common,
+                   "--methods", "paint_8", "--sweeps", "mass,geometry", "--masses",
                    ",".join(f"{m:g}" for m in args.masses), "--out", str(out / "teams")]],
         "pair": [[*cli, "eval", *student, "--robots", "2", "--payload", "long", "--masses", "8",
                   "--episodes", str(args.episodes), *seconds, "--out", str(out / "pair")]],
         "partners": [[py, str(ROOT / "pipelines" / "partners.py"), *partner_files, *common,
-                      "--methods", "teacher", "--out", str(out / "partners")],
-                     [py, str(ROOT / "pipelines" / "partners.py"), *partner_files, *common,
-                      *config, "--methods", method, "--add", "--out", str(out / "partners")]],
+                      "--methods", "paint_8,teacher", "--out", str(out / "partners")]],
         "large_teams": [[py, str(ROOT / "pipelines" / "large_teams.py"), *files, *common,
-                         *config, "--methods", method, "--masses", "40,50,60",
+                         "--methods", "paint_8", "--masses", "40,50,60",
                          "--out", str(out / "large_teams")]],
     }
 
@@ -155,8 +138,8 @@ def _at_least(name: str, cells: list[dict], metric: str, floor: float, label) ->
                 bool(cells) and all(r[metric] >= floor for r in cells))
 
 
-def _team_bars(data: dict, method: str = "paint_8") -> list[dict]:
-    rows = [r for r in data["rows"] if r["method"] == method]
+def _team_bars(data: dict) -> list[dict]:
+    rows = [r for r in data["rows"] if r["method"] == "paint_8"]
     mass = sorted((r for r in rows if r["sweep"] == "mass"),
                   key=lambda r: (r["robots"], r["mass"]))
     shapes = sorted((r for r in rows if r["sweep"] == "geometry" and r["robots"] in (3, 4)),
@@ -196,21 +179,21 @@ def _pair_bars(data: dict) -> list[dict]:
             for name, (low, high) in PAPER_PAIR.items()]
 
 
-def _partner_bars(rows: list[dict], method: str = "paint_8") -> list[dict]:
+def _partner_bars(rows: list[dict]) -> list[dict]:
     def mean(method, partner, metric):
         return _mean([r for r in rows if r["method"] == method and r["partner"] == partner],
                      metric)
 
-    scripted_error = mean(method, "scripted", "force_est_error")
+    scripted_error = mean("paint_8", "scripted", "force_est_error")
     bars = []
     for partner in EMERGENT:
-        error = mean(method, partner, "force_est_error")
+        error = mean("paint_8", partner, "force_est_error")
         bars.append(_bar(f"{partner}: student's online force error ≤ 1.3× with scripted",
                          f"{error:.2f} N ({error / scripted_error:.2f}×)",
                          f"≤ {1.3 * scripted_error:.2f} N", error <= 1.3 * scripted_error))
         for metric, factor, unit in (("lin_tracking_error", 1.3, "m/s"),
                                      ("leader_force_mean_n", 1.1, "N")):
-            mine, teacher = mean(method, partner, metric), mean("teacher", partner, metric)
+            mine, teacher = mean("paint_8", partner, metric), mean("teacher", partner, metric)
             bars.append(_bar(f"{partner}: student {metric} ≤ {factor}× the teacher's",
                              f"{mine:.3f} {unit} ({mine / teacher:.2f}×)",
                              f"≤ {factor * teacher:.3f} {unit}", mine <= factor * teacher))
@@ -234,19 +217,18 @@ def _large_team_bars(data: dict) -> list[dict]:
     return bars
 
 
-def verdict(outputs: dict, method: str = "paint_8") -> list[dict]:
-    """Issue 30's bars for the steps in ``outputs`` (:func:`read_outputs`) with ``method`` in
-    the student's place: each row's ``holds`` is True / False, or None for a number the issue
-    asks to report beside."""
+def verdict(outputs: dict) -> list[dict]:
+    """Issue 30's bars for the steps in ``outputs`` (:func:`read_outputs`): each row's
+    ``holds`` is True / False, or None for a number the issue asks to report beside."""
     bars = []
     if "table2" in outputs:
         bars += _table2_bars(*outputs["table2"])
     if "teams" in outputs:
-        bars += _team_bars(outputs["teams"][0], method)
+        bars += _team_bars(outputs["teams"][0])
     if "pair" in outputs:
         bars += _pair_bars(outputs["pair"][0])
     if "partners" in outputs:
-        bars += _partner_bars(outputs["partners"][0], method)
+        bars += _partner_bars(outputs["partners"][0])
     if "large_teams" in outputs:
         bars += _large_team_bars(outputs["large_teams"][0])
     return bars
@@ -257,11 +239,8 @@ def markdown(bars: list[dict], args) -> str:
     lines = ["# Issue 30: the family's verdict", "",
              f"Teacher `{args.teacher}`"
              + (f" (with the partners: `{args.partner_teacher}`)" if args.partner_teacher
-                else "") + (f", student `{args.student}`, estimator `{args.estimator}`"
-                            if args.student_method == "paint_8" else
-                            f", deployed: the teacher on `{args.estimator}`")
-             + (f" with `{args.config}`" if args.config else "")
-             + f"; {args.episodes} episodes per team / partner cell, {args.table2_episodes} per "
+                else "") + f", student `{args.student}`, estimator `{args.estimator}`"
+             f"; {args.episodes} episodes per team / partner cell, {args.table2_episodes} per "
              f"Table II mass, {args.seconds:g} s, the same seeds for every file. "
              f"{sum(b['holds'] is True for b in bars)} of "
              f"{sum(b['holds'] is not None for b in bars)} bars hold.", "",
@@ -280,7 +259,6 @@ def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
         parser.error(str(error))
     try:
         args.steps = parse_choices(args.steps, "--steps", STEPS)
-        analytic = analytic_history(args.estimator) is not None
     except ConfigError as error:
         parser.error(str(error))
     checks = (("--episodes", partial(check_count, args.episodes, "episodes")),
@@ -290,9 +268,7 @@ def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
               *((f"--{name.replace('_', '-')}",
                  partial(check_input_file, getattr(args, name), "file"))
                 for name in ("student", "estimator", "teacher", "partner_teacher")
-                if getattr(args, name) is not None
-                and (name != "estimator" or not analytic)),
-              ("--config", partial(lambda path: path and env_file_fields(path), args.config)))
+                if getattr(args, name) is not None))
     check_options(checks, parser.error)
     return args
 
@@ -302,12 +278,7 @@ def _claim(args) -> None:
     when it already holds a check of other files or budgets, whose outputs would be reused."""
     files = ("teacher", "student", "estimator") + (
         ("partner_teacher",) if args.partner_teacher else ())
-    record = {name: file_sha256(getattr(args, name)) for name in files
-              if name != "estimator" or analytic_history(args.estimator) is None}
-    if analytic_history(args.estimator) is not None:
-        record["estimator"] = str(args.estimator)
-    record.update(student_method=args.student_method,
-                  config=file_sha256(args.config) if args.config else None)
+    record = {name: file_sha256(getattr(args, name)) for name in files}
     record.update(episodes=args.episodes, table2_episodes=args.table2_episodes,
                   seconds=args.seconds, masses=args.masses,
                   paths={name: getattr(args, name) for name in files})
@@ -332,14 +303,6 @@ def main() -> None:
                         help="the teacher of the partner step, which the partner bars compare "
                              "the student with (a gated family's partner expert; default: "
                              "--teacher)")
-    parser.add_argument("--student-method", default="paint_8",
-                        choices=("paint_8", "teacher_est"),
-                        help="the deployed policy: paint_8 (--student, --estimator observing) "
-                             "or teacher_est (--teacher acting on --estimator's estimate; "
-                             "--estimator analytic[:H] for the paper's model)")
-    parser.add_argument("--config", type=Path, default=None,
-                        help="YAML file of environment fields for the deployed policy's cells, "
-                             "e.g. env: {wrench_lowpass_s: 1.0}")
     parser.add_argument("--steps", default=",".join(STEPS),
                         help="comma-separated, from " + ", ".join(STEPS))
     parser.add_argument("--episodes", type=int, default=16,
@@ -365,8 +328,7 @@ def main() -> None:
             result = subprocess.run(command, cwd=ROOT)
             if result.returncode:
                 sys.exit(f"{step} failed (exit {result.returncode}): {' '.join(command)}")
-    bars = verdict({k: v for k, v in read_outputs(args.out).items() if k in args.steps},
-                   args.student_method)
+    bars = verdict({k: v for k, v in read_outputs(args.out).items() if k in args.steps})
     (args.out / "verdict.json").write_text(json.dumps(bars, indent=2))
     (args.out / "verdict.md").write_text(markdown(bars, args))
     print(markdown(bars, args))

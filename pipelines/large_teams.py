@@ -30,8 +30,7 @@ from pathlib import Path
 from scalability import run_job
 
 from paint_data.errors import ConfigError
-from paint_data.policies.analytic import analytic_history
-from paint_data.sim.env_config import EnvConfig, env_file_fields
+from paint_data.sim.env_config import EnvConfig
 from paint_data.sim.scene import GRASP_LAYOUTS, check_grasp_time_constant
 from paint_data.threads import available_cpus
 from paint_data.validation import (
@@ -43,7 +42,7 @@ from paint_data.validation import (
 )
 
 PAYLOADS = ("beam", "table")
-METHODS = ("paint_8", "teacher", "teacher_leader", "damped_arm", "teacher_est")
+METHODS = ("paint_8", "teacher", "teacher_leader", "damped_arm")
 SHOWN = ("intent_alignment", "success_rate", "payload_tilt_deg", "spacing_cov",
          "internal_force_share", "fall_rate", "lin_tracking_error", "force_est_error")
 DIGITS = {"payload_tilt_deg": 1, "internal_force_share": 2}  # printed digits; 3 otherwise
@@ -106,11 +105,7 @@ def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
                   args.grasp_time_constant)),
               ("--workers", lambda: check_count(args.workers, "workers")),
               *((f"--{name}", partial(check_input_file, getattr(args, name), "policy file"))
-                for name in ("student", "teacher")),
-              ("--estimator", lambda: analytic_history(args.estimator) is not None
-               or check_input_file(args.estimator, "estimator file")),
-              ("--config", lambda: setattr(args, "env_fields", env_file_fields(args.config)
-                                           if args.config else {})))
+                for name in ("student", "estimator", "teacher")))
     check_options(checks, parser.error)
     return args
 
@@ -128,9 +123,6 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--grasp-time-constant", type=float, default=0.02,
                         help="grasp weld time constant (s): 0.02 rigid (the default physics)")
-    parser.add_argument("--config", type=Path, default=None,
-                        help="YAML file of environment fields for every cell (env: or top "
-                             "level), e.g. env: {wrench_lowpass_s: 1.0}")
     parser.add_argument("--student", default="artifacts/student/student.onnx")
     parser.add_argument("--estimator", default="artifacts/estimator/estimator.onnx")
     parser.add_argument("--teacher", default="artifacts/teacher/teacher.onnx")

@@ -39,11 +39,11 @@ from pathlib import Path
 
 import numpy as np
 
-from paint_data.errors import ConfigError
 from paint_data.eval.evaluate import evaluate
-from paint_data.sim.env_config import EnvConfig, env_file_fields, layered_env
+from paint_data.sim.env_config import EnvConfig
 from paint_data.sim.leaders import LEADERS, LeaderConfig
 from paint_data.sim.profiles import ProfileConfig
+from paint_data.sim.terrain import TerrainConfig
 from paint_data.threads import available_cpus
 
 MASSES_KG = (2.0, 4.0, 8.0)
@@ -99,9 +99,9 @@ def _policy(method: str, args) -> tuple[str, str | None, str]:
 def run_cell(job: dict) -> dict:
     args = job.pop("args")
     policy, estimator, mode = _policy(job["method"], args)
-    base = layered_env(getattr(args, "env_fields", {}), leader={"kind": job["partner"]},
-                       terrain={"kind": job["terrain"]}, episode_seconds=args.seconds,
-                       nthread=1)
+    base = EnvConfig(leader=LeaderConfig(kind=job["partner"]),
+                     terrain=TerrainConfig(kind=job["terrain"]),
+                     episode_seconds=args.seconds, nthread=1)
     out = None
     if job["terrain"] == "flat" and job["mass"] == 4.0 and job["method"] == "paint_8":
         out = args.out / "cells" / f"{job['partner']}"  # the trace figure of this partner
@@ -304,9 +304,6 @@ def main() -> None:
     parser.add_argument("--estimator", default="artifacts/estimator/estimator.onnx")
     parser.add_argument("--methods", default="paint_8,teacher,teacher_est,damped_arm",
                         type=lambda text: [m for m in text.split(",") if m])
-    parser.add_argument("--config", type=Path, default=None,
-                        help="YAML file of environment fields for every matrix cell (env: or "
-                             "top level), e.g. env: {wrench_lowpass_s: 1.0}")
     parser.add_argument("--table2", type=Path, default=None,
                         help="a pipelines/table2.py run: its methods join the matrix")
     parser.add_argument("--add", action="store_true",
@@ -330,10 +327,6 @@ def main() -> None:
         return
     for method in args.methods:
         _policy(method, args)
-    try:
-        args.env_fields = env_file_fields(args.config) if args.config else {}
-    except ConfigError as error:
-        parser.error(f"--config: {error}")
     args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     if not args.only_estimators:

@@ -16,11 +16,7 @@ robot's o_trans, so its online error against the wrench that robot received is r
 ``teacher`` (the privileged teacher on each robot's own received wrench, what PAINT's
 estimator must infer), ``teacher_leader`` (the teacher on the leader's intent expressed at its
 own grasp, ``EnvConfig.team_wrench="leader"``: an oracle no robot can sense) and
-``damped_arm``; ``teacher_est``, the teacher acting on ``--estimator``'s estimate instead of
-the wrench (a file, or ``analytic[:H]``: the paper's Eq. 3-4 on MuJoCo's arm model). ``--config
-FILE`` sets environment fields under every cell (``env:`` or top level, as ``paint-data eval
---config`` reads them; e.g. ``env: {wrench_lowpass_s: 1.0}``), the cell's own fields winning.
-``--merge`` keeps the rows of methods not run this time from an earlier
+``damped_arm``. ``--merge`` keeps the rows of methods not run this time from an earlier
 ``scalability.json`` in ``--out``. Writes ``scalability.csv`` (every metric with its standard error
 over episodes), ``scalability.md`` (the paper's layout: intent alignment vs mass, one line
 per team size, the paper's numbers beside; then geometry and rough terrain), ``mass.png``,
@@ -38,10 +34,10 @@ from pathlib import Path
 
 import numpy as np
 
-from paint_data.errors import ConfigError
 from paint_data.eval.evaluate import evaluate
-from paint_data.sim.env_config import env_file_fields, layered_env
-from paint_data.sim.scene import GRASP_LAYOUTS
+from paint_data.sim.env_config import EnvConfig
+from paint_data.sim.scene import GRASP_LAYOUTS, PayloadConfig
+from paint_data.sim.terrain import TerrainConfig
 from paint_data.threads import available_cpus
 
 MASSES_KG = (12.0, 16.0, 20.0, 24.0, 28.0)
@@ -80,8 +76,6 @@ def _policy(method: str, args) -> tuple[str, str | None, str]:
         return f"student:{args.student}", args.estimator, "observe"
     if method in ("teacher", "teacher_leader"):
         return f"teacher:{args.teacher}", None, "drive"
-    if method == "teacher_est":
-        return f"teacher:{args.teacher}", args.estimator, "drive"
     if method == "damped_arm":
         return "damped-arm", None, "drive"
     raise SystemExit(f"error: unknown method {method!r}")
@@ -89,14 +83,12 @@ def _policy(method: str, args) -> tuple[str, str | None, str]:
 
 def run_job(job: dict, episodes: int, seconds: float, seed: int) -> dict:
     """Evaluate one (method, team size, payload, mass, terrain) cell; its metrics and SEs."""
-    args = job["args"]
-    policy, estimator, mode = _policy(job["method"], args)
-    base = layered_env(getattr(args, "env_fields", {}), robots=job["robots"],
-                       payload={"preset": job["payload"]},
-                       terrain={"kind": job["terrain"]},  # rough: 5 cm bumps (the default)
-                       episode_seconds=seconds, nthread=1,
-                       grasp_time_constant_s=args.grasp_time_constant,
-                       team_wrench="leader" if job["method"] == "teacher_leader" else "received")
+    policy, estimator, mode = _policy(job["method"], job["args"])
+    terrain = TerrainConfig(kind=job["terrain"])  # rough: 5 cm bumps (the default)
+    base = EnvConfig(robots=job["robots"], payload=PayloadConfig(preset=job["payload"]),
+                     terrain=terrain, episode_seconds=seconds, nthread=1,
+                     grasp_time_constant_s=job["args"].grasp_time_constant,
+                     team_wrench="leader" if job["method"] == "teacher_leader" else "received")
     started = time.perf_counter()
     result = evaluate(policy, base, masses=[job["mass"]], episodes=episodes, seed=seed,
                       estimator=estimator, estimator_mode=mode, clip=False, report_team=True)
@@ -233,10 +225,7 @@ def main() -> None:
     parser.add_argument("--methods", default="paint_8,teacher,teacher_leader,damped_arm",
                         type=lambda text: [m for m in text.split(",") if m],
                         help="comma-separated subset of paint_8, teacher, teacher_leader, "
-                             "damped_arm, teacher_est (the teacher on --estimator's estimate)")
-    parser.add_argument("--config", type=Path, default=None,
-                        help="YAML file of environment fields for every cell (env: or top "
-                             "level), e.g. env: {wrench_lowpass_s: 1.0}")
+                             "damped_arm")
     parser.add_argument("--merge", action="store_true",
                         help="keep the other methods' rows of an earlier run in --out")
     parser.add_argument("--episodes", type=int, default=16, help="episodes per cell")
@@ -258,10 +247,6 @@ def main() -> None:
     args = parser.parse_args()
     for method in args.methods:
         _policy(method, args)
-    try:
-        args.env_fields = env_file_fields(args.config) if args.config else {}
-    except ConfigError as error:
-        parser.error(f"--config: {error}")
     args.out.mkdir(parents=True, exist_ok=True)
     jobs = [{**job, "args": args} for job in _jobs(args) if job["sweep"] in args.sweeps]
     started = time.perf_counter()

@@ -87,12 +87,10 @@ def test_a_gated_familys_partner_teacher_is_the_partner_steps_teacher(tmp_path):
     import argparse
     args = argparse.Namespace(out=tmp_path, student="s.onnx", estimator="e.onnx",
                               teacher="t.onnx", partner_teacher="p.onnx", episodes=16,
-                              seconds=20.0, workers=2, table2_episodes=64, masses=[12.0],
-                              student_method="paint_8", config=None)
+                              seconds=20.0, workers=2, table2_episodes=64, masses=[12.0])
     steps = family_check.commands(args)
-    for partners in steps["partners"]:  # the teacher's rows, then the student's (--add)
-        assert partners[partners.index("--teacher") + 1] == "p.onnx"
-    assert [c[c.index("--methods") + 1] for c in steps["partners"]] == ["teacher", "paint_8"]
+    partners = steps["partners"][0]
+    assert partners[partners.index("--teacher") + 1] == "p.onnx"
     assert steps["table2"][0][steps["table2"][0].index("--policy") + 1] == "teacher:t.onnx"
     args.partner_teacher = None
     partners = family_check.commands(args)["partners"][0]
@@ -108,34 +106,3 @@ def test_bad_options_name_the_value_and_exit_2(argv, named, tmp_path):
     result = _run(*argv, "--out", str(tmp_path / "x"), timeout=60)
     assert result.returncode == 2 and named in result.stderr
     assert "Traceback" not in result.stderr
-
-
-def test_a_family_whose_deployed_policy_is_the_teacher_on_the_analytic_estimate(tmp_path):
-    """--student-method teacher_est: the teacher acting on --estimator analytic takes the
-    student's place, with --config's environment fields (a wrench low-pass) in its cells only."""
-    config = tmp_path / "lp.yaml"
-    config.write_text("env:\n  wrench_lowpass_s: 1.0\n")
-    out = tmp_path / "check"
-    result = _run("--student-method", "teacher_est", "--estimator", "analytic:4", "--config",
-                  str(config), "--steps", "table2,teams", "--episodes", "1",
-                  "--table2-episodes", "1", "--seconds", "1", "--masses", "12", "--workers", "2",
-                  "--out", str(out))
-    assert result.returncode == 0, result.stderr[-2000:]
-    student = json.loads((out / "table2" / "student" / "metrics.json").read_text())
-    assert "estimator:analytic:4" in student["policy"]
-    assert "wrench_lowpass_s: 1.0" in (out / "table2" / "student" / "config.yaml").read_text()
-    assert "wrench_lowpass_s: 0.0" in (out / "table2" / "teacher" / "config.yaml").read_text()
-    rows = json.loads((out / "teams" / "scalability.json").read_text())["rows"]
-    assert {r["method"] for r in rows} == {"teacher_est"}
-    bars = {b["bar"]: b for b in json.loads((out / "verdict.json").read_text())}
-    alignment = bars["teams of 3-4, long box, 12-28 kg: alignment ≥ 0.70"]
-    big = [r for r in rows if r["sweep"] == "mass" and r["robots"] in (3, 4)]
-    assert len(big) == 2 and alignment["holds"] == all(r["intent_alignment"] >= 0.70
-                                                       for r in big)
-    assert "deployed: the teacher on `analytic:4`" in (out / "verdict.md").read_text()
-    bad = _run("--student-method", "teacher_est", "--estimator", "analytic:x",
-               "--out", str(tmp_path / "bad"), timeout=120)
-    assert bad.returncode == 2 and "whole number" in bad.stderr and "Traceback" not in bad.stderr
-    missing = _run("--config", str(tmp_path / "none.yaml"), "--out", str(tmp_path / "bad2"),
-                   timeout=120)
-    assert missing.returncode == 2 and "none.yaml" in missing.stderr

@@ -40,8 +40,6 @@ def test_one_row_per_method_payload_team_and_mass(tmp_path):
                                           ("--payloads", "desk"), ("--methods", "paint_9"),
                                           ("--masses", "-2"), ("--episodes", "0"),
                                           ("--seconds", "-1"), ("--grasp-time-constant", "5"),
-                                          ("--workers", "0"), ("--student", "no/such.onnx"),
-                                          ("--config", "no/such.yaml"),
-                                          ("--estimator", "analytic:x")])
+                                          ("--workers", "0"), ("--student", "no/such.onnx")])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, option, value):
     pipeline_refuses("large_teams.py", option, value, tmp_path / "out")

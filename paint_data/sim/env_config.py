@@ -34,7 +34,7 @@ from paint_data.validation import (
 )
 
 __all__ = ["EnvConfig", "NoiseConfig", "TEAM_WRENCHES", "WRENCH_OBSERVATIONS", "env_scene",
-           "episode_seed", "env_file_fields", "layered_env"]
+           "episode_seed"]
 
 TEAM_WRENCHES = ("received", "leader")
 WRENCH_OBSERVATIONS = ("intent", "received")
@@ -235,25 +235,3 @@ def env_scene(config: EnvConfig, assets=None) -> Scene:
 def episode_seed(seed: int, index: int) -> int:
     """The seed of episode ``index`` of a run seeded with ``seed`` (a 63-bit integer)."""
     return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint64)[0] >> 1)
-
-
-def env_file_fields(path) -> dict:
-    """The :class:`EnvConfig` fields YAML file ``path`` sets, nested: its ``env:`` section, or
-    its top level when it has none (a file ``paint-data eval --config`` reads). ConfigError
-    naming the first bad or unknown field (checked by building the config once)."""
-    from paint_data.config import load_mapping, resolve_layers
-
-    mapping = load_mapping(path)
-    fields = mapping.get("env", mapping) if isinstance(mapping.get("env", {}), dict) else None
-    if fields is None:
-        raise ConfigError(f"config file {path}: its env: section must be a mapping of fields")
-    resolve_layers(EnvConfig, fields)
-    return dict(fields)
-
-
-def layered_env(file_fields: dict, **cell) -> EnvConfig:
-    """An :class:`EnvConfig` of ``file_fields`` (:func:`env_file_fields`) under ``cell``'s
-    fields (nested dicts for sections, e.g. ``payload={"preset": "long"}``): the cell wins."""
-    from paint_data.config import resolve_layers
-
-    return resolve_layers(EnvConfig, file_fields, cell)
