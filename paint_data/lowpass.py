@@ -28,17 +28,18 @@ def lowpass_gain(time_constant_s: float, dt_s: float) -> float:
 
 
 def cascade_step(stages: np.ndarray, x: np.ndarray, gain: float,
-                 start: np.ndarray | None = None) -> np.ndarray:
+                 start: bool | np.ndarray = False) -> np.ndarray:
     """Advance (rows, S, ...) ``stages`` of S filters in series one step, in place: stage 0
-    towards (rows, ...) ``x``, stage s towards stage s - 1's new value. Rows where the boolean
-    ``start`` is True restart: every stage is set to x. Returns the last stage (a view)."""
-    restart = np.zeros(len(x), dtype=bool) if start is None else np.asarray(start, dtype=bool)
-    moving = ~restart
-    target = x[moving]
+    towards (rows, ...) ``x``, stage s towards stage s - 1's new value. Rows where ``start``
+    (a bool, or one per row) is True restart: every stage is set to x. Returns the last stage
+    (a view)."""
+    target = x
     for s in range(stages.shape[1]):
-        stages[moving, s] += gain * (target - stages[moving, s])
-        target = stages[moving, s]
-    stages[restart] = x[restart][:, None]
+        stages[:, s] += gain * (target - stages[:, s])
+        target = stages[:, s]
+    restart = np.broadcast_to(np.asarray(start, dtype=bool), (len(x),))
+    if restart.any():
+        stages[restart] = x[restart][:, None]
     return stages[:, -1]
 
 

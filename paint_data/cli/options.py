@@ -240,10 +240,11 @@ def _team_embodiments(value: Any, label: str) -> tuple[str, ...]:
     return names
 
 
-def _named(check: Callable[[], Any], label: str) -> None:
-    """Run ``check``; prefix its ConfigError with the option it was for."""
+def _named(check: Callable[[], Any], label: str) -> Any:
+    """Run ``check`` and return what it returns; prefix its ConfigError with the option it
+    was for."""
     try:
-        check()
+        return check()
     except ConfigError as error:
         message = str(error)
         raise ConfigError(message if message.startswith(label) else f"{label}: {message}") \
@@ -272,8 +273,7 @@ def _estimator_file(value: Any, label: str) -> Path:
     from paint_data.formats.estimator_file import read_estimator_spec
     from paint_data.policies.analytic import analytic_history
 
-    _named(lambda: analytic_history(value), label)
-    if analytic_history(value) is not None:
+    if _named(lambda: analytic_history(value), label) is not None:
         return Path(str(value))  # the analytic model: no file
     path = check_input_file(value, label, "estimator file")
     _named(lambda: read_estimator_spec(path), label)

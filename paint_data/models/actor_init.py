@@ -27,8 +27,8 @@ __all__ = ["actor_from_policy_file", "actor_from_student", "learn_with_critic_wa
            "zero_actions", "policy_file_actor", "student_actor_from_policy_file"]
 
 
-def _linear_layers(actor) -> list[torch.nn.Linear]:
-    return [m for m in actor.mlp if isinstance(m, torch.nn.Linear)]
+def _linear_layers(mlp) -> list[torch.nn.Linear]:
+    return [m for m in mlp if isinstance(m, torch.nn.Linear)]
 
 
 def _freeze_normaliser(actor, mean: torch.Tensor, std: torch.Tensor, eps: float) -> None:
@@ -86,7 +86,7 @@ def actor_from_policy_file(actor, path: str | Path) -> None:
     mean, divisor, layers, std = policy_file_actor(path)
     eps = float(actor.obs_normalizer.eps)
     with torch.no_grad():
-        _copy_layers(_linear_layers(actor), layers, path)
+        _copy_layers(_linear_layers(actor.mlp), layers, path)
         _freeze_normaliser(actor, mean, divisor - eps, eps)
         actor.distribution.log_std_param.copy_(std.log())
 
@@ -111,7 +111,7 @@ def student_actor_from_policy_file(student, path: str | Path) -> None:
     if mean.numel() != width + 3:
         raise ConfigError(f"{path} reads {mean.numel()} values, the student {width} + 3: the "
                           "same embodiment and H needed")
-    linear = [m for m in student.actor if isinstance(m, torch.nn.Linear)]
+    linear = _linear_layers(student.actor)
     first_weight, first_bias = layers[0]
     shift = first_weight[:, width:] @ (mean[width:] / divisor[width:])
     with torch.no_grad():
@@ -125,7 +125,7 @@ def student_actor_from_policy_file(student, path: str | Path) -> None:
 def zero_actions(actor, indices) -> None:
     """Make the actor's mean 0 on action ``indices`` (normalised units: for arm targets, the
     default pose) by zeroing the last layer's rows; PPO can still move them from there."""
-    last, rows = _linear_layers(actor)[-1], list(indices)
+    last, rows = _linear_layers(actor.mlp)[-1], list(indices)
     with torch.no_grad():
         last.weight[rows] = 0.0
         last.bias[rows] = 0.0
@@ -135,7 +135,7 @@ def actor_from_student(actor, saved: dict) -> None:
     """Copy a distilled student's actor (``student.pt``'s dict) into rsl_rl's ``actor``; the
     wrench inputs are the estimator's output, normalised by the student's wrench scale."""
     state = saved["state_dict"]
-    linear = _linear_layers(actor)
+    linear = _linear_layers(actor.mlp)
     ours = sorted({int(k.split(".")[1]) for k in state if k.startswith("actor.")})
     if len(linear) != len(ours):
         raise ConfigError("the student's actor layers do not match rsl_rl's MLP")

@@ -70,11 +70,12 @@ class DistillationData:
             {"train": np.arange(len(self.data)), "val": np.arange(len(self.data))}
         self.filtered: np.ndarray | None = None
 
-    def refresh_filtered(self, model: StudentActor, chunk: int = 65_536) -> None:
+    def refresh_filtered(self, model: StudentActor, chunk: int = 65_536) -> bool:
         """Set ``filtered`` to ``model``'s estimates of every frame through its low-pass,
-        restarted at each episode's first frame (nothing for an unfiltered student)."""
+        restarted at each episode's first frame; False (nothing done) for an unfiltered
+        student."""
         if not model.estimate_lowpass_s:
-            return
+            return False
         estimates = np.empty((len(self.data), 3), dtype=np.float32)
         was_training = model.training
         model.eval()
@@ -86,6 +87,7 @@ class DistillationData:
         model.train(was_training)
         self.filtered = episode_lowpass(estimates, self.data.episode_index,
                                         model.estimate_gain)
+        return True
 
     def batch(self, index: np.ndarray):
         """(o_trans (n, H * frame_dim), teacher mean, teacher std, wrench, filtered estimate
@@ -146,11 +148,12 @@ def fit_student(model: StudentActor, frames: DistillationData, config: StudentCo
     optimiser = torch.optim.Adam(params, lr=config.learning_rate)
     train, val = frames.splits["train"], frames.splits["val"]
     val_pick = np.sort(rng.choice(val, min(len(val), 20_000), replace=False))
+    val_batch = frames.batch(val_pick)
     curve, stopper = [], EarlyStopping(config.patience)
     for epoch in range(epochs):
         started = time.perf_counter()
-        frames.refresh_filtered(model)
-        val_batch = frames.batch(val_pick)
+        if frames.refresh_filtered(model):
+            val_batch = frames.batch(val_pick)
         model.train()
         order = rng.permutation(train)
         total = 0.0

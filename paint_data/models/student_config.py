@@ -162,17 +162,17 @@ class StudentConfig(RunConfig):
         if self.actor_init == "teacher" and (not self.teacher or not self.use_estimator):
             raise ConfigError("actor_init: teacher copies --teacher PATH's actor, which reads "
                               "the wrench: give --teacher and keep the estimator")
-        if self.actor_init == "teacher" and checked_spec(self.teacher).history != self.history:
-            raise ConfigError(f"actor_init: teacher needs a teacher of the student's H "
-                              f"({self.history}); {self.teacher} reads "
-                              f"{checked_spec(self.teacher).history} frames")
         if self.freeze_actor and (self.estimator is not None or not self.use_estimator):
             raise ConfigError("freeze_actor trains only the jointly trained estimator: give "
                               "no --estimator file and keep the estimator")
         if self.dagger_rounds and not self.teacher:
             raise ConfigError("DAgger rounds need --teacher PATH to label the student's data")
         if self.teacher is not None:
-            checked_spec(self.teacher, "teacher")
+            teacher = checked_spec(self.teacher, "teacher")
+            if self.actor_init == "teacher" and teacher.history != self.history:
+                raise ConfigError(f"actor_init: teacher needs a teacher of the student's H "
+                                  f"({self.history}); {self.teacher} reads "
+                                  f"{teacher.history} frames")
         if self.dagger_partner_teacher is not None:
             checked_spec(self.dagger_partner_teacher, "teacher")
         if self.estimator is not None:

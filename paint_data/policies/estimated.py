@@ -110,7 +110,7 @@ class EstimatedIntentPolicy:
             self._stages = np.zeros((len(estimate),) + self._stages.shape[1:])
             self._restart = np.ones(len(estimate), dtype=bool)
         shown = cascade_step(self._stages, estimate, self._gain, start=self._restart)
-        self._restart = np.zeros(len(estimate), dtype=bool)
+        self._restart[:] = False
         return shown
 
     def _estimated_obs(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -66,12 +66,9 @@ def filter_wrench(env, rows: np.ndarray | None = None, start: bool = False) -> N
     if not tau:
         return
     stages, wrench = env.state.filtered_wrench, observed_wrench(env)
-    rows = np.arange(len(wrench)) if rows is None else np.asarray(rows)
-    if rows.dtype == bool:
-        rows = np.flatnonzero(rows)
-    part = stages[rows]
-    cascade_step(part, wrench[rows], lowpass_gain(tau, env.dt),
-                 start=np.full(len(rows), start))
+    rows = slice(None) if rows is None else rows
+    part = stages[rows]  # a copy for index rows: written back below
+    cascade_step(part, wrench[rows], lowpass_gain(tau, env.dt), start=start)
     stages[rows] = part
 
 
