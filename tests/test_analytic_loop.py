@@ -1,6 +1,7 @@
 """The analytic estimator in the loop (``--estimator analytic[:H]``) and the wrench low-pass on
 an estimate that drives a policy."""
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -115,6 +116,37 @@ def test_a_driving_estimate_goes_through_the_environments_wrench_low_pass():
         obs = env.step(policy.act(obs))[0]
         np.testing.assert_allclose(recorder.seen[-1], policy.last_estimate, rtol=1e-5,
                                    atol=1e-4)
+
+
+def test_the_oscillation_latch_slows_a_team_robot_and_leaves_one_robot_fast():
+    """The shipped teacher on the analytic estimate with the latch (``oscillation_lowpass_s``):
+    both robots of a team on the long box latch within a second; one robot carrying the short
+    box does not, and sees what it would see without the latch."""
+    from paint_data.policies import make_policy
+    from paint_data.policies.team import team_policy
+
+    def run_latch(robots: int, payload: str, latch: float):
+        base = EnvConfig()
+        env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=1.0, robots=robots,
+                                     payload=replace(base.payload, preset=payload,
+                                                     mass_kg=12.0 if robots > 1 else 4.0),
+                                     mass_range_kg=None, wrench_lowpass_s=0.25,
+                                     oscillation_lowpass_s=latch, auto_reset=False))
+        policy = with_estimator(team_policy([f"teacher:{TEACHER}"], env, make_policy),
+                                "analytic:4", env)
+        obs = env.reset(seed=0)
+        policy.reset(np.arange(2))
+        actions = []
+        for _ in range(env.config.max_steps):
+            actions.append(policy.act(obs))
+            obs = env.step(actions[-1])[0]
+        return policy.latched, np.array(actions)
+
+    latched, _ = run_latch(2, "long", 1.0)
+    assert latched.shape == (4,) and latched.all()
+    latched, actions = run_latch(1, "short", 1.0)
+    assert not latched.any()
+    np.testing.assert_array_equal(actions, run_latch(1, "short", 0.0)[1])
 
 
 def test_eval_runs_the_teacher_on_the_analytic_estimate_and_refuses_bad_values(tmp_path):

@@ -127,6 +127,49 @@ def test_wrench_lowpass_filters_only_the_policys_wrench_and_starts_each_episode_
         EnvConfig(wrench_lowpass_order=0)
 
 
+def test_a_lowpass_range_draws_each_episodes_time_constant_and_leaves_the_episode_alone(env):
+    """``wrench_lowpass_range_s``: every episode's robots share one time constant drawn from
+    the range (a new one after an auto-reset), the wrench group is filtered with it, and
+    everything else of the first episodes is what it is without the range (later ones draw
+    on from the same generators)."""
+    ranged = TransportEnv(EnvConfig(num_envs=4, history=3, episode_seconds=2.0,
+                                    wrench_lowpass_range_s=(0.2, 1.0)))
+    wrench = env.critic_slices()["wrench"]
+    zero = make_policy("zero", env)
+    plain_obs, ranged_obs = env.reset(seed=3), ranged.reset(seed=3)
+    taus = [ranged.state.wrench_filter.time_constant_s.copy()]
+    assert ((taus[0] >= 0.2) & (taus[0] <= 1.0)).all() and len(set(taus[0])) == 4
+    state = plain_obs["critic"][:, wrench].astype(np.float64)
+    for step in range(1, 101):
+        plain_obs = env.step(zero.act(plain_obs))[0]
+        ranged_obs = ranged.step(zero.act(ranged_obs))[0]
+        if step == 100:  # the auto-reset drew new ones
+            taus.append(ranged.state.wrench_filter.time_constant_s.copy())
+            assert not np.allclose(taus[0], taus[1])
+            np.testing.assert_allclose(ranged_obs["wrench"], ranged.state.wrench_filter.shown
+                                       + ranged_obs["wrench"] - ranged_obs["critic"][:, wrench],
+                                       atol=1e-3)
+            np.testing.assert_allclose(ranged.state.wrench_filter.shown,
+                                       ranged_obs["critic"][:, wrench], atol=1e-4)
+            break
+        for key in ("policy", "critic"):
+            np.testing.assert_array_equal(ranged_obs[key], plain_obs[key])
+        raw = plain_obs["critic"][:, wrench].astype(np.float64)
+        gain = (env.dt / (taus[-1] + env.dt))[:, None]
+        state = state + gain * (raw - state)
+        np.testing.assert_allclose(ranged_obs["wrench"], state + plain_obs["wrench"] - raw,
+                                   atol=1e-3)
+    assert len(taus) == 2
+    for bad, needle in (((1.0, 0.5), "wrench_lowpass_range_s"), ((0.1,), "wrench_lowpass_range_s"),
+                        ((-1.0, 0.5), "wrench_lowpass_range_s")):
+        with pytest.raises(ConfigError, match=needle):
+            EnvConfig(wrench_lowpass_range_s=bad)
+    with pytest.raises(ConfigError, match="oscillation_lowpass_s"):
+        EnvConfig(oscillation_lowpass_s=-1.0)
+    with pytest.raises(ConfigError, match="oscillation_threshold_n"):
+        EnvConfig(oscillation_threshold_n=0.0)
+
+
 def test_same_seed_repeats_exactly_and_other_seeds_differ(env):
     policy = make_policy("admittance", env)
     first = _run(env, policy, 40, seed=5)

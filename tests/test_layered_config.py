@@ -76,6 +76,9 @@ EVERY_ENV_FIELD = {
     "wrench_observation": "received",
     "wrench_lowpass_s": 0.25,
     "wrench_lowpass_order": 2,
+    "wrench_lowpass_range_s": [0.25, 1.0],
+    "oscillation_lowpass_s": 1.0,
+    "oscillation_threshold_n": 25.0,
 }
 # Set by a collection or evaluation itself, whatever a file says (documented on the options).
 RUN_SET = {"num_envs", "auto_reset", "nthread"}

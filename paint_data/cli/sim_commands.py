@@ -321,6 +321,27 @@ def train_teacher_command(
                     f"{summary['total_seconds'] / 60:.1f} min)")
 
 
+@app.command("latched-teacher", rich_help_panel="Simulate, train, evaluate")
+def latched_teacher_command(
+    open_teacher: Annotated[Path, option(
+        POLICY_FILE, "Teacher file a robot runs while its oscillation latch is open (alone, "
+                     "or led by a partner).", "--open")],
+    latched_teacher: Annotated[Path, option(
+        POLICY_FILE, "Teacher file it runs once the latch trips (locked to teammates through "
+                     "the payload).", "--latched")],
+    out: Annotated[Path, option(OUTPUT_FILE, "The pair's policy file (.onnx).", "--out")],
+) -> None:
+    """Write one teacher file holding two teachers, switched per robot by the oscillation
+    latch (run it with --config setting env.oscillation_lowpass_s; docs/teams.md, "A tenth
+    probe")."""
+    from paint_data.models.latched_pair import write_latched_pair
+
+    if out.suffix != ".onnx":
+        raise ConfigError(f"--out {out}: a policy file ends in .onnx")
+    path = write_latched_pair(open_teacher, latched_teacher, out, produced_by=invocation())
+    Console().print(f"written: {path} (teacher:{path} reads wrench_latched)")
+
+
 @app.command("report", rich_help_panel="Simulate, train, evaluate")
 def report_command(
     runs: Annotated[list[Path], argument(INPUT_DIR, "Run directories (eval --out, "

@@ -11,6 +11,8 @@ metadata entry ``paint_data.policy_spec`` holds the
 action scaling (LL envelope and arm scale) the actions were trained for, and how the file was
 produced. Loading checks the spec against the environment and refuses a file that does not
 match, naming every difference. Files written before the contract existed load as ``arm``.
+A latched pair of teachers (:mod:`paint_data.models.latched_pair`) also takes
+``wrench_latched`` (n, 1), the oscillation latch.
 
     export_policy(actor, "teacher.onnx", PolicySpec.for_env(env.config, kind="teacher"))
     policy = make_policy("teacher:teacher.onnx", env)     # via the registry
@@ -28,12 +30,15 @@ from paint_data.provenance import file_sha256
 from paint_data.sim.embodiment import ARM, check_history_fits, get_embodiment
 
 __all__ = ["PolicySpec", "export_policy", "read_spec", "checked_spec", "file_sha256",
-           "SPEC_KEY", "KINDS", "STATE_INPUT", "STATE_OUTPUT"]
+           "SPEC_KEY", "KINDS", "STATE_INPUT", "STATE_OUTPUT", "LATCH_INPUT"]
 
 SPEC_KEY = "paint_data.policy_spec"
 KINDS = ("teacher", "student")
 STATE_INPUT, STATE_OUTPUT = "estimate_state", "estimate_state_next"
 """A filtered student's filter state, in and out of its graph (not observation groups)."""
+LATCH_INPUT = "wrench_latched"
+"""The observation group (n, 1) of the oscillation latch (``EnvConfig.oscillation_lowpass_s``),
+read by a latched pair of teachers (:mod:`paint_data.models.latched_pair`)."""
 
 
 @dataclass
@@ -103,7 +108,12 @@ class PolicySpec:
             check_history_fits(self.history, config.history, "it")
         except ConfigError as error:
             problems.append(str(error))
-        widths = {"policy": body.o_trans_width(self.history), "wrench": 3, STATE_INPUT: 3}
+        widths = {"policy": body.o_trans_width(self.history), "wrench": 3, STATE_INPUT: 3,
+                  LATCH_INPUT: 1}
+        if LATCH_INPUT in self.inputs and not config.oscillation_lowpass_s:
+            problems.append(f"input {LATCH_INPUT!r} is the oscillation latch: set "
+                            "env.oscillation_lowpass_s (e.g. --config with env: "
+                            "{wrench_lowpass_s: 0.25, oscillation_lowpass_s: 1.0})")
         for group, width in self.inputs.items():
             if group not in widths:
                 problems.append(f"input {group!r} is not an observation group")

@@ -10,8 +10,9 @@ from the feedback between its errors and the policy's actions. The last estimate
 ``last_estimate`` for recording (``collect``) and the online estimation errors (``eval``).
 
 In drive mode the estimate reaches the policy through the environment's wrench low-pass
-(``EnvConfig.wrench_lowpass_s`` and ``wrench_lowpass_order``, :mod:`paint_data.lowpass`), as
-the true wrench would: per robot row, restarted by :meth:`EstimatedIntentPolicy.reset`;
+(``EnvConfig.wrench_lowpass_s``, ``wrench_lowpass_order`` and the oscillation latch
+``oscillation_lowpass_s``, :mod:`paint_data.lowpass`), as the true wrench would: per robot
+row, restarted by :meth:`EstimatedIntentPolicy.reset`;
 ``last_estimate`` stays the estimator's own output. ``--estimator analytic[:H]`` runs the
 paper's analytic model (:mod:`paint_data.policies.analytic`) instead of a file.
 
@@ -27,7 +28,6 @@ import numpy as np
 
 from paint_data.errors import ConfigError
 from paint_data.formats.estimator_file import checked_estimator_spec, load_estimator
-from paint_data.lowpass import cascade_step, lowpass_gain
 from paint_data.policies.analytic import OnlineAnalyticEstimator, analytic_history
 from paint_data.sim.embodiment import check_history_fits
 
@@ -91,9 +91,8 @@ class EstimatedIntentPolicy:
         self.name = estimator_label(policy.name, estimator.path, drive)
         self.uses_privileged = policy.uses_privileged and not drive
         self.last_estimate = np.zeros((env.rows, 3))
-        tau = env.config.wrench_lowpass_s
-        self._gain = lowpass_gain(tau, env.dt) if tau else None
-        self._stages = np.zeros((env.rows, env.config.wrench_lowpass_order, 3))
+        self._config = env.config
+        self._filter = env.config.wrench_filter(env.rows) if self._filters else None
         self._restart = np.ones(env.rows, dtype=bool)
 
     def reset(self, env_ids: np.ndarray) -> None:
@@ -102,14 +101,25 @@ class EstimatedIntentPolicy:
             self.estimator.reset(env_ids)
         self._restart[np.asarray(env_ids, dtype=int)] = True
 
+    @property
+    def _filters(self) -> bool:
+        cfg = self._config
+        return bool(cfg.wrench_lowpass_s or cfg.oscillation_lowpass_s)
+
+    @property
+    def latched(self) -> np.ndarray | None:
+        """(rows,) bool the oscillation latch has slowed the row's low-pass in its episode
+        (``EnvConfig.oscillation_lowpass_s``), or None without a low-pass."""
+        return None if self._filter is None else self._filter.latched
+
     def _seen(self, estimate: np.ndarray) -> np.ndarray:
         """The estimate through the environment's wrench low-pass (unchanged without one)."""
-        if self._gain is None:
+        if self._filter is None:
             return estimate
-        if len(self._stages) != len(estimate):
-            self._stages = np.zeros((len(estimate),) + self._stages.shape[1:])
+        if len(self._filter.latched) != len(estimate):
+            self._filter = self._config.wrench_filter(len(estimate))
             self._restart = np.ones(len(estimate), dtype=bool)
-        shown = cascade_step(self._stages, estimate, self._gain, start=self._restart)
+        shown = self._filter.step(estimate, start=self._restart)
         self._restart[:] = False
         return shown
 
@@ -118,7 +128,10 @@ class EstimatedIntentPolicy:
         self.last_estimate = estimate
         if not self.drive:
             return obs
-        return {**obs, "wrench": self._seen(estimate).astype(np.float32)}
+        seen = {**obs, "wrench": self._seen(estimate).astype(np.float32)}
+        if self._config.oscillation_lowpass_s:  # the estimate's own latch, not the true wrench's
+            seen["wrench_latched"] = self._filter.latched[:, None].astype(np.float32)
+        return seen
 
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         return self.policy.act(self._estimated_obs(obs))

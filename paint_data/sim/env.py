@@ -299,7 +299,7 @@ class TransportEnv:
             joint_command=np.zeros((rows, 18)),
             prev_vel=np.zeros((rows, 2, 3)), acc=np.zeros((rows, 2, 3)),
             prev_qvel=np.zeros((rows, 6)), target_z=np.zeros(n),
-            filtered_wrench=np.zeros((rows, self.config.wrench_lowpass_order, 3)))
+            wrench_filter=self.config.wrench_filter(rows))
         if self.config.leader.emergent:
             start_leaders(self, n)
         self.reset_envs(np.arange(n))
@@ -363,6 +363,9 @@ class TransportEnv:
         st.noisy_history[rows] = noisy[:, None, :]
         if cfg.leader.emergent:  # drawn after everything else: scripted episodes unchanged
             reset_leaders(self, ids, rngs)
+        if cfg.wrench_lowpass_range_s is not None:  # drawn last as well
+            tau = np.array([r.uniform(*cfg.wrench_lowpass_range_s) for r in rngs])
+            st.wrench_filter.time_constant_s[rows] = np.repeat(tau, self.robots)
         filter_wrench(self, rows, start=True)
         self._snapshot = None
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from paint_data.errors import ConfigError
+from paint_data.lowpass import WrenchFilter
 from paint_data.sim.embodiment import check_history_length, get_embodiment
 from paint_data.sim.leaders import LeaderConfig
 from paint_data.sim.partner import PartnerConfig
@@ -136,6 +137,25 @@ class EnvConfig:
             damped second-order one, whose slow-signal lag is 2 ``wrench_lowpass_s`` and
             whose attenuation of a fast oscillation is the square of one stage's
             (:mod:`paint_data.lowpass`; docs/teams.md, "A ninth probe").
+        wrench_lowpass_range_s: (low, high) time constants (s): each episode draws its
+            robots' ``wrench_lowpass_s`` uniformly from them, to train one policy for a range
+            of deployment settings; None (the default): every episode uses
+            ``wrench_lowpass_s``. Drawn after everything else of an episode's start, so the
+            first episodes are otherwise those without it (later ones draw on from the same
+            generators). The environment's filter only: a driving
+            estimate keeps ``wrench_lowpass_s``.
+        oscillation_lowpass_s: the *oscillation latch*: a robot whose ``wrench`` input
+            oscillates — the RMS over the last second of its planar force's part faster than
+            a 0.1 s low-pass exceeds ``oscillation_threshold_n`` — switches its low-pass to
+            this time constant (s) for the rest of its episode (:class:`paint_data.lowpass.
+            WrenchFilter`). A robot that answers its wrench quickly oscillates against
+            teammates through a rigid payload within a fraction of a second; one led by a
+            partner does not, so one policy stays fast alone and slows in a team, telling the
+            two apart from its own wrench (docs/teams.md, "A tenth probe"). It applies to
+            the environment's filter and to a driving estimate. 0 (the default): no latch.
+        oscillation_threshold_n: the RMS (N) that latches ``oscillation_lowpass_s``. The
+            default 20 N sits above the one-robot cells of Table II and the partner matrix
+            (at most 15 N with the analytic estimate) and below every team's first second.
     """
 
     num_envs: int = 16
@@ -168,6 +188,9 @@ class EnvConfig:
     wrench_observation: str = "intent"
     wrench_lowpass_s: float = 0.0
     wrench_lowpass_order: int = 1
+    wrench_lowpass_range_s: tuple[float, float] | None = None
+    oscillation_lowpass_s: float = 0.0
+    oscillation_threshold_n: float = 20.0
 
     def __post_init__(self) -> None:
         check_count(self.num_envs, "num_envs", 1, MAX_ENVS)
@@ -194,6 +217,12 @@ class EnvConfig:
         self.wrench_lowpass_s = check_number(self.wrench_lowpass_s, "wrench_lowpass_s", 0.0,
                                              10.0, unit="s")
         check_count(self.wrench_lowpass_order, "wrench_lowpass_order", 1, 4)
+        if self.wrench_lowpass_range_s is not None:
+            self.wrench_lowpass_range_s = check_lowpass_range(self.wrench_lowpass_range_s)
+        self.oscillation_lowpass_s = check_number(
+            self.oscillation_lowpass_s, "oscillation_lowpass_s", 0.0, 10.0, unit="s")
+        self.oscillation_threshold_n = check_number(
+            self.oscillation_threshold_n, "oscillation_threshold_n", 0.0, above=True, unit="N")
         check_count(self.nthread, "nthread", 1, MAX_WORKERS)
         check_history_length(self.history)
         get_embodiment(self.embodiment)
@@ -205,6 +234,18 @@ class EnvConfig:
     @property
     def max_steps(self) -> int:
         return int(round(self.episode_seconds / CONTROL_DT_S))
+
+    @property
+    def filters_wrench(self) -> bool:
+        """The policy's ``wrench`` reaches it through a low-pass (or the oscillation latch)."""
+        return bool(self.wrench_lowpass_s or self.wrench_lowpass_range_s
+                    or self.oscillation_lowpass_s)
+
+    def wrench_filter(self, rows: int) -> WrenchFilter:
+        """A :class:`~paint_data.lowpass.WrenchFilter` of ``rows`` robot rows as this config
+        sets it: ``wrench_lowpass_s`` (``wrench_lowpass_order`` stages) and the latch."""
+        return WrenchFilter(rows, CONTROL_DT_S, self.wrench_lowpass_s, self.wrench_lowpass_order,
+                            self.oscillation_lowpass_s, self.oscillation_threshold_n)
 
     @property
     def robot_embodiments(self) -> tuple[str, ...]:
@@ -221,6 +262,19 @@ class EnvConfig:
         that robot's embodiment, everything else this config's."""
         return replace(self, embodiment=self.robot_embodiments[robot], team_embodiments=(),
                        robots=1)
+
+
+def check_lowpass_range(value) -> tuple[float, float]:
+    """``(low, high)`` time constants (s), or ConfigError unless 0 <= low <= high <= 10."""
+    try:
+        low, high = (check_number(v, "wrench_lowpass_range_s", 0.0, 10.0, unit="s")
+                     for v in value)
+    except (TypeError, ValueError):
+        low = high = None
+    if low is None or low > high:
+        raise ConfigError("wrench_lowpass_range_s must be [LOW, HIGH] time constants with "
+                          f"0 <= LOW <= HIGH <= 10 s, got {value!r}")
+    return low, high
 
 
 def env_scene(config: EnvConfig, assets=None) -> Scene:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from paint_data.lowpass import cascade_step, lowpass_gain
 from paint_data.sim.kinematics import base_pose_rows, leader_yaw, world_yaw_rate
 from paint_data.sim.leaders import (
     LeaderPlan,
@@ -59,17 +58,14 @@ def observed_wrench(env) -> np.ndarray:
 
 
 def filter_wrench(env, rows: np.ndarray | None = None, start: bool = False) -> None:
-    """Advance the low-pass of ``EnvConfig.wrench_lowpass_s`` of robot ``rows`` (None: all)
-    one control step towards :func:`observed_wrench`, or with ``start`` (their episodes
-    start now) set it there. ``state.filtered_wrench`` holds it."""
-    tau = env.config.wrench_lowpass_s
-    if not tau:
+    """Advance the low-pass of the policy's wrench (``EnvConfig.wrench_lowpass_s``, its
+    order, range and oscillation latch) of robot ``rows`` (None: all) one control step towards
+    :func:`observed_wrench`, or with ``start`` (their episodes start now) set it there.
+    ``state.wrench_filter`` holds it."""
+    if not env.config.filters_wrench:
         return
-    stages, wrench = env.state.filtered_wrench, observed_wrench(env)
-    rows = slice(None) if rows is None else rows
-    part = stages[rows]  # a copy for index rows: written back below
-    cascade_step(part, wrench[rows], lowpass_gain(tau, env.dt), start=start)
-    stages[rows] = part
+    wrench = observed_wrench(env)
+    env.state.wrench_filter.step(wrench if rows is None else wrench[rows], rows, start=start)
 
 
 def next_intent(env) -> np.ndarray:

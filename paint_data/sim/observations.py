@@ -1,5 +1,6 @@
 """What a :class:`~paint_data.sim.env.TransportEnv` shows: the o_trans frames with their
-noise, the observation groups (``policy``, ``wrench``, ``critic``) and the public snapshot.
+noise, the observation groups (``policy``, ``wrench``, ``critic``, and with the oscillation
+latch ``wrench_latched``) and the public snapshot.
 
 The observation / action layout is the embodiment's contract (:mod:`paint_data.sim.embodiment`);
 for the ``arm`` embodiment:
@@ -20,6 +21,9 @@ Observation groups (dict of float32 arrays):
                relative to the base (rad), payload mass (kg), payload height in the base
                frame (m); with ``EnvConfig.critic_payload_tilt`` then the payload's tilt
                from level (rad), one more column.
+    ``wrench_latched`` (rows, 1), only with ``EnvConfig.oscillation_lowpass_s``: 1 once the
+               row's oscillation latch has tripped in its episode, else 0
+               (:class:`paint_data.lowpass.WrenchFilter`).
 """
 
 from __future__ import annotations
@@ -69,7 +73,7 @@ def observation_groups(env) -> dict[str, np.ndarray]:
     true_wrench = observed_wrench(env)
     frame_dim = env.frame_dim
     eps = st.noise[np.arange(env.n), step, :, frame_dim:frame_dim + 3].reshape(rows, 3)
-    shown = st.filtered_wrench[:, -1] if env.config.wrench_lowpass_s else true_wrench
+    shown = st.wrench_filter.shown if env.config.filters_wrench else true_wrench
     noisy_wrench = shown + eps * np.array([nc.force_std_n, nc.force_std_n, nc.torque_std_nm])
     (ee_pos, ee_vel), (pl_pos, pl_vel) = env._kinematics
     ee_acc, pl_acc = st.acc[:, 0], st.acc[:, 1]
@@ -83,6 +87,8 @@ def observation_groups(env) -> dict[str, np.ndarray]:
           if env.config.critic_payload_tilt else [])], axis=1)
     obs = {"policy": st.noisy_history.reshape(rows, -1), "wrench": noisy_wrench,
            "critic": critic}
+    if env.config.oscillation_lowpass_s:
+        obs["wrench_latched"] = st.wrench_filter.latched[:, None]
     return {k: np.nan_to_num(v).astype(np.float32) for k, v in obs.items()}
 
 

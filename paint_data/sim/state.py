@@ -21,6 +21,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from paint_data.lowpass import WrenchFilter
 from paint_data.sim.leaders import LeaderPlan
 from paint_data.sim.profiles import WrenchPlan
 
@@ -184,7 +185,7 @@ class EnvState:
     acc: np.ndarray  # (rows, 2, 3) EE and payload accelerations over the last step
     prev_qvel: np.ndarray  # (rows, 6) arm joint velocities, for joint accelerations
     target_z: np.ndarray  # (n,) partner handle target height above ground (m)
-    filtered_wrench: np.ndarray  # (rows, S, 3) wrench_lowpass_s's S stages; the last is shown
+    wrench_filter: WrenchFilter  # the low-pass of the policy's wrench, one per robot row
     leader: LeaderPlan | None = None  # emergent leaders: parameters and hidden reference
     leader_noise: np.ndarray | None = None  # (n, max_steps + 1, 3) tremor draws
     leader_start: np.ndarray | None = None  # (n, 3) handle x, y (m) and payload yaw at start

@@ -1,0 +1,111 @@
+"""A latched pair of teachers: one file, two teachers switched per robot by the oscillation
+latch (paint_data.models.latched_pair, ``paint-data latched-teacher``)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from cli_run import run
+
+from paint_data.errors import ConfigError
+from paint_data.formats.policy_file import LATCH_INPUT, read_spec
+from paint_data.models.latched_pair import write_latched_pair
+from paint_data.policies import make_policy
+from paint_data.policies.estimated import with_estimator
+from paint_data.sim.env import EnvConfig, TransportEnv
+
+ROOT = Path(__file__).resolve().parents[1]
+OPEN, LATCHED = (ROOT / "artifacts" / "teacher" / "teacher.onnx",
+                 ROOT / "artifacts" / "teacher" / "v2" / "teacher.onnx")
+LATCH = dict(wrench_lowpass_s=0.25, oscillation_lowpass_s=1.0)
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory):
+    return write_latched_pair(OPEN, LATCHED, tmp_path_factory.mktemp("pair") / "pair.onnx",
+                              produced_by="pytest")
+
+
+def test_the_pair_acts_as_its_open_teacher_until_the_latch_trips_then_as_the_other(pair):
+    env = TransportEnv(EnvConfig(num_envs=4, episode_seconds=1.0, **LATCH))
+    obs = env.reset(seed=0)
+    assert obs[LATCH_INPUT].shape == (4, 1) and not obs[LATCH_INPUT].any()
+    policies = [make_policy(f"teacher:{path}", env) for path in (pair, OPEN, LATCHED)]
+    obs = {**obs, LATCH_INPUT: np.array([[0], [1], [0], [1]], dtype=np.float32)}
+    both, first, second = (p.distribution(obs) for p in policies)
+    for k in range(2):  # mean and std
+        np.testing.assert_allclose(both[k][[0, 2]], first[k][[0, 2]], atol=1e-5)
+        np.testing.assert_allclose(both[k][[1, 3]], second[k][[1, 3]], atol=1e-5)
+    assert np.abs(first[0] - second[0]).max() > 1e-2  # two different teachers
+    spec = read_spec(pair)
+    assert spec.inputs[LATCH_INPUT] == 1 and spec.metrics["latched_teacher"] == str(LATCHED)
+
+
+def test_a_driving_estimate_hands_the_pair_its_own_latch():
+    """With an estimate in the loop the policy reads the estimate's latch (the estimate is
+    what the robot feels), not the true wrench's: in a team of two on the long box it trips
+    within the second."""
+    from dataclasses import replace
+
+    base = EnvConfig()
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=1.0, robots=2, mass_range_kg=None,
+                                 payload=replace(base.payload, preset="long", mass_kg=12.0),
+                                 **LATCH))
+    seen, teacher = [], make_policy(f"teacher:{OPEN}", env)
+
+    class Recorder:
+        name, uses_privileged = "recorder", True
+
+        def reset(self, env_ids):
+            pass
+
+        def act(self, obs):
+            seen.append(obs[LATCH_INPUT][:, 0].copy())
+            return teacher.act(obs)
+
+    policy = with_estimator(Recorder(), "analytic:4", env)
+    obs = env.reset(seed=0)
+    for _ in range(env.config.max_steps):
+        obs = env.step(policy.act(obs))[0]
+        np.testing.assert_array_equal(seen[-1], policy.latched)
+    assert not seen[0].any() and seen[-1].all()
+
+
+def test_pairs_and_their_files_are_refused_with_one_line(pair, tmp_path):
+    with pytest.raises(ConfigError, match="plain teachers"):
+        write_latched_pair(pair, OPEN, tmp_path / "p.onnx")
+    result = run("eval", "--policy", f"teacher:{pair}", "--episodes", "1", "--masses", "2")
+    assert result.returncode == 2 and "oscillation_lowpass_s" in result.stderr
+    result = run("latched-teacher", "--open", str(OPEN), "--latched",
+                 str(tmp_path / "missing.onnx"), "--out", str(tmp_path / "p.onnx"))
+    assert result.returncode == 2 and "missing.onnx" in result.stderr
+    result = run("latched-teacher", "--open", str(OPEN), "--latched", str(LATCHED), "--out",
+                 str(tmp_path / "p.txt"))
+    assert result.returncode == 2 and ".onnx" in result.stderr
+    result = run("latched-teacher", "--open", str(OPEN), "--latched", str(LATCHED), "--out",
+                 str(tmp_path / "p.onnx"))
+    assert result.returncode == 0 and read_spec(tmp_path / "p.onnx").produced_by.startswith(
+        "paint-data latched-teacher")
+
+
+SHIPPED = ROOT / "artifacts" / "teacher" / "latched"
+
+
+def test_the_shipped_pair_is_documented_and_runs_with_its_deployment_settings():
+    import json
+
+    from paint_data.formats.policy_file import file_sha256
+
+    path = SHIPPED / "teacher.onnx"
+    spec, card = read_spec(path), (SHIPPED / "MODEL_CARD.md").read_text()
+    assert spec.produced_by.startswith("paint-data latched-teacher") and spec.produced_by in card
+    for shipped in (path, SHIPPED / "team_teacher.onnx", OPEN):
+        assert file_sha256(shipped) in card
+    assert spec.metrics["latched_teacher_sha256"] == file_sha256(SHIPPED / "team_teacher.onnx")
+    assert read_spec(SHIPPED / "team_teacher.onnx").produced_by in card
+    result = run("eval", "--policy", f"teacher:{path}", "--estimator", "analytic:4", "--config",
+                 str(SHIPPED / "deploy.yaml"), "--episodes", "1", "--masses", "2",
+                 "--episode-seconds", "2", "--json")
+    assert result.returncode == 0, result.stderr
+    metrics = json.loads(result.stdout)["per_mass"]["2"]
+    assert metrics["fall_rate"] == 0.0 and metrics["lin_tracking_error"] < 0.3
