@@ -115,24 +115,28 @@ class WrenchFilter:
         self._fast = np.zeros((rows, 2))
         self._mean_square = np.zeros(rows)
 
-    def step(self, x: np.ndarray, rows=None, start: bool | np.ndarray = False) -> np.ndarray:
+    def step(self, x: np.ndarray, rows=None, start: bool | np.ndarray = False,
+             start_latched: bool | np.ndarray = False) -> np.ndarray:
         """Advance the filters of ``rows`` (None: all; else an index array or slice) one step
         towards their (k, 3) wrenches ``x``; rows where ``start`` (a bool or one per row)
-        restart their episode: their stages start at x and their latch is released. Returns
-        the rows' (k, 3) output (a copy)."""
+        restart their episode: their stages start at x and their latch is released, or
+        tripped where ``start_latched`` (a bool or one per row) is True. Returns the rows'
+        (k, 3) output (a copy)."""
         rows = slice(None) if rows is None else rows
         restart = np.broadcast_to(np.asarray(start, dtype=bool), (len(x),))
+        start_latched = np.broadcast_to(np.asarray(start_latched, dtype=bool), (len(x),))
         shown = _advance(self.stages, rows, x, lowpass_gain(self.time_constant_s[rows],
                                                               self.dt_s), restart)
         if self.latched_stages is not None:
             slow = _advance(self.latched_stages, rows, x,
                             lowpass_gain(self.latched_s, self.dt_s), restart)
-            latched = self._detect(x, rows, restart)
+            latched = self._detect(x, rows, restart, start_latched)
             shown = np.where(latched[:, None], slow, shown)
         self.shown[rows] = shown
         return shown
 
-    def _detect(self, x: np.ndarray, rows, restart: np.ndarray) -> np.ndarray:
+    def _detect(self, x: np.ndarray, rows, restart: np.ndarray,
+                start_latched: np.ndarray) -> np.ndarray:
         """Advance the oscillation detector of ``rows``; returns their latch."""
         fast, mean_square = self._fast[rows], self._mean_square[rows]
         planar = x[:, :2]
@@ -141,7 +145,8 @@ class WrenchFilter:
         mean_square += lowpass_gain(OSCILLATION_WINDOW_S, self.dt_s) * (residual - mean_square)
         fast[restart], mean_square[restart] = planar[restart], 0.0
         oscillation = np.sqrt(mean_square)
-        latched = self.latched[rows] & ~restart | (oscillation > self.threshold_n)
+        latched = np.where(restart, start_latched, self.latched[rows]) | \
+            (oscillation > self.threshold_n)
         self._fast[rows], self._mean_square[rows] = fast, mean_square
         self.latched[rows], self.oscillation_n[rows] = latched, oscillation
         return latched

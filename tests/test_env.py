@@ -170,6 +170,45 @@ def test_a_lowpass_range_draws_each_episodes_time_constant_and_leaves_the_episod
         EnvConfig(oscillation_threshold_n=0.0)
 
 
+def test_latched_episodes_start_latched_and_show_their_own_wrench(env):
+    """``latch_probability``: some episodes start with their latch tripped (``wrench_latched``
+    1 from the reset), their wrench is ``latched_wrench_observation``'s (the wrench through
+    the grasp) through the latched low-pass, and the open ones keep the intent, unfiltered;
+    everything but those groups is the episode without the latch."""
+    latched_env = TransportEnv(EnvConfig(num_envs=8, history=3, episode_seconds=2.0,
+                                         oscillation_lowpass_s=1.0, latch_probability=0.5,
+                                         latched_wrench_observation="received"))
+    received_env = TransportEnv(EnvConfig(num_envs=8, history=3, episode_seconds=2.0,
+                                          wrench_observation="received"))
+    plain_env = TransportEnv(EnvConfig(num_envs=8, history=3, episode_seconds=2.0))
+    zero = make_policy("zero", env)
+    obs = [e.reset(seed=5) for e in (latched_env, received_env, plain_env)]
+    latched = obs[0]["wrench_latched"][:, 0] > 0.5
+    assert 0 < latched.sum() < 8
+    wrench = env.critic_slices()["wrench"]
+    gain = env.dt / (1.0 + env.dt)
+    state = obs[1]["critic"][:, wrench].astype(np.float64)
+    for _ in range(20):
+        obs = [e.step(zero.act(o))[0] for e, o in zip((latched_env, received_env, plain_env),
+                                                       obs)]
+        np.testing.assert_array_equal(obs[0]["policy"], obs[2]["policy"])
+        np.testing.assert_array_equal(obs[0]["wrench_latched"][:, 0] > 0.5, latched)
+        received, intent = (o["critic"][:, wrench].astype(np.float64) for o in obs[1:])
+        critic = obs[0]["critic"][:, wrench]
+        np.testing.assert_allclose(critic[latched], received[latched], atol=1e-4)
+        np.testing.assert_allclose(critic[~latched], intent[~latched], atol=1e-4)
+        state = state + gain * (received - state)
+        noise = obs[2]["wrench"] - intent  # the same draws in every environment
+        np.testing.assert_allclose(obs[0]["wrench"][latched], (state + noise)[latched],
+                                   atol=1e-3)
+        np.testing.assert_allclose(obs[0]["wrench"][~latched], obs[2]["wrench"][~latched],
+                                   atol=1e-4)
+    with pytest.raises(ConfigError, match="oscillation_lowpass_s"):
+        EnvConfig(latch_probability=0.5)
+    with pytest.raises(ConfigError, match="latched_wrench_observation"):
+        EnvConfig(latched_wrench_observation="leader")
+
+
 def test_same_seed_repeats_exactly_and_other_seeds_differ(env):
     policy = make_policy("admittance", env)
     first = _run(env, policy, 40, seed=5)

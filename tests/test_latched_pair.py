@@ -1,5 +1,6 @@
 """A latched pair of teachers: one file, two teachers switched per robot by the oscillation
-latch (paint_data.models.latched_pair, ``paint-data latched-teacher``)."""
+latch (paint_data.models.latched_pair, ``paint-data latched-teacher``); the shipped pair and
+the one network trained for both sides of the latch."""
 
 from pathlib import Path
 
@@ -88,23 +89,29 @@ def test_pairs_and_their_files_are_refused_with_one_line(pair, tmp_path):
         "paint-data latched-teacher")
 
 
-SHIPPED = ROOT / "artifacts" / "teacher" / "latched"
+SHIPPED = ROOT / "artifacts" / "teacher"
 
 
-def test_the_shipped_pair_is_documented_and_runs_with_its_deployment_settings():
+@pytest.mark.parametrize("name, command", [("latched", "paint-data latched-teacher"),
+                                           ("latch_aware", "paint-data train-teacher")])
+def test_the_shipped_latch_teachers_are_documented_and_run_with_their_settings(name, command):
+    """The tenth probe's pair and the eleventh probe's one network: each card names its
+    file's sha256 and the command its spec records, and the file runs with its deploy.yaml."""
     import json
 
     from paint_data.formats.policy_file import file_sha256
 
-    path = SHIPPED / "teacher.onnx"
-    spec, card = read_spec(path), (SHIPPED / "MODEL_CARD.md").read_text()
-    assert spec.produced_by.startswith("paint-data latched-teacher") and spec.produced_by in card
-    for shipped in (path, SHIPPED / "team_teacher.onnx", OPEN):
-        assert file_sha256(shipped) in card
-    assert spec.metrics["latched_teacher_sha256"] == file_sha256(SHIPPED / "team_teacher.onnx")
-    assert read_spec(SHIPPED / "team_teacher.onnx").produced_by in card
+    folder = SHIPPED / name
+    path = folder / "teacher.onnx"
+    spec, card = read_spec(path), (folder / "MODEL_CARD.md").read_text()
+    assert spec.produced_by.startswith(command) and spec.produced_by in card
+    assert spec.inputs[LATCH_INPUT] == 1 and file_sha256(path) in card
+    if name == "latched":
+        team = folder / "team_teacher.onnx"
+        assert spec.metrics["latched_teacher_sha256"] == file_sha256(team) in card
+        assert read_spec(team).produced_by in card and file_sha256(OPEN) in card
     result = run("eval", "--policy", f"teacher:{path}", "--estimator", "analytic:4", "--config",
-                 str(SHIPPED / "deploy.yaml"), "--episodes", "1", "--masses", "2",
+                 str(folder / "deploy.yaml"), "--episodes", "1", "--masses", "2",
                  "--episode-seconds", "2", "--json")
     assert result.returncode == 0, result.stderr
     metrics = json.loads(result.stdout)["per_mass"]["2"]

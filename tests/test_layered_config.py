@@ -79,6 +79,8 @@ EVERY_ENV_FIELD = {
     "wrench_lowpass_range_s": [0.25, 1.0],
     "oscillation_lowpass_s": 1.0,
     "oscillation_threshold_n": 25.0,
+    "latch_probability": 0.5,
+    "latched_wrench_observation": "intent",
 }
 # Set by a collection or evaluation itself, whatever a file says (documented on the options).
 RUN_SET = {"num_envs", "auto_reset", "nthread"}

@@ -58,3 +58,14 @@ def test_the_oscillating_row_latches_and_then_shows_the_slow_filter_run_from_its
     np.testing.assert_allclose(out, x[0, 1:])
     assert not filt.latched[1] and filt.oscillation_n[1] == 0.0
     np.testing.assert_array_equal(filt.shown[0], before)  # row 0 untouched
+
+
+def test_a_row_may_start_its_episode_latched():
+    x = _inputs()
+    filt = WrenchFilter(2, DT, 0.25, latched_s=1.0, threshold_n=1e6)
+    shown = [filt.step(x[0], start=True, start_latched=np.array([False, True]))]
+    shown += [filt.step(x[t]) for t in range(1, len(x))]
+    shown = np.array(shown)
+    assert filt.latched.tolist() == [False, True]  # it stays so, the threshold out of reach
+    np.testing.assert_allclose(shown[:, 0], _fixed(x, 0.25)[:, 0])
+    np.testing.assert_allclose(shown[:, 1], _fixed(x, 1.0)[:, 1])

@@ -250,6 +250,34 @@ def test_init_teacher_starts_the_run_exactly_from_the_file(tmp_path):
     np.testing.assert_array_equal(start[1], end[1])
 
 
+def test_a_teacher_trained_across_the_latch_reads_it_and_starts_as_its_init_file(tmp_path):
+    """``env.latch_probability``: the actor reads ``wrench_latched`` too; started from a file
+    that does not, the new input's weights start at zero, so the run starts as the file acts
+    on either side of the latch."""
+    import onnxruntime as ort
+
+    from paint_data.formats.policy_file import LATCH_INPUT, read_spec
+    from paint_data.sim.env_config import EnvConfig
+
+    env = EnvConfig(oscillation_lowpass_s=1.0, latch_probability=0.5,
+                    latched_wrench_observation="received")
+    config = TeacherConfig(out=str(tmp_path / "t"), iterations=2, envs=4, episode_seconds=1.0,
+                           steps_per_env=8, init_teacher=str(SHIPPED_TEACHER),
+                           critic_warmup_iterations=1, learning_rate=0.0, env=env)
+    assert config.actor_groups == ["policy", "wrench", LATCH_INPUT]
+    summary = train_teacher(config, command="pytest latch teacher")
+    assert read_spec(summary["teacher"]).inputs[LATCH_INPUT] == 1
+    rng = np.random.default_rng(0)
+    inputs = {"policy": rng.normal(size=(32, 144)).astype(np.float32),
+              "wrench": rng.normal(0, 10, (32, 3)).astype(np.float32)}
+    start = ort.InferenceSession(str(SHIPPED_TEACHER)).run(None, inputs)
+    session = ort.InferenceSession(str(summary["teacher"]))
+    for bit in (0.0, 1.0):
+        end = session.run(None, {**inputs, LATCH_INPUT: np.full((32, 1), bit, np.float32)})
+        np.testing.assert_allclose(end[0], start[0], atol=1e-5)
+        np.testing.assert_allclose(end[1], start[1], atol=1e-6)
+
+
 def test_critic_warmup_freezes_the_actor_then_resets_the_step_size(tmp_path):
     from paint_data.models.actor_init import actor_from_policy_file, learn_with_critic_warmup
     from paint_data.models.teacher import build_runner

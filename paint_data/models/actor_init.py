@@ -76,15 +76,23 @@ def _copy_layers(linear: list[torch.nn.Linear], layers: list, path) -> None:
         layer.bias.copy_(bias)
 
 
-def actor_from_policy_file(actor, path: str | Path) -> None:
+def actor_from_policy_file(actor, path: str | Path, new_inputs: int = 0) -> None:
     """Copy the actor exported in teacher policy file ``path`` (:func:`policy_file_actor`)
-    into rsl_rl's ``actor``.
+    into rsl_rl's ``actor``. With ``new_inputs`` > 0 the actor reads that many more values
+    after the file's (``wrench_latched``): their weights start at 0 and their normaliser at
+    mean 0, std 1, so the actor starts as the file acts, whatever they hold.
 
     Raises:
         ConfigError: the file's layers or input width do not match ``actor``.
     """
     mean, divisor, layers, std = policy_file_actor(path)
     eps = float(actor.obs_normalizer.eps)
+    if new_inputs:
+        mean = torch.cat([mean, torch.zeros(new_inputs, dtype=mean.dtype)])
+        divisor = torch.cat([divisor, torch.full((new_inputs,), 1.0 + eps, dtype=divisor.dtype)])
+        weight, bias = layers[0]
+        layers = [(torch.cat([weight, weight.new_zeros(weight.shape[0], new_inputs)], dim=1),
+                   bias), *layers[1:]]
     with torch.no_grad():
         _copy_layers(_linear_layers(actor.mlp), layers, path)
         _freeze_normaliser(actor, mean, divisor - eps, eps)

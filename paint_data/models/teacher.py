@@ -34,6 +34,7 @@ from paint_data.formats.estimator_file import (
     torch_estimator,
 )
 from paint_data.formats.policy_file import (
+    LATCH_INPUT,
     PolicySpec,
     checked_spec,
     export_policy,
@@ -115,6 +116,12 @@ def build_runner(config: TeacherConfig, log_dir: str | None) -> OnPolicyRunner:
     return runner
 
 
+def _new_latch_inputs(config: TeacherConfig) -> int:
+    """1 when the run's actor reads ``wrench_latched`` and its ``--init-teacher`` does not."""
+    return int(LATCH_INPUT in config.actor_groups
+               and LATCH_INPUT not in checked_spec(config.init_teacher, "teacher").inputs)
+
+
 def _check_init_teacher(path: str, env_config: EnvConfig, name: str = "--init-teacher") -> None:
     spec = checked_spec(path, "teacher", env_config)
     if spec.history != env_config.history:
@@ -158,7 +165,8 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
         if config.init_teacher:  # the normaliser's frozen state is not in the checkpoint
             runner.alg.actor.obs_normalizer.until = 0
     elif config.init_teacher:
-        actor_from_policy_file(runner.alg.actor, config.init_teacher)
+        actor_from_policy_file(runner.alg.actor, config.init_teacher,
+                               new_inputs=_new_latch_inputs(config))
         zero_actions(runner.alg.actor, [3 + j for j in config.init_default_arm_joints])
         if config.init_kl_weight and not config.init_kl_anchor:
             export_teacher(runner, out / START_FILE, env_configs[0],

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from paint_data.errors import ConfigError
-from paint_data.formats.policy_file import checked_spec
+from paint_data.formats.policy_file import LATCH_INPUT, checked_spec
 from paint_data.models.run_config import RunConfig
 from paint_data.sim.embodiment import check_history_length, get_embodiment
 from paint_data.sim.env_config import EnvConfig
@@ -320,7 +320,9 @@ class TeacherConfig(RunConfig):
         """Observation groups the actor reads (rsl_rl ``obs_groups``)."""
         if self.estimator:
             return ["policy", "estimated_wrench"]
-        return ["policy", "wrench"] if self.privileged else ["policy"]
+        if not self.privileged:
+            return ["policy"]
+        return ["policy", "wrench"] + ([LATCH_INPUT] if self.env.latch_probability else [])
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -12,7 +12,8 @@ __all__ = ["ExportedActor"]
 
 
 class ExportedActor(nn.Module):
-    """policy (n, H * frame_dim) [, wrench (n, 3)] -> (action_mean, action_std).
+    """policy (n, H * frame_dim) [, wrench (n, 3) [, wrench_latched (n, 1)]] -> (action_mean,
+    action_std).
 
     A frozen copy of an rsl_rl actor: its observation normaliser, its MLP and its action std
     as a constant; with ``estimator`` the estimator's output on the last frames of ``policy``
@@ -36,9 +37,10 @@ class ExportedActor(nn.Module):
         # the estimator reads the last frames of o_trans: as many values as its input mean
         self.estimator_width = estimator.in_mean.numel() if estimator is not None else 0
 
-    def forward(self, policy, wrench=None):
+    def forward(self, policy, wrench=None, wrench_latched=None):
         if self.estimator is not None:
             wrench = self.estimator(policy[:, -self.estimator_width:])
-        inputs = policy if wrench is None else torch.cat([policy, wrench], dim=-1)
+        inputs = torch.cat([g for g in (policy, wrench, wrench_latched) if g is not None],
+                           dim=-1)
         mean = self.mlp(self.normalizer(inputs))
         return mean, self.std.expand_as(mean)

@@ -366,7 +366,10 @@ class TransportEnv:
         if cfg.wrench_lowpass_range_s is not None:  # drawn last as well
             tau = np.array([r.uniform(*cfg.wrench_lowpass_range_s) for r in rngs])
             st.wrench_filter.time_constant_s[rows] = np.repeat(tau, self.robots)
-        filter_wrench(self, rows, start=True)
+        latched = None
+        if cfg.latch_probability:
+            latched = np.repeat([r.random() < cfg.latch_probability for r in rngs], self.robots)
+        filter_wrench(self, rows, start=True, start_latched=latched)
         self._snapshot = None
 
     def step(self, action: np.ndarray, active: np.ndarray | None = None):
@@ -477,7 +480,8 @@ class TransportEnv:
         self._kinematics = relative_kinematics(self)
         self._payload_height = payload_height(self)
         self._payload_tilt = tilt_of(self._qpos[:, self._payload_q + 3:self._payload_q + 7])
-        if self.robots > 1 or self.config.wrench_observation == "received":
+        if self.robots > 1 or "received" in (self.config.wrench_observation,
+                                              self.config.latched_wrench_observation):
             self._received = received_wrench(self)
 
     def _evaluate(self, action, prev_action, wrench, unstable):

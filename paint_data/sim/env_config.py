@@ -156,6 +156,13 @@ class EnvConfig:
         oscillation_threshold_n: the RMS (N) that latches ``oscillation_lowpass_s``. The
             default 20 N sits above the one-robot cells of Table II and the partner matrix
             (at most 15 N with the analytic estimate) and below every team's first second.
+        latch_probability: each episode's robots start with their latch tripped with this
+            probability (0-1), to train one robot for both sides of the latch: a teacher
+            trained with it reads ``wrench_latched`` (docs/teams.md, "An eleventh probe").
+            Needs ``oscillation_lowpass_s``. Drawn after ``wrench_lowpass_range_s``.
+        latched_wrench_observation: what a latched robot's privileged ``wrench`` shows,
+            ``intent`` or ``received`` (one robot; see ``wrench_observation``); None (the
+            default): ``wrench_observation``.
     """
 
     num_envs: int = 16
@@ -191,6 +198,8 @@ class EnvConfig:
     wrench_lowpass_range_s: tuple[float, float] | None = None
     oscillation_lowpass_s: float = 0.0
     oscillation_threshold_n: float = 20.0
+    latch_probability: float = 0.0
+    latched_wrench_observation: str | None = None
 
     def __post_init__(self) -> None:
         check_count(self.num_envs, "num_envs", 1, MAX_ENVS)
@@ -223,6 +232,15 @@ class EnvConfig:
             self.oscillation_lowpass_s, "oscillation_lowpass_s", 0.0, 10.0, unit="s")
         self.oscillation_threshold_n = check_number(
             self.oscillation_threshold_n, "oscillation_threshold_n", 0.0, above=True, unit="N")
+        self.latch_probability = check_number(self.latch_probability, "latch_probability",
+                                              0.0, 1.0)
+        if self.latch_probability and not self.oscillation_lowpass_s:
+            raise ConfigError(f"latch_probability {self.latch_probability:g} needs the latch: "
+                              "set oscillation_lowpass_s (s) too")
+        if self.latched_wrench_observation not in (None, *WRENCH_OBSERVATIONS):
+            raise ConfigError("unknown latched_wrench_observation "
+                              f"{self.latched_wrench_observation!r}; choose "
+                              f"{' or '.join(WRENCH_OBSERVATIONS)}")
         check_count(self.nthread, "nthread", 1, MAX_WORKERS)
         check_history_length(self.history)
         get_embodiment(self.embodiment)

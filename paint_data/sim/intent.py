@@ -51,21 +51,37 @@ def privileged_wrench(env, intent: np.ndarray | None = None) -> np.ndarray:
 def observed_wrench(env) -> np.ndarray:
     """(rows, 3) the noise-free ``wrench`` of the teacher's and the critic's observation:
     :func:`privileged_wrench`, or for one robot with ``wrench_observation: received`` the
-    wrench through its own grasp (as a team robot's)."""
-    if env.robots == 1 and env.config.wrench_observation == "received":
+    wrench through its own grasp (as a team robot's); a latched robot row shows
+    ``latched_wrench_observation`` where that is set."""
+    cfg = env.config
+    if env.robots != 1:
+        return privileged_wrench(env)
+    shown = np.full(env.rows, cfg.wrench_observation == "received")
+    if cfg.latched_wrench_observation is not None:
+        shown = np.where(env.state.wrench_filter.latched,
+                         cfg.latched_wrench_observation == "received", shown)
+    if shown.all():
         return env._received.copy()
-    return privileged_wrench(env)
+    intent = privileged_wrench(env)
+    return np.where(shown[:, None], env._received, intent) if shown.any() else intent
 
 
-def filter_wrench(env, rows: np.ndarray | None = None, start: bool = False) -> None:
+def filter_wrench(env, rows: np.ndarray | None = None, start: bool = False,
+                  start_latched: np.ndarray | None = None) -> None:
     """Advance the low-pass of the policy's wrench (``EnvConfig.wrench_lowpass_s``, its
     order, range and oscillation latch) of robot ``rows`` (None: all) one control step towards
-    :func:`observed_wrench`, or with ``start`` (their episodes start now) set it there.
-    ``state.wrench_filter`` holds it."""
+    :func:`observed_wrench`, or with ``start`` (their episodes start now) set it there, their
+    latch tripped where ``start_latched`` (one per row) is True. ``state.wrench_filter``
+    holds it."""
     if not env.config.filters_wrench:
         return
+    latched = False
+    if start_latched is not None:  # before the wrench: a latched row may show another one
+        index = slice(None) if rows is None else rows
+        env.state.wrench_filter.latched[index] = latched = start_latched
     wrench = observed_wrench(env)
-    env.state.wrench_filter.step(wrench if rows is None else wrench[rows], rows, start=start)
+    env.state.wrench_filter.step(wrench if rows is None else wrench[rows], rows, start=start,
+                                 start_latched=latched)
 
 
 def next_intent(env) -> np.ndarray:
