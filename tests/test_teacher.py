@@ -278,6 +278,29 @@ def test_a_teacher_trained_across_the_latch_reads_it_and_starts_as_its_init_file
         np.testing.assert_allclose(end[1], start[1], atol=1e-6)
 
 
+def test_the_kl_anchor_can_act_on_the_open_robots_only(tmp_path):
+    """init_kl_scope open: the anchor's KL counts only the samples whose latch is open, so a
+    run whose every episode starts latched adds none; the scope needs latched episodes."""
+    from paint_data.sim.env_config import EnvConfig
+
+    def run(latch_probability: float, name: str) -> list[float]:
+        env = EnvConfig(oscillation_lowpass_s=1.0, latch_probability=latch_probability,
+                        latched_wrench_observation="received", oscillation_threshold_n=1e6)
+        config = TeacherConfig(out=str(tmp_path / name), iterations=3, envs=4,
+                               episode_seconds=1.0, steps_per_env=8,
+                               init_teacher=str(SHIPPED_TEACHER), critic_warmup_iterations=1,
+                               init_kl_weight=1.0, init_kl_anchor=str(SHIPPED_TEACHER),
+                               init_kl_scope="open", env=env)
+        train_teacher(config, command="pytest open anchor")
+        return _symmetry_losses(tmp_path / name)
+
+    assert run(1.0, "latched") == [0.0, 0.0, 0.0]
+    assert min(run(0.5, "mixed")[1:]) > 0.0
+    with pytest.raises(ConfigError, match="latch_probability"):
+        TeacherConfig(out=str(tmp_path / "x"), init_teacher=str(SHIPPED_TEACHER),
+                      init_kl_weight=1.0, init_kl_scope="open")
+
+
 def test_critic_warmup_freezes_the_actor_then_resets_the_step_size(tmp_path):
     from paint_data.models.actor_init import actor_from_policy_file, learn_with_critic_warmup
     from paint_data.models.teacher import build_runner

@@ -21,13 +21,15 @@ class TeacherKLLoss:
     """lambda_KL * mean KL(pi_S || pi_T) over a PPO minibatch, in rsl_rl's extra-loss slot.
 
     With ``mask_group``, each sample's KL is multiplied by that observation group's (n, 1)
-    value before the mean (0: not anchored), so an anchored sample weighs lambda_KL / n as
-    without a mask."""
+    value before the mean (0: not anchored), or with ``invert_mask`` by 1 minus it, so an
+    anchored sample weighs lambda_KL / n as without a mask."""
 
     use_mirror_loss = True
 
-    def __init__(self, teacher, weight: float, mask_group: str | None = None):
+    def __init__(self, teacher, weight: float, mask_group: str | None = None,
+                 invert_mask: bool = False):
         self.teacher, self.mirror_loss_coeff, self.mask_group = teacher, weight, mask_group
+        self.invert_mask = invert_mask
         self.last_mean_kl = 0.0
 
     def augment_batch(self, batch, original_batch_size: int) -> None:
@@ -37,11 +39,12 @@ class TeacherKLLoss:
         mean_s, std_s = (p[:original_batch_size] for p in actor.output_distribution_params)
         obs = batch.observations[:original_batch_size]
         mean_t, std_t = self.teacher.distribution(
-            {"policy": obs["policy"].numpy(), "wrench": obs["wrench"].numpy()})
+            {name: obs[name].numpy() for name in self.teacher.spec.inputs})
         kl = gaussian_kl(mean_s, std_s, torch.from_numpy(mean_t.astype(np.float32)),
                          torch.from_numpy(std_t.astype(np.float32)))
         if self.mask_group is not None:
-            kl = kl * obs[self.mask_group][:, 0]
+            mask = obs[self.mask_group][:, 0]
+            kl = kl * (1.0 - mask if self.invert_mask else mask)
         kl = kl.mean()
         self.last_mean_kl = float(kl.detach())
         return kl

@@ -179,7 +179,9 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
         runner.alg.symmetry = TeacherKLLoss(
             ExportedPolicy(config.init_kl_anchor or out / START_FILE, vec_env.envs[0],
                            kind="teacher"),
-            config.init_kl_weight, MARK_GROUP if config.init_kl_scope == "unled" else None)
+            config.init_kl_weight,
+            {"unled": MARK_GROUP, "open": LATCH_INPUT}.get(config.init_kl_scope),
+            invert_mask=config.init_kl_scope == "open")
     bc_seconds = time.perf_counter() - started
     learn_started = time.perf_counter()
     learn_with_critic_warmup(runner, config.iterations,

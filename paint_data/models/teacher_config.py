@@ -28,9 +28,9 @@ from paint_data.validation import (
 
 __all__ = ["TeacherConfig", "rsl_train_cfg", "TEACHER_OWNED_ENV_FIELDS", "KL_SCOPES"]
 
-KL_SCOPES = ("all", "unled")
-"""Where ``init_kl_weight``'s anchor acts: every environment, or those not led by an
-emergent leader."""
+KL_SCOPES = ("all", "unled", "open")
+"""Where ``init_kl_weight``'s anchor acts: every environment, those not led by an emergent
+leader, or the robots whose oscillation latch is open."""
 
 ROUGH_AMPLITUDE_M = 0.05  # the rough share's bumps (m)
 
@@ -120,7 +120,10 @@ class TeacherConfig(RunConfig):
         init_kl_scope: where the term acts: ``all`` environments (the default), or
             ``unled`` only, those with ``env``'s own partner (flat and rough), so the led
             environments of ``partner_share`` learn freely while the rest stay near the
-            anchor. The per-sample lambda is the same either way.
+            anchor; or ``open`` only, the robots whose oscillation latch is open
+            (``env.latch_probability``: the latched ones learn freely while the open ones
+            stay near the anchor, docs/teams.md, "An eleventh probe"). The per-sample lambda
+            is the same in each.
         critic_warmup_iterations: first iterations in which only the critic trains (the actor
             frozen), so a fresh critic does not pull a trained actor off its policy; the
             learning rate is reset to ``learning_rate`` after them. None: 100 for a run
@@ -368,6 +371,9 @@ class TeacherConfig(RunConfig):
         if (self.init_kl_anchor or self.init_kl_scope != "all") and not self.init_kl_weight:
             raise ConfigError("init_kl_anchor and init_kl_scope shape the KL anchor: set "
                               "init_kl_weight > 0")
+        if self.init_kl_scope == "open" and not self.env.latch_probability:
+            raise ConfigError("init_kl_scope open anchors the robots whose latch is open: set "
+                              "env.latch_probability (and env.oscillation_lowpass_s)")
         if self.init_kl_anchor is not None:
             checked_spec(self.init_kl_anchor, "teacher")
         for name in ("force_tracking_sigma", "torque_tracking_sigma"):
@@ -426,7 +432,7 @@ class TeacherConfig(RunConfig):
     def kl_anchored_batches(self) -> set[int] | None:
         """Indices into :meth:`env_configs` of the batches the KL anchor acts on (None:
         every batch, ``init_kl_scope`` ``all``): the unled ones, which come first."""
-        if self.init_kl_scope == "all":
+        if self.init_kl_scope in ("all", "open"):  # open: masked by wrench_latched instead
             return None
         flat, rough, _ = self._batch_sizes()
         return set(range(bool(flat) + bool(rough)))
