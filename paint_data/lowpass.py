@@ -34,11 +34,11 @@ OSCILLATION_FAST_S = 0.1  # s: what is faster than this low-pass of the force is
 OSCILLATION_WINDOW_S = 1.0  # s: the time constant of the oscillation's mean square
 
 
-def lowpass_gain(time_constant_s, dt_s: float):
+def lowpass_gain(time_constant_s, dt_s: float) -> float | np.ndarray:
     """g of the recurrence for a time constant ``time_constant_s`` (s, >= 0; a float or an
     array of them) at step ``dt_s``."""
-    return dt_s / (np.asarray(time_constant_s, dtype=float) + dt_s) \
-        if np.ndim(time_constant_s) else dt_s / (time_constant_s + dt_s)
+    gain = dt_s / (np.asarray(time_constant_s, dtype=float) + dt_s)
+    return float(gain) if np.ndim(gain) == 0 else gain
 
 
 def cascade_step(stages: np.ndarray, x: np.ndarray, gain,

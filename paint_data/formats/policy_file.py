@@ -92,7 +92,7 @@ class PolicySpec:
         inputs = {"policy": body.o_trans_width(config.history)}
         if kind == "teacher":
             inputs["wrench"] = 3
-            if getattr(config, "latch_probability", 0.0):  # trained on both sides of it
+            if config.latch_probability:  # trained on both sides of the latch
                 inputs[LATCH_INPUT] = 1
         if extra.get("estimate_lowpass_s"):
             inputs[STATE_INPUT] = 3

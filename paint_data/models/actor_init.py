@@ -24,7 +24,8 @@ from paint_data.errors import ConfigError
 from paint_data.formats.onnx_spec import onnx_weights
 
 __all__ = ["actor_from_policy_file", "actor_from_student", "learn_with_critic_warmup",
-           "zero_actions", "policy_file_actor", "student_actor_from_policy_file"]
+           "zero_actions", "policy_file_actor", "policy_file_mlp",
+           "student_actor_from_policy_file"]
 
 
 def _linear_layers(mlp) -> list[torch.nn.Linear]:
@@ -63,6 +64,21 @@ def policy_file_actor(path: str | Path) -> tuple[torch.Tensor, torch.Tensor, lis
     layers = [(weights[node.input[1]], weights[node.input[2]]) for node in gemms]
     return (weights[by_op["Sub"].input[1]].reshape(-1), weights[by_op["Div"].input[1]].reshape(-1),
             layers, weights["std"])
+
+
+def policy_file_mlp(path: str | Path) -> tuple[torch.Tensor, torch.Tensor, torch.nn.Module,
+                                               torch.Tensor]:
+    """:func:`policy_file_actor` with its layers as one MLP holding the file's weights
+    (:func:`paint_data.networks.mlp.mlp`, ELU between the layers): (normaliser mean,
+    divisor, MLP, action std)."""
+    from paint_data.networks.mlp import mlp
+
+    mean, divisor, layers, std = policy_file_actor(path)
+    net = mlp(layers[0][0].shape[1], tuple(w.shape[0] for w, _ in layers[:-1]),
+              layers[-1][0].shape[0])
+    with torch.no_grad():
+        _copy_layers(_linear_layers(net), layers, path)
+    return mean, divisor, net, std
 
 
 def _copy_layers(linear: list[torch.nn.Linear], layers: list, path) -> None:

@@ -22,7 +22,7 @@ from torch import nn
 
 from paint_data.errors import ConfigError
 from paint_data.formats.policy_file import LATCH_INPUT, checked_spec, export_policy, file_sha256
-from paint_data.models.actor_init import policy_file_actor
+from paint_data.models.actor_init import policy_file_mlp
 
 __all__ = ["FileActor", "LatchedPair", "write_latched_pair"]
 
@@ -33,18 +33,11 @@ class FileActor(nn.Module):
 
     def __init__(self, path: str | Path):
         super().__init__()
-        mean, divisor, layers, std = policy_file_actor(path)
+        mean, divisor, net, std = policy_file_mlp(path)
         self.register_buffer("mean", mean.reshape(1, -1).float())
         self.register_buffer("divisor", divisor.reshape(1, -1).float())
         self.register_buffer("std", std.reshape(1, -1).float())
-        modules: list[nn.Module] = []
-        for k, (weight, bias) in enumerate(layers):
-            linear = nn.Linear(weight.shape[1], weight.shape[0])
-            with torch.no_grad():
-                linear.weight.copy_(weight)
-                linear.bias.copy_(bias)
-            modules += [linear] + ([nn.ELU()] if k < len(layers) - 1 else [])
-        self.mlp = nn.Sequential(*modules).eval()
+        self.mlp = net.eval()
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         mean = self.mlp((x - self.mean) / self.divisor)

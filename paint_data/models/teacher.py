@@ -116,17 +116,13 @@ def build_runner(config: TeacherConfig, log_dir: str | None) -> OnPolicyRunner:
     return runner
 
 
-def _new_latch_inputs(config: TeacherConfig) -> int:
-    """1 when the run's actor reads ``wrench_latched`` and its ``--init-teacher`` does not."""
-    return int(LATCH_INPUT in config.actor_groups
-               and LATCH_INPUT not in checked_spec(config.init_teacher, "teacher").inputs)
-
-
-def _check_init_teacher(path: str, env_config: EnvConfig, name: str = "--init-teacher") -> None:
+def _check_init_teacher(path: str, env_config: EnvConfig,
+                        name: str = "--init-teacher") -> PolicySpec:
     spec = checked_spec(path, "teacher", env_config)
     if spec.history != env_config.history:
         raise ConfigError(f"{name} {path} reads H = {spec.history}, this run "
                           f"H = {env_config.history}: pass --history {spec.history}")
+    return spec
 
 
 def checkpoints(run_dir: str | Path) -> list[Path]:
@@ -149,8 +145,9 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
     if not config.resume and saved:
         raise ConfigError(f"{out} already holds a training run: pass --resume or another --out")
     env_configs = config.env_configs()
+    init_spec = None
     if config.init_teacher and not config.resume:
-        _check_init_teacher(config.init_teacher, env_configs[0])
+        init_spec = _check_init_teacher(config.init_teacher, env_configs[0])
     if config.init_kl_anchor:
         _check_init_teacher(config.init_kl_anchor, env_configs[0], "init_kl_anchor")
     (out / "teacher_config.json").write_text(json.dumps(asdict(config), indent=2))
@@ -165,8 +162,10 @@ def train_teacher(config: TeacherConfig, command: str = "", progress=None) -> di
         if config.init_teacher:  # the normaliser's frozen state is not in the checkpoint
             runner.alg.actor.obs_normalizer.until = 0
     elif config.init_teacher:
-        actor_from_policy_file(runner.alg.actor, config.init_teacher,
-                               new_inputs=_new_latch_inputs(config))
+        # a run that reads wrench_latched from a file that does not: the input added at 0
+        new_inputs = int(LATCH_INPUT in config.actor_groups
+                         and LATCH_INPUT not in init_spec.inputs)
+        actor_from_policy_file(runner.alg.actor, config.init_teacher, new_inputs=new_inputs)
         zero_actions(runner.alg.actor, [3 + j for j in config.init_default_arm_joints])
         if config.init_kl_weight and not config.init_kl_anchor:
             export_teacher(runner, out / START_FILE, env_configs[0],

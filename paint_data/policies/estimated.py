@@ -91,8 +91,10 @@ class EstimatedIntentPolicy:
         self.name = estimator_label(policy.name, estimator.path, drive)
         self.uses_privileged = policy.uses_privileged and not drive
         self.last_estimate = np.zeros((env.rows, 3))
-        self._config = env.config
-        self._filter = env.config.wrench_filter(env.rows) if self._filters else None
+        self._config = cfg = env.config
+        # the environment's low-pass and latch; a drawn range is the environment's alone
+        filters = cfg.wrench_lowpass_s or cfg.oscillation_lowpass_s
+        self._filter = cfg.wrench_filter(env.rows) if filters else None
         self._restart = np.ones(env.rows, dtype=bool)
 
     def reset(self, env_ids: np.ndarray) -> None:
@@ -100,11 +102,6 @@ class EstimatedIntentPolicy:
         if hasattr(self.estimator, "reset"):
             self.estimator.reset(env_ids)
         self._restart[np.asarray(env_ids, dtype=int)] = True
-
-    @property
-    def _filters(self) -> bool:
-        cfg = self._config
-        return bool(cfg.wrench_lowpass_s or cfg.oscillation_lowpass_s)
 
     @property
     def latched(self) -> np.ndarray | None:

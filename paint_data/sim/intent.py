@@ -56,14 +56,14 @@ def observed_wrench(env) -> np.ndarray:
     cfg = env.config
     if env.robots != 1:
         return privileged_wrench(env)
-    shown = np.full(env.rows, cfg.wrench_observation == "received")
+    received = np.full(env.rows, cfg.wrench_observation == "received")  # per row
     if cfg.latched_wrench_observation is not None:
-        shown = np.where(env.state.wrench_filter.latched,
-                         cfg.latched_wrench_observation == "received", shown)
-    if shown.all():
+        received = np.where(env.state.wrench_filter.latched,
+                            cfg.latched_wrench_observation == "received", received)
+    if received.all():
         return env._received.copy()
     intent = privileged_wrench(env)
-    return np.where(shown[:, None], env._received, intent) if shown.any() else intent
+    return np.where(received[:, None], env._received, intent) if received.any() else intent
 
 
 def filter_wrench(env, rows: np.ndarray | None = None, start: bool = False,
