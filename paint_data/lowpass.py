@@ -116,21 +116,25 @@ class WrenchFilter:
         self._mean_square = np.zeros(rows)
 
     def step(self, x: np.ndarray, rows=None, start: bool | np.ndarray = False,
-             start_latched: bool | np.ndarray = False) -> np.ndarray:
+             start_latched: bool | np.ndarray = False,
+             latched_x: np.ndarray | None = None) -> np.ndarray:
         """Advance the filters of ``rows`` (None: all; else an index array or slice) one step
         towards their (k, 3) wrenches ``x``; rows where ``start`` (a bool or one per row)
         restart their episode: their stages start at x and their latch is released, or
-        tripped where ``start_latched`` (a bool or one per row) is True. Returns the rows'
-        (k, 3) output (a copy)."""
+        tripped where ``start_latched`` (a bool or one per row) is True. ``latched_x``, when
+        given, is a second (k, 3) reading of the same wrench that the detector and the latched
+        cascade read instead of ``x`` (a second estimator for the latched side). Returns the
+        rows' (k, 3) output (a copy)."""
         rows = slice(None) if rows is None else rows
+        latched_x = x if latched_x is None else latched_x
         restart = np.broadcast_to(np.asarray(start, dtype=bool), (len(x),))
         start_latched = np.broadcast_to(np.asarray(start_latched, dtype=bool), (len(x),))
         shown = _advance(self.stages, rows, x, lowpass_gain(self.time_constant_s[rows],
                                                               self.dt_s), restart)
         if self.latched_stages is not None:
-            slow = _advance(self.latched_stages, rows, x,
+            slow = _advance(self.latched_stages, rows, latched_x,
                             lowpass_gain(self.latched_s, self.dt_s), restart)
-            latched = self._detect(x, rows, restart, start_latched)
+            latched = self._detect(latched_x, rows, restart, start_latched)
             shown = np.where(latched[:, None], slow, shown)
         self.shown[rows] = shown
         return shown

@@ -17,6 +17,7 @@ from paint_data.policies.estimated import with_estimator
 from paint_data.sim.env import EnvConfig, TransportEnv
 
 TEACHER = Path(__file__).resolve().parents[1] / "artifacts" / "teacher" / "teacher.onnx"
+ESTIMATOR = TEACHER.parents[1] / "estimator" / "estimator.onnx"
 
 
 def test_analytic_estimator_values_parse_or_are_refused():
@@ -167,3 +168,34 @@ def test_eval_runs_the_teacher_on_the_analytic_estimate_and_refuses_bad_values(t
     legs = run("eval", "--policy", "admittance", "--estimator", "analytic",
                "--embodiment", "legs", "--episodes", "1")
     assert legs.returncode == 2 and "models the arm" in legs.stderr, legs.stderr[-2000:]
+
+
+def test_a_latched_estimator_drives_the_latched_rows_and_is_what_the_latch_watches():
+    """``with_estimator(..., latched_estimator_path=)``: the learned estimator drives an open
+    robot; in a team the latch watches the analytic estimate, and a latched robot is driven
+    by it (``last_estimate``) through the slow filter."""
+    from paint_data.policies import make_policy
+    from paint_data.policies.team import team_policy
+
+    base = EnvConfig()
+    env = TransportEnv(EnvConfig(num_envs=2, episode_seconds=1.0, robots=2,
+                                 payload=replace(base.payload, preset="long", mass_kg=12.0),
+                                 mass_range_kg=None, wrench_lowpass_s=0.25,
+                                 oscillation_lowpass_s=1.0, auto_reset=False))
+    team = team_policy([f"teacher:{TEACHER}"], env, make_policy)
+    policy = with_estimator(team, ESTIMATOR, env, latched_estimator_path="analytic:4")
+    watcher = with_estimator(_Recorder(), "analytic:4", env, "observe")
+    obs = env.reset(seed=0)
+    policy.reset(np.arange(2))
+    for _ in range(env.config.max_steps):
+        watcher.act(obs)
+        analytic = watcher.last_estimate
+        obs = env.step(policy.act(obs))[0]
+        latched = policy.latched
+        np.testing.assert_allclose(policy.last_estimate[latched], analytic[latched],
+                                   rtol=1e-5, atol=1e-4)
+    assert latched.all()
+    assert "latched-estimator:analytic:4" in policy.name
+    with pytest.raises(ConfigError, match="oscillation_lowpass_s"):
+        with_estimator(team, ESTIMATOR, TransportEnv(EnvConfig(num_envs=1, robots=1)),
+                       latched_estimator_path="analytic:4")

@@ -42,6 +42,24 @@ def test_the_pair_acts_as_its_open_teacher_until_the_latch_trips_then_as_the_oth
     assert spec.inputs[LATCH_INPUT] == 1 and spec.metrics["latched_teacher"] == str(LATCHED)
 
 
+def test_a_latch_aware_teacher_may_be_a_side_and_reads_the_latch(tmp_path):
+    """The latched side may itself read ``wrench_latched`` (artifacts/teacher/latch_aware):
+    where the latch has tripped the pair acts as that file given the latch."""
+    aware = ROOT / "artifacts" / "teacher" / "latch_aware" / "teacher.onnx"
+    pair = write_latched_pair(OPEN, aware, tmp_path / "pair.onnx", produced_by="pytest")
+    assert list(read_spec(pair).inputs) == ["policy", "wrench", LATCH_INPUT]
+    env = TransportEnv(EnvConfig(num_envs=4, episode_seconds=1.0, **LATCH))
+    obs = env.reset(seed=0)
+    obs = {**obs, LATCH_INPUT: np.array([[0], [1], [0], [1]], dtype=np.float32)}
+    both, first, second = (make_policy(f"teacher:{path}", env).distribution(obs)
+                           for path in (pair, OPEN, aware))
+    np.testing.assert_allclose(both[0][[0, 2]], first[0][[0, 2]], atol=1e-5)
+    np.testing.assert_allclose(both[0][[1, 3]], second[0][[1, 3]], atol=1e-5)
+    opened = {**obs, LATCH_INPUT: np.zeros((4, 1), dtype=np.float32)}
+    unlatched = make_policy(f"teacher:{aware}", env).distribution(opened)[0]
+    assert np.abs(unlatched[[1, 3]] - second[0][[1, 3]]).max() > 1e-3  # it reads the bit
+
+
 def test_a_driving_estimate_hands_the_pair_its_own_latch():
     """With an estimate in the loop the policy reads the estimate's latch (the estimate is
     what the robot feels), not the true wrench's: in a team of two on the long box it trips
@@ -73,7 +91,7 @@ def test_a_driving_estimate_hands_the_pair_its_own_latch():
 
 
 def test_pairs_and_their_files_are_refused_with_one_line(pair, tmp_path):
-    with pytest.raises(ConfigError, match="plain teachers"):
+    with pytest.raises(ConfigError, match="single teachers"):
         write_latched_pair(pair, OPEN, tmp_path / "p.onnx")
     result = run("eval", "--policy", f"teacher:{pair}", "--episodes", "1", "--masses", "2")
     assert result.returncode == 2 and "oscillation_lowpass_s" in result.stderr

@@ -69,3 +69,24 @@ def test_a_row_may_start_its_episode_latched():
     assert filt.latched.tolist() == [False, True]  # it stays so, the threshold out of reach
     np.testing.assert_allclose(shown[:, 0], _fixed(x, 0.25)[:, 0])
     np.testing.assert_allclose(shown[:, 1], _fixed(x, 1.0)[:, 1])
+
+
+def test_a_second_reading_feeds_the_latch_and_the_latched_cascade():
+    """``latched_x``: the detector and the latched cascade read it; the open cascade reads
+    ``x``. Row 1's ``x`` is calm, its second reading rings: it latches and shows the slow
+    filter of the second reading; row 0 (both calm) shows ``x``'s fast filter."""
+    x = _inputs()
+    calm = x.copy()
+    calm[:, 1, 1] = 0.0
+    second = x + 3.0  # row 0: calm, offset; row 1: rings
+    filt = WrenchFilter(2, DT, 0.25, latched_s=1.0, threshold_n=20.0)
+    shown = np.array([filt.step(calm[t], start=t == 0, latched_x=second[t])
+                      for t in range(len(x))])
+    assert filt.latched.tolist() == [False, True]
+    np.testing.assert_allclose(shown[:, 0], _fixed(calm, 0.25)[:, 0])
+    np.testing.assert_allclose(shown[-20:, 1], _fixed(second, 1.0)[-20:, 1])
+    # without the second reading the calm row 1 stays open
+    plain = WrenchFilter(2, DT, 0.25, latched_s=1.0, threshold_n=20.0)
+    for t in range(len(x)):
+        plain.step(calm[t], start=t == 0)
+    assert not plain.latched.any()

@@ -77,6 +77,11 @@ EstimatorFile = Annotated[Path | None, option(
                     "the paper's analytic model (Eq. 3-4, no file; H = 4 by default): the "
                     "policy sees its estimate instead of the true wrench, through the "
                     "environment's wrench_lowpass_s.", "--estimator")]
+LatchedEstimatorFile = Annotated[Path | None, option(
+    ESTIMATOR_FILE, "With --estimator and the oscillation latch (env.oscillation_lowpass_s): "
+                    "a second estimator file, or analytic[:H], whose estimate the latch "
+                    "watches and which drives the robot once the latch has tripped.",
+    "--latched-estimator")]
 EstimatorMode = Annotated[str, option(
     ESTIMATOR_MODE, "drive: the policy acts on the estimate; observe: it keeps the true wrench "
                     "and the estimate is only recorded.", "--estimator-mode")]

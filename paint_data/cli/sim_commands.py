@@ -18,6 +18,7 @@ from paint_data.cli.common import (
     EstimatorMode,
     History,
     Json,
+    LatchedEstimatorFile,
     Mass,
     MassRange,
     Partner,
@@ -64,7 +65,8 @@ from paint_data.validation import parse_masses
 
 EVAL_PATHS = env_option_paths(seed=("seed", "env.seed"), policy="policy", masses="masses",
                               episodes="episodes", estimator="estimator",
-                              estimator_mode="estimator_mode")
+                              estimator_mode="estimator_mode",
+                              latched_estimator="latched_estimator")
 
 
 @app.command(rich_help_panel="Simulate, train, evaluate")
@@ -194,6 +196,7 @@ def eval_command(
         None,
     estimator: EstimatorFile = None,
     estimator_mode: EstimatorMode = "drive",
+    latched_estimator: LatchedEstimatorFile = None,
     config: ConfigFile = None,
     show_config: PrintConfig = False,
     threads: Threads = None,
@@ -237,6 +240,7 @@ def eval_command(
         policy=policy_value(policy),
         masses=parse_masses(masses, "--masses"), episodes=episodes, seed=seed,
         estimator=None if estimator is None else str(estimator), estimator_mode=estimator_mode,
+        latched_estimator=None if latched_estimator is None else str(latched_estimator),
         terrain=terrain, payload=payload, robots=robots, embodiment=embodiment,
         team_embodiments=team_embodiments, partner=partner, profile=profile,
         episode_seconds=episode_seconds, history=history), EVAL_PATHS, fixed)
@@ -249,7 +253,8 @@ def eval_command(
         result = evaluate(policies, base, mass_list, cfg.episodes, cfg.seed, out,
                           progress=lambda k, step, total: bar.update(
                               task, completed=k * total + step), estimator=cfg.estimator,
-                          estimator_mode=cfg.estimator_mode)
+                          estimator_mode=cfg.estimator_mode,
+                          latched_estimator=cfg.latched_estimator)
     if out is not None:
         write_config(out / CONFIG_FILE_NAME, cfg, header=f"resolved config of: {invocation()}")
     if json_out:

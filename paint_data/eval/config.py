@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from paint_data.errors import ConfigError
-from paint_data.policies.estimated import check_estimator
+from paint_data.policies.estimated import check_estimator, check_latched_estimator
 from paint_data.policies.team import check_team_policies, policy_names
 from paint_data.sim.env_config import EnvConfig
 from paint_data.task import EVAL_MASSES_KG
@@ -26,6 +26,10 @@ class EvalConfig:
         seed: episode i of every mass is episode i of this seed (also the env's seed).
         estimator: an intent estimator file in the loop, or None.
         estimator_mode: ``drive`` (the policy acts on the estimate) or ``observe``.
+        latched_estimator: with ``estimator`` and the oscillation latch
+            (``env.oscillation_lowpass_s``), a second estimator file or ``analytic[:H]``
+            whose estimate the latch watches and which drives the rows it has tripped; None:
+            ``estimator`` serves both sides.
         env: the environment; its payload mass and mass range are set per mass, and
             ``num_envs`` by the evaluation (one environment per episode).
     """
@@ -36,6 +40,7 @@ class EvalConfig:
     seed: int = 0
     estimator: str | None = None
     estimator_mode: str = "drive"
+    latched_estimator: str | None = None
     env: EnvConfig = field(default_factory=EnvConfig)
 
     def __post_init__(self) -> None:
@@ -51,6 +56,9 @@ class EvalConfig:
         check_team_policies(self.policies, self.env)
         if self.estimator is not None:
             check_estimator(self.estimator, self.estimator_mode, self.env)
+        if self.latched_estimator is not None:
+            check_latched_estimator(self.latched_estimator, self.estimator,
+                                    self.estimator_mode, self.env)
 
     @property
     def policies(self) -> list[str]:

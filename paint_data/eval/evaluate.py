@@ -96,7 +96,8 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
              seed: int = 0, out: str | Path | None = None, progress=None,
              estimator: str | Path | None = None, estimator_mode: str = "drive",
              clip: bool = True, report_team: bool | None = None,
-             report_partner: bool | None = None) -> dict:
+             report_partner: bool | None = None,
+             latched_estimator: str | Path | None = None) -> dict:
     """Run ``episodes`` episodes per mass with ``policy``; return (and write) the metrics.
 
     ``policy`` is one policy name, or one per robot for a team (``base.robots`` > 1; each
@@ -106,6 +107,8 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
     With ``estimator`` (an estimator file) the policy sees the estimated wrench instead of the
     true one (``estimator_mode="drive"``; ``"observe"`` keeps the true wrench and only
     records the estimate) and the online estimation errors are reported too.
+    ``latched_estimator`` (with the oscillation latch in ``base``) drives the rows the latch
+    has tripped, and the latch watches its estimate (:class:`EstimatedIntentPolicy`).
 
     Returns ``{"policy": ..., "per_mass": {"2": {metric: value, ...}, ...}, "per_mass_se":
     {"2": {metric: standard error over episodes, ...}, ...}, ...}``.
@@ -134,7 +137,7 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
                          payload=replace(base.payload, mass_kg=mass), seed=seed)
         env = TransportEnv(config)
         actor = with_estimator(team_policy(names, env, make_policy), estimator, env,
-                               estimator_mode)
+                               estimator_mode, latched_estimator)
         keep = out is not None and clip and k == len(masses) - 1
         trajectories = team_rollout(env, actor, seed=seed,
                                     progress=None if progress is None else
@@ -169,11 +172,14 @@ def evaluate(policy: str | list[str], base: EnvConfig, masses=EVAL_MASSES_KG,
                                       f"{base.payload.preset}, {mass:g} kg, episode 0, ended "
                                       f"by {traj.reason[0]}")
     name = policy if estimator is None else estimator_label(policy, estimator,
-                                                            estimator_mode == "drive")
+                                                            estimator_mode == "drive",
+                                                            latched_estimator)
     result = {"policy": name, "per_mass": per_mass, "per_mass_se": per_mass_se,
               "episodes": episodes, "seed": seed,
               "estimator": None if estimator is None else str(estimator),
               "estimator_mode": None if estimator is None else estimator_mode,
+              "latched_estimator": None if latched_estimator is None else
+              str(latched_estimator),
               "terrain": base.terrain.kind, "profile": base.profile.name,
               "episode_seconds": base.episode_seconds, "payload": base.payload.preset,
               "partner": base.leader.kind,

@@ -6,7 +6,8 @@ teacher's action where the latch is open and the second's where it has tripped. 
 single-robot teachers; every robot of a team carries the same file, and each tells from its
 own wrench, within a tenth of a second, whether it is locked to teammates through the
 payload (docs/teams.md, "A tenth probe"). The file holds two networks, not one that was
-trained for both worlds.
+trained for both worlds. A teacher that reads ``wrench_latched`` itself (a latch-aware one,
+``TeacherConfig.actor_groups``) may be either side; it is given the latch as it is.
 
     write_latched_pair("teacher.onnx", "received_lowpass10.onnx", "latched/teacher.onnx",
                        produced_by="paint-data latched-teacher ...")
@@ -33,6 +34,7 @@ class FileActor(nn.Module):
 
     def __init__(self, path: str | Path):
         super().__init__()
+        self.reads_latch = LATCH_INPUT in checked_spec(path, "teacher").inputs
         mean, divisor, net, std = policy_file_mlp(path)
         self.register_buffer("mean", mean.reshape(1, -1).float())
         self.register_buffer("divisor", divisor.reshape(1, -1).float())
@@ -54,8 +56,11 @@ class LatchedPair(nn.Module):
 
     def forward(self, policy, wrench, wrench_latched):
         x = torch.cat([policy, wrench], dim=-1)
-        open_mean, open_std = self.open_actor(x)
-        latched_mean, latched_std = self.latched_actor(x)
+        with_latch = torch.cat([x, wrench_latched], dim=-1)
+        open_mean, open_std = self.open_actor(
+            with_latch if self.open_actor.reads_latch else x)
+        latched_mean, latched_std = self.latched_actor(
+            with_latch if self.latched_actor.reads_latch else x)
         tripped = wrench_latched > 0.5
         return (torch.where(tripped, latched_mean, open_mean),
                 torch.where(tripped, latched_std, open_std))
@@ -72,16 +77,20 @@ def write_latched_pair(open_path: str | Path, latched_path: str | Path, out: str
     """
     specs = [checked_spec(path, "teacher") for path in (open_path, latched_path)]
     for path, spec in zip((open_path, latched_path), specs):
-        if set(spec.inputs) != {"policy", "wrench"}:
+        if set(spec.inputs) - {LATCH_INPUT} != {"policy", "wrench"} or \
+                list(spec.inputs)[:2] != ["policy", "wrench"] or \
+                spec.metrics.get("latched_teacher"):
             raise ConfigError(f"{path} reads {', '.join(spec.inputs)}; a latched pair is made "
-                              "of plain teachers (policy and wrench)")
-    fields = ("history", "inputs", "action_dim", "envelope", "arm_scale_rad", "contract")
+                              "of single teachers (policy, wrench and at most wrench_latched)")
+    fields = ("history", "action_dim", "envelope", "arm_scale_rad", "contract")
     differ = [name for name in fields if getattr(specs[0], name) != getattr(specs[1], name)]
+    plain = [{k: v for k, v in spec.inputs.items() if k != LATCH_INPUT} for spec in specs]
+    differ += ["inputs"] if plain[0] != plain[1] else []
     if differ:
         raise ConfigError(f"{open_path} and {latched_path} differ in {', '.join(differ)}; "
                           "pair teachers of one embodiment, history and action scaling")
     module = LatchedPair(FileActor(open_path), FileActor(latched_path)).eval()
-    spec = replace(specs[0], inputs={**specs[0].inputs, LATCH_INPUT: 1},
+    spec = replace(specs[0], inputs={**plain[0], LATCH_INPUT: 1},
                    produced_by=produced_by,
                    metrics={"open_teacher": str(open_path),
                             "open_teacher_sha256": file_sha256(open_path),

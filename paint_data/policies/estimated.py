@@ -32,7 +32,7 @@ from paint_data.policies.analytic import OnlineAnalyticEstimator, analytic_histo
 from paint_data.sim.embodiment import check_history_fits
 
 __all__ = ["EstimatedIntentPolicy", "with_estimator", "ESTIMATOR_MODES", "check_mode",
-           "check_estimator", "estimator_label"]
+           "check_estimator", "check_latched_estimator", "estimator_label"]
 
 ESTIMATOR_MODES = ("drive", "observe")
 
@@ -60,12 +60,33 @@ def check_estimator(path: str | Path, mode: str, env_config) -> None:
                           f"{'+'.join(env_config.team_embodiments) or env_config.embodiment}")
 
 
-def estimator_label(policy_name: str, estimator_path, drive: bool = True) -> str:
+def check_latched_estimator(path: str | Path, estimator: str | Path | None, mode: str,
+                            env_config) -> None:
+    """ConfigError unless ``path`` can be ``--latched-estimator`` beside ``--estimator
+    estimator`` in ``mode``: an estimator as :func:`check_estimator` accepts, driving, on an
+    environment with the oscillation latch."""
+    if estimator is None or mode != "drive":
+        raise ConfigError(f"--latched-estimator {path} drives the latched rows beside "
+                          "--estimator: give --estimator FILE with --estimator-mode drive")
+    if not env_config.oscillation_lowpass_s:
+        raise ConfigError(f"--latched-estimator {path} serves the oscillation latch: set "
+                          "env.oscillation_lowpass_s (e.g. --config with env: "
+                          "{wrench_lowpass_s: 0.25, oscillation_lowpass_s: 1.0})")
+    check_estimator(path, mode, env_config)
+
+
+def estimator_label(policy_name: str, estimator_path, drive: bool = True,
+                    latched_estimator_path=None) -> str:
     """The name of ``policy_name`` run with an estimator file (recorded with results)."""
     role = "estimator" if drive else "observing-estimator"
-    history = analytic_history(estimator_path)
-    name = Path(str(estimator_path)).name if history is None else f"analytic:{history}"
-    return f"{policy_name}+{role}:{name}"
+    latched = "" if latched_estimator_path is None else \
+        f"+latched-estimator:{_estimator_name(latched_estimator_path)}"
+    return f"{policy_name}+{role}:{_estimator_name(estimator_path)}{latched}"
+
+
+def _estimator_name(path) -> str:
+    history = analytic_history(path)
+    return Path(str(path)).name if history is None else f"analytic:{history}"
 
 
 class EstimatedIntentPolicy:
@@ -81,14 +102,23 @@ class EstimatedIntentPolicy:
         last_estimate: (n, 3) Fx, Fy (N), tau_z (N·m) of the last ``act`` call.
     """
 
-    def __init__(self, policy, estimator, env, drive: bool = True):
-        problems = env.embodiment.mismatches(estimator.spec.contract)
-        if problems:
-            raise ConfigError(f"estimator file {estimator.path} does not match the "
-                              "environment: " + "; ".join(problems))
-        check_history_fits(estimator.history, env.config.history, f"estimator {estimator.path}")
+    def __init__(self, policy, estimator, env, drive: bool = True, latched_estimator=None):
+        for each in (estimator, latched_estimator):
+            if each is None:
+                continue
+            problems = env.embodiment.mismatches(each.spec.contract)
+            if problems:
+                raise ConfigError(f"estimator file {each.path} does not match the "
+                                  "environment: " + "; ".join(problems))
+            check_history_fits(each.history, env.config.history, f"estimator {each.path}")
+        if latched_estimator is not None and not env.config.oscillation_lowpass_s:
+            raise ConfigError("--latched-estimator serves the oscillation latch: set "
+                              "env.oscillation_lowpass_s (e.g. --config with env: "
+                              "{wrench_lowpass_s: 0.25, oscillation_lowpass_s: 1.0})")
         self.policy, self.estimator, self.drive = policy, estimator, drive
-        self.name = estimator_label(policy.name, estimator.path, drive)
+        self.latched_estimator = latched_estimator
+        self.name = estimator_label(policy.name, estimator.path, drive,
+                                    None if latched_estimator is None else latched_estimator.path)
         self.uses_privileged = policy.uses_privileged and not drive
         self.last_estimate = np.zeros((env.rows, 3))
         self._config = cfg = env.config
@@ -99,8 +129,9 @@ class EstimatedIntentPolicy:
 
     def reset(self, env_ids: np.ndarray) -> None:
         self.policy.reset(env_ids)
-        if hasattr(self.estimator, "reset"):
-            self.estimator.reset(env_ids)
+        for each in (self.estimator, self.latched_estimator):
+            if hasattr(each, "reset"):
+                each.reset(env_ids)
         self._restart[np.asarray(env_ids, dtype=int)] = True
 
     @property
@@ -109,23 +140,30 @@ class EstimatedIntentPolicy:
         (``EnvConfig.oscillation_lowpass_s``), or None without a low-pass."""
         return None if self._filter is None else self._filter.latched
 
-    def _seen(self, estimate: np.ndarray) -> np.ndarray:
-        """The estimate through the environment's wrench low-pass (unchanged without one)."""
+    def _seen(self, estimate: np.ndarray, latched_estimate: np.ndarray | None) -> np.ndarray:
+        """The estimate through the environment's wrench low-pass (unchanged without one);
+        with a latched estimator its estimate feeds the latch and the latched cascade."""
         if self._filter is None:
             return estimate
         if len(self._filter.latched) != len(estimate):
             self._filter = self._config.wrench_filter(len(estimate))
             self._restart = np.ones(len(estimate), dtype=bool)
-        shown = self._filter.step(estimate, start=self._restart)
+        shown = self._filter.step(estimate, start=self._restart, latched_x=latched_estimate)
         self._restart[:] = False
         return shown
 
     def _estimated_obs(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         estimate = self.estimator.predict_last(obs["policy"])
-        self.last_estimate = estimate
+        latched_estimate = None
+        if self.latched_estimator is not None:
+            latched_estimate = self.latched_estimator.predict_last(obs["policy"])
         if not self.drive:
+            self.last_estimate = estimate
             return obs
-        seen = {**obs, "wrench": self._seen(estimate).astype(np.float32)}
+        seen = {**obs, "wrench": self._seen(estimate, latched_estimate).astype(np.float32)}
+        # what drives each row: the latched estimator's estimate once the row has latched
+        self.last_estimate = estimate if latched_estimate is None else \
+            np.where(self._filter.latched[:, None], latched_estimate, estimate)
         if self._config.oscillation_lowpass_s:  # the estimate's own latch, not the true wrench's
             seen["wrench_latched"] = self._filter.latched[:, None].astype(np.float32)
         return seen
@@ -137,10 +175,12 @@ class EstimatedIntentPolicy:
         return self.policy.distribution(self._estimated_obs(obs))
 
 
-def with_estimator(policy, estimator_path: str | Path | None, env, mode: str = "drive"):
+def with_estimator(policy, estimator_path: str | Path | None, env, mode: str = "drive",
+                   latched_estimator_path: str | Path | None = None):
     """``policy`` unchanged when ``estimator_path`` is None, else wrapped with the file (or
     the analytic model, ``analytic[:H]``); ``mode`` is ``drive`` (the policy acts on the
-    estimate) or ``observe``."""
+    estimate) or ``observe``. ``latched_estimator_path`` (a file or ``analytic[:H]``) drives
+    the rows the oscillation latch has tripped, and its estimate is what the latch watches."""
     if estimator_path is None:
         return policy
     if getattr(env, "mixed", False):
@@ -148,7 +188,13 @@ def with_estimator(policy, estimator_path: str | Path | None, env, mode: str = "
                           f"{'+'.join(env.config.team_embodiments)}; run students, which "
                           "embed their estimators")
     check_mode(mode)
-    history = analytic_history(estimator_path)
-    estimator = load_estimator(estimator_path) if history is None else \
-        OnlineAnalyticEstimator(env, history)
-    return EstimatedIntentPolicy(policy, estimator, env, drive=mode == "drive")
+    latched = None if latched_estimator_path is None else \
+        _load_any_estimator(latched_estimator_path, env)
+    return EstimatedIntentPolicy(policy, _load_any_estimator(estimator_path, env), env,
+                                 drive=mode == "drive", latched_estimator=latched)
+
+
+def _load_any_estimator(path: str | Path, env):
+    """An estimator file, or the analytic model for ``analytic[:H]``."""
+    history = analytic_history(path)
+    return load_estimator(path) if history is None else OnlineAnalyticEstimator(env, history)
