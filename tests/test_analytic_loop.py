@@ -199,3 +199,31 @@ def test_a_latched_estimator_drives_the_latched_rows_and_is_what_the_latch_watch
     with pytest.raises(ConfigError, match="oscillation_lowpass_s"):
         with_estimator(team, ESTIMATOR, TransportEnv(EnvConfig(num_envs=1, robots=1)),
                        latched_estimator_path="analytic:4")
+
+
+def test_collect_records_what_the_latched_estimator_drives_and_refuses_it_without_latch(
+        tmp_path):
+    """``collect --latched-estimator``: a team of two on the long box, the learned estimator
+    driving until the latch trips and the analytic one after; the dataset records the
+    estimate that drove each frame, and the latched estimator with its run."""
+    base = EnvConfig()
+    env = replace(base, episode_seconds=1.0, robots=2, mass_range_kg=None,
+                  payload=replace(base.payload, preset="long", mass_kg=12.0),
+                  wrench_lowpass_s=0.1, oscillation_lowpass_s=1.0)
+    path = tmp_path / "d"
+    summary = collect_small(path, policy=f"teacher:{TEACHER}", episodes=1, env=env,
+                            estimator=str(ESTIMATOR), latched_estimator="analytic:4",
+                            formats=("lerobot",))
+    assert summary["episodes"] == 1
+    import yaml
+
+    written = yaml.safe_load((path / "meta" / "config.yaml").read_text())
+    assert written["latched_estimator"] == "analytic:4"  # collect --config reads it back
+    assert written["estimator"] == str(ESTIMATOR)
+    recorded = read_data(path)["observation.estimated.wrench"]
+    assert np.isfinite(recorded).all() and np.abs(recorded).max() > 1.0
+    result = run("collect", "--out", str(tmp_path / "x"), "--policy", f"teacher:{TEACHER}",
+                 "--estimator", str(ESTIMATOR), "--latched-estimator", "analytic:4",
+                 "--episodes", "1")
+    assert result.returncode == 2 and "oscillation_lowpass_s" in result.stderr
+    assert not (tmp_path / "x").exists()

@@ -106,3 +106,74 @@ def test_bad_options_name_the_value_and_exit_2(argv, named, tmp_path):
     result = _run(*argv, "--out", str(tmp_path / "x"), timeout=60)
     assert result.returncode == 2 and named in result.stderr
     assert "Traceback" not in result.stderr
+
+
+DEPLOY = ("policy: teacher:artifacts/teacher/latched/teacher.onnx\n"
+          "estimator: artifacts/estimator/estimator.onnx\nlatched_estimator: analytic:4\n"
+          "env: {wrench_lowpass_s: 0.1, oscillation_lowpass_s: 1.0}\n")
+
+
+def test_a_deployed_family_is_measured_by_eval_cells_of_its_config(tmp_path):
+    """``--deploy FILE``: the family's cells are ``paint-data eval --config FILE``; its Table
+    II bar reads the deployed cell, and the check records the files the config names."""
+    deploy = tmp_path / "deploy.yaml"
+    deploy.write_text(DEPLOY)
+    out = tmp_path / "check"
+    result = _run("--deploy", str(deploy), "--steps", "table2,pair", "--episodes", "1",
+                  "--table2-episodes", "1", "--seconds", "1", "--workers", "2",
+                  "--out", str(out))
+    assert result.returncode == 0, result.stderr[-2000:]
+    family = json.loads((out / "table2" / "student" / "metrics.json").read_text())
+    assert "latched-estimator:analytic:4" in family["policy"]
+    bars = {b["bar"]: b for b in json.loads((out / "verdict.json").read_text())}
+    lin = [family["per_mass"][m]["lin_tracking_error"] for m in ("2", "4", "8")]
+    bar = bars["Table II: student linear tracking ≤ 1.1× today's shipped student"]
+    assert bar["measured"] == " / ".join(f"{v:.3f}" for v in lin)
+    record = json.loads((out / "check.json").read_text())
+    assert record["paths"]["latched_estimator"] == "analytic:4"
+    assert len(record["estimator"]) == 64  # the estimator file's hash
+
+
+def test_a_deployed_familys_cells_become_the_verdicts_rows(tmp_path):
+    """The cells' metrics.json (here written by hand, two masses each) are read into the rows
+    the team, partner and large-team bars read."""
+    import argparse
+
+    args = argparse.Namespace(out=tmp_path, deploy=tmp_path / "d.yaml",
+                              teacher="artifacts/teacher/teacher.onnx", episodes=16,
+                              table2_episodes=64, seconds=20.0, masses=[12.0, 28.0])
+    cells = family_check.deploy_cells(args)
+    assert set(cells) == set(family_check.STEPS)
+    assert all("--config" in c or "teacher:artifacts/teacher/teacher.onnx" in c
+               for step in cells.values() for c in step.values())
+    for k, folder in enumerate(f for step in ("teams", "partners", "large_teams")
+                               for f in cells[step]):
+        (tmp_path / folder).mkdir(parents=True)
+        metrics = {"intent_alignment": 0.5 + k / 100, "success_rate": 1.0,
+                   "internal_force_share": 0.5, "force_est_error": 2.0,
+                   "lin_tracking_error": 0.1, "leader_force_mean_n": 10.0,
+                   "payload_tilt_deg": 3.0, "spacing_cov": 0.05}
+        (tmp_path / folder / "metrics.json").write_text(json.dumps(
+            {"per_mass": {"12": metrics, "28": {**metrics, "intent_alignment": 0.9}}}))
+    outputs = family_check.read_deploy_outputs(tmp_path, args)
+    assert set(outputs) == {"teams", "partners", "large_teams"}
+    rows = outputs["teams"][0]["rows"]
+    shapes = {(r["payload"], r["robots"]) for r in rows if r["sweep"] == "geometry"}
+    assert shapes == {(g, r) for g in family_check.GEOMETRIES for r in (3, 4)}
+    assert {r["robots"] for r in rows if r["sweep"] == "mass"} == {1, 2, 3, 4}
+    partners = outputs["partners"][0]
+    assert {(r["method"], r["partner"], r["terrain"]) for r in partners} == {
+        (who, p, t) for who in (family_check.DEPLOYED, "teacher")
+        for p in family_check.PARTNERS for t in family_check.PARTNER_TERRAINS}
+    bars = family_check.verdict(outputs, family_check.DEPLOYED)
+    one = next(b for b in bars if b["bar"].startswith("one robot degrades"))
+    assert one["holds"] is False  # 0.9 at 28 kg against 0.5x at 12 kg: it does not degrade
+    assert sum(b["bar"].startswith(("beam", "table")) for b in bars) == 4
+
+
+def test_a_deploy_file_without_an_estimator_is_refused_with_one_line(tmp_path):
+    deploy = tmp_path / "deploy.yaml"
+    deploy.write_text("policy: teacher:artifacts/teacher/teacher.onnx\n")
+    result = _run("--deploy", str(deploy), "--out", str(tmp_path / "x"), timeout=60)
+    assert result.returncode == 2 and "must name a policy and an estimator" in result.stderr
+    assert "Traceback" not in result.stderr and not (tmp_path / "x").exists()

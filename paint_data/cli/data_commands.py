@@ -18,6 +18,7 @@ from paint_data.cli.common import (
     EstimatorMode,
     History,
     Json,
+    LatchedEstimatorFile,
     Mass,
     MassRange,
     Partner,
@@ -56,8 +57,8 @@ from paint_data.cli.options import (
 COLLECT_PATHS = env_option_paths(
     seed=("seed", "env.seed"), **{name: name for name in (
         "policy", "episodes", "workers", "threads", "backend", "ray_address", "formats",
-        "batch_size", "label_teacher", "estimator", "estimator_mode", "sim_state", "video",
-        "video_size", "video_overlay")})
+        "batch_size", "label_teacher", "estimator", "estimator_mode", "latched_estimator",
+        "sim_state", "video", "video_size", "video_overlay")})
 
 
 @app.command(rich_help_panel="Datasets")
@@ -86,6 +87,7 @@ def collect(
         None,
     estimator: EstimatorFile = None,
     estimator_mode: EstimatorMode = "drive",
+    latched_estimator: LatchedEstimatorFile = None,
     sim_state: Annotated[bool, typer.Option(
         "--sim-state", help="Record the simulator state of every frame (sim.*, float64) "
                             "for `paint-data replay` and `render`.")] = False,
@@ -130,6 +132,7 @@ def collect(
         batch_size=batch_size,
         label_teacher=None if label_teacher is None else str(label_teacher),
         estimator=None if estimator is None else str(estimator), estimator_mode=estimator_mode,
+        latched_estimator=None if latched_estimator is None else str(latched_estimator),
         sim_state=sim_state, video=video, video_size=parse_size(video_size, "--video-size"),
         video_overlay=video_overlay,
         terrain=terrain, payload=payload, robots=robots, embodiment=embodiment,

@@ -25,7 +25,7 @@ from paint_data.datasets.writer import DATASET_CONFIG, DatasetWriter
 from paint_data.errors import ConfigError
 from paint_data.policies import check_policy_name
 from paint_data.policies.analytic import analytic_history
-from paint_data.policies.estimated import check_estimator
+from paint_data.policies.estimated import check_estimator, check_latched_estimator
 from paint_data.policies.team import check_team_policies, policy_names
 from paint_data.provenance import file_sha256, git_commit
 from paint_data.sim.env_config import EnvConfig, env_scene, episode_seed
@@ -74,6 +74,10 @@ class CollectConfig:
             (teacher labels still use the true wrench); or None.
         estimator_mode: ``drive`` (the policy acts on the estimate) or ``observe`` (it keeps
             the true wrench; the estimate is only recorded).
+        latched_estimator: with a driving ``estimator`` and the oscillation latch
+            (``env.oscillation_lowpass_s``), a second estimator file or ``analytic[:H]``
+            whose estimate the latch watches and which drives the rows it has tripped
+            (recorded as their ``observation.estimated.wrench``); or None.
         sim_state: record the simulator state of every frame (``sim.*``, float64) for exact
             replay and rendering (``paint-data replay`` / ``render``).
         video: a camera (``follow``, ``top``, ``side``) to add as the video feature
@@ -101,6 +105,7 @@ class CollectConfig:
     label_teacher: str | None = None
     estimator: str | None = None
     estimator_mode: str = "drive"
+    latched_estimator: str | None = None
     sim_state: bool = False
     video: str | None = None
     video_size: tuple[int, int] = (240, 320)
@@ -141,6 +146,9 @@ class CollectConfig:
                               f"{self.video_size[1]}x{self.video_size[0]}")
         if self.estimator is not None:
             check_estimator(self.estimator, self.estimator_mode, self.env)
+        if self.latched_estimator is not None:
+            check_latched_estimator(self.latched_estimator, self.estimator,
+                                    self.estimator_mode, self.env)
 
     @property
     def policies(self) -> list[str]:
@@ -164,9 +172,10 @@ class CollectConfig:
                 path = name.partition(":")[2]
                 files["policy" if k == 0 else f"policy_r{k}"] = {"path": path,
                                                                "sha256": file_sha256(path)}
-        if self.estimator and analytic_history(self.estimator) is None:  # analytic: no file
-            files["estimator"] = {"path": self.estimator,
-                                  "sha256": file_sha256(self.estimator)}
+        for key in ("estimator", "latched_estimator"):
+            path = getattr(self, key)
+            if path and analytic_history(path) is None:  # analytic: no file
+                files[key] = {"path": path, "sha256": file_sha256(path)}
         if self.label_teacher:
             files["label_teacher"] = {"path": self.label_teacher,
                                       "sha256": file_sha256(self.label_teacher)}
@@ -179,6 +188,8 @@ class CollectConfig:
                 "commit": git_commit(), "simulator": _simulator(),
                 # only when set, so datasets collected before these options still resume
                 **({"sim_state": True} if self.sim_state else {}),
+                **({"latched_estimator": self.latched_estimator}
+                   if self.latched_estimator else {}),
                 **({"video": self.video, "video_size": list(self.video_size)}
                    if self.video else {}),
                 **({"video_overlay": False} if self.video and not self.video_overlay else {})}
@@ -192,7 +203,8 @@ def _tasks(config: CollectConfig, start: int) -> list[dict]:
              "count": min(config.batch_size, config.episodes - first),
              "formats": list(config.formats), "label_teacher": config.label_teacher,
              "estimator": config.estimator, "estimator_mode": config.estimator_mode,
-             "sim_state": config.sim_state, "video": config.video,
+             "latched_estimator": config.latched_estimator, "sim_state": config.sim_state,
+             "video": config.video,
              "video_size": list(config.video_size), "video_overlay": config.video_overlay}
             for first in range(start, config.episodes, config.batch_size)]
 

@@ -58,7 +58,7 @@ def run_task(task: dict) -> list[Episode]:
     elif len(set(names)) == 1 and names[0].startswith("teacher:"):
         teacher = acting  # labels read the true wrench even when an estimator drives it
     policy = with_estimator(acting, task.get("estimator"), env,
-                            task.get("estimator_mode", "drive"))
+                            task.get("estimator_mode", "drive"), task.get("latched_estimator"))
     camera, keep_state = task.get("video"), task.get("sim_state", False)
     specs = task_features(task, env.model)
     dims = {k: v["shape"][0] for k, v in specs.items()
