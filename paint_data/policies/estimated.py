@@ -69,10 +69,13 @@ def check_latched_estimator(path: str | Path, estimator: str | Path | None, mode
         raise ConfigError(f"--latched-estimator {path} drives the latched rows beside "
                           "--estimator: give --estimator FILE with --estimator-mode drive")
     if not env_config.oscillation_lowpass_s:
-        raise ConfigError(f"--latched-estimator {path} serves the oscillation latch: set "
-                          "env.oscillation_lowpass_s (e.g. --config with env: "
-                          "{wrench_lowpass_s: 0.25, oscillation_lowpass_s: 1.0})")
+        raise ConfigError(_NEEDS_LATCH.format(path=path))
     check_estimator(path, mode, env_config)
+
+
+_NEEDS_LATCH = ("--latched-estimator {path} serves the oscillation latch: set "
+                "env.oscillation_lowpass_s (e.g. --config with env: "
+                "{{wrench_lowpass_s: 0.1, oscillation_lowpass_s: 1.0}})")
 
 
 def estimator_label(policy_name: str, estimator_path, drive: bool = True,
@@ -97,9 +100,13 @@ class EstimatedIntentPolicy:
         estimator: an estimator with ``history`` and ``predict_last`` (an estimator file).
         env: the environment (its o_trans history must be at least the estimator's H).
         drive: feed the estimate to the policy (True) or only record it (False).
+        latched_estimator: a second estimator (or None) whose estimate the oscillation latch
+            watches and which, through the latched low-pass, drives the rows whose latch has
+            tripped (needs ``env.config.oscillation_lowpass_s``).
 
     Attributes:
-        last_estimate: (n, 3) Fx, Fy (N), tau_z (N·m) of the last ``act`` call.
+        last_estimate: (n, 3) Fx, Fy (N), tau_z (N·m) of the last ``act`` call: per row the
+            estimate that drove it (the latched estimator's on a latched row).
     """
 
     def __init__(self, policy, estimator, env, drive: bool = True, latched_estimator=None):
@@ -112,9 +119,7 @@ class EstimatedIntentPolicy:
                                   "environment: " + "; ".join(problems))
             check_history_fits(each.history, env.config.history, f"estimator {each.path}")
         if latched_estimator is not None and not env.config.oscillation_lowpass_s:
-            raise ConfigError("--latched-estimator serves the oscillation latch: set "
-                              "env.oscillation_lowpass_s (e.g. --config with env: "
-                              "{wrench_lowpass_s: 0.25, oscillation_lowpass_s: 1.0})")
+            raise ConfigError(_NEEDS_LATCH.format(path=latched_estimator.path))
         self.policy, self.estimator, self.drive = policy, estimator, drive
         self.latched_estimator = latched_estimator
         self.name = estimator_label(policy.name, estimator.path, drive,
