@@ -354,7 +354,7 @@ def verdict(outputs: dict, method: str = "paint_8") -> list[dict]:
 
 def markdown(bars: list[dict], args) -> str:
     mark = {True: "yes", False: "**no**", None: "—"}
-    family = f"deployed as `{args.deploy}` ({_deployed_files(args.deploy)})" if args.deploy \
+    family = f"deployed as `{args.deploy}` ({args.deployed})" if args.deploy \
         else f"student `{args.student}`, estimator `{args.estimator}`"
     lines = ["# Issue 30: the family's verdict", "",
              f"Teacher `{args.teacher}`"
@@ -390,9 +390,10 @@ def _parse(parser: argparse.ArgumentParser) -> argparse.Namespace:
                 for name in ("student", "estimator", "teacher", "partner_teacher", "deploy")
                 if getattr(args, name) is not None))
     check_options(checks, parser.error)
+    args.deployed = None
     if args.deploy is not None:
         try:
-            _deployed_files(args.deploy)
+            args.deployed = _deployed_files(args.deploy)  # read once, used by the claim
         except ConfigError as error:
             parser.error(str(error))
     return args
@@ -420,7 +421,7 @@ def _claim(args) -> None:
     when it already holds a check of other files or budgets, whose outputs would be reused."""
     if args.deploy:
         paths = {"teacher": args.teacher, "deploy": str(args.deploy),
-                 **_deployed_files(args.deploy)}
+                 **args.deployed}
     else:
         paths = {name: getattr(args, name) for name in ("teacher", "student", "estimator") + (
             ("partner_teacher",) if args.partner_teacher else ())}

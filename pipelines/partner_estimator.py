@@ -24,9 +24,12 @@ import argparse
 import subprocess
 import sys
 import time
+from functools import partial
 from pathlib import Path
 
 import yaml
+
+from paint_data.validation import check_count, check_input_file, check_options
 
 ROOT = Path(__file__).resolve().parents[1]
 KINDS = ("scripted", "impedance-leader", "human-walker", "robot-leader")
@@ -123,10 +126,9 @@ def main() -> None:
     args = parser.parse_args()
     if not 0 < args.budget_scale <= 1:
         parser.error(f"--budget-scale {args.budget_scale}: give a factor in (0, 1]")
-    if not Path(args.teacher).is_file():
-        parser.error(f"--teacher {args.teacher}: no such file")
-    if args.workers < 1:
-        parser.error(f"--workers {args.workers}: give at least 1")
+    check_options((("--teacher", partial(check_input_file, args.teacher, "file")),
+                   ("--workers", partial(check_count, args.workers, "workers"))),
+                  parser.error)
     configs = args.out / "configs"
     configs.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
